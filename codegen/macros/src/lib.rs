@@ -1,0 +1,1 @@
+//! `surface! { … }`: inline terrains, compiled by `tumbleweed-codegen`.

@@ -1,0 +1,1 @@
+//! The terrain compiler (language → expression graph → Rust).

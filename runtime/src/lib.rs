@@ -1,0 +1,10 @@
+//! The tumbleweed runtime: the reduced equations of motion of a spherical pendulum robot
+//! rolling without slip on an implicit surface `f(x, y, z) = 0` (see `SPEC.md`), its
+//! integrators and its diagnostics.
+//!
+//! The crate is `#![no_std]` without the default `std` feature; enable `libm` then.
+#![cfg_attr(not(feature = "std"), no_std)]
+
+pub mod surface;
+
+pub use surface::{Surface, SurfaceEval, SurfaceParams};

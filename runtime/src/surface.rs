@@ -1,0 +1,58 @@
+//! The terrain interface: an implicit surface `f(x, y, z) = 0` with its exact first and second
+//! derivatives. Implemented by the code the terrain compiler generates and by its interpreter.
+
+use nalgebra::{Matrix3, RealField, Vector3};
+
+/// `f`, `∇f` and the Hessian `H` of a surface at one point (all in the inertial frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceEval<T: RealField + Copy> {
+    /// `f(p)`; the surface is its zero set.
+    pub f: T,
+    /// `∇f(p)`; the unit normal is `n = ∇f / ‖∇f‖`, pointing towards the sphere centre.
+    pub grad: Vector3<T>,
+    /// `H(p)`, the symmetric matrix of second derivatives of `f`.
+    pub hessian: Matrix3<T>,
+}
+
+/// An implicit terrain `f(x, y, z) = 0`, twice continuously differentiable.
+pub trait Surface<T: RealField + Copy> {
+    /// `f`, `∇f` and `H` at `p`, in one call (the dynamics evaluates the surface once per
+    /// right-hand side).
+    fn eval(&self, p: &Vector3<T>) -> SurfaceEval<T>;
+
+    /// `f(p)` alone, for projections and root finding where derivatives are not needed.
+    fn value(&self, p: &Vector3<T>) -> T;
+}
+
+impl<T: RealField + Copy, S: Surface<T> + ?Sized> Surface<T> for &S {
+    #[inline]
+    fn eval(&self, p: &Vector3<T>) -> SurfaceEval<T> {
+        (**self).eval(p)
+    }
+    #[inline]
+    fn value(&self, p: &Vector3<T>) -> T {
+        (**self).value(p)
+    }
+}
+
+/// The named, run-time settable parameters of a surface (the `param`s of a `.surf` file).
+///
+/// Values cross this interface as `f64` whatever the surface's scalar type is; it is for
+/// configuration, not for the hot path.
+pub trait SurfaceParams {
+    /// The surface's name as written in its `.surf` file (`Crater`, `WaveField`, …).
+    fn surface_name(&self) -> &str;
+    /// Number of parameters.
+    fn param_count(&self) -> usize;
+    /// Name of parameter `index` (`index < param_count()`, else the implementation may panic).
+    fn param_name(&self, index: usize) -> &str;
+    /// Current value of parameter `index`.
+    fn param_value(&self, index: usize) -> f64;
+    /// Sets parameter `index`.
+    fn set_param_value(&mut self, index: usize, value: f64);
+
+    /// Index of the parameter called `name`, if there is one.
+    fn param_index(&self, name: &str) -> Option<usize> {
+        (0..self.param_count()).find(|&i| self.param_name(i) == name)
+    }
+}
