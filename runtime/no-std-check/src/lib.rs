@@ -11,7 +11,11 @@ pub struct Plane;
 
 impl Surface<f32> for Plane {
     fn eval(&self, p: &Vector3<f32>) -> SurfaceEval<f32> {
-        SurfaceEval { f: p.z, grad: Vector3::z(), hessian: Matrix3::zeros() }
+        SurfaceEval {
+            f: p.z,
+            grad: Vector3::z(),
+            hessian: Matrix3::zeros(),
+        }
     }
     fn value(&self, p: &Vector3<f32>) -> f32 {
         p.z

@@ -1,0 +1,30 @@
+//! What the front end (parser, semantic checks, lowering) hands to the back end
+//! (differentiation, simplification, emission, interpretation): one lowered surface.
+
+use crate::graph::{Graph, Id};
+
+/// A `param NAME = value;` of a surface.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamDef {
+    /// The parameter's name; also the name of the generated struct's field.
+    pub name: String,
+    /// The value the file gives (the generated `Default`).
+    pub default: f64,
+}
+
+/// One `surface` item, lowered: user `fn`s inlined, `let`s substituted, `f` a node of `graph`.
+#[derive(Clone, Debug)]
+pub struct SurfaceIr {
+    /// The surface's name (a Rust type name).
+    pub name: String,
+    /// Its `///` doc comment, lines joined by `\n`, without the slashes.
+    pub doc: String,
+    /// Its parameters, in order of declaration; `Node::Param(i)` is `params[i]`.
+    pub params: Vec<ParamDef>,
+    /// The source text of the surface's body, for the generated doc comment.
+    pub source: String,
+    /// The graph holding `f` (derivatives are added to it by the back end).
+    pub graph: Graph,
+    /// The node of `f`.
+    pub f: Id,
+}
