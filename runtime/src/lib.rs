@@ -7,4 +7,7 @@
 
 pub mod surface;
 
+/// Re-exported so that generated surfaces and users name the same nalgebra.
+pub use nalgebra;
+
 pub use surface::{Surface, SurfaceEval, SurfaceParams};

@@ -1,0 +1,2 @@
+//! The tumbleweed program as a library: scenarios, the compiled terrains, outputs and plots.
+//! `src/main.rs` is the command-line shell over it.
