@@ -1,0 +1,105 @@
+//! Scenarios: what to simulate, as a TOML file (documented in the README) or a built-in.
+//!
+//! [`load`] reads one and applies the command line's overrides; every key is optional except
+//! the surface, and defaults come from SPEC.md section 6 (through the runtime's defaults).
+
+mod file;
+mod load;
+
+pub use file::{
+    EnvironmentSection, Inertia, InitialSection, IntegratorSection, RoverSection, ScenarioFile,
+    StopSection, SurfaceSection,
+};
+pub use load::{Origin, Override, ScenarioError, Sources};
+
+/// A scenario that ships with the program.
+#[derive(Debug, Clone, Copy)]
+pub struct BuiltinScenario {
+    /// The name given on the command line (`tumbleweed simulate crater`).
+    pub name: &'static str,
+    /// One line for `tumbleweed scenarios`.
+    pub summary: &'static str,
+    /// The scenario file's text (in `scenarios/`).
+    pub text: &'static str,
+}
+
+/// The built-in scenarios, the paper's two simulations first.
+pub const BUILTIN_SCENARIOS: &[BuiltinScenario] = &[
+    BuiltinScenario {
+        name: "crater",
+        summary:
+            "paper §4.1: rolling at 7 rad/s towards a Martian crater, veering in to its bottom",
+        text: include_str!("../../scenarios/crater.toml"),
+    },
+    BuiltinScenario {
+        name: "wavefield",
+        summary: "paper §4.2: from rest down a hill into a wave field that excites roll and yaw",
+        text: include_str!("../../scenarios/wavefield.toml"),
+    },
+    BuiltinScenario {
+        name: "wavefield-no-annulus",
+        summary: "the wavefield run without the spherical annulus (m_SA = 0): larger roll",
+        text: include_str!("../../scenarios/wavefield-no-annulus.toml"),
+    },
+    BuiltinScenario {
+        name: "incline",
+        summary: "straight down a 0.2 rad plane incline from rest, with damping and drag",
+        text: include_str!("../../scenarios/incline.toml"),
+    },
+];
+
+/// A scenario as read, with where each key came from.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// The scenario's name: its `name` key, else the built-in's name or the file's stem.
+    pub name: String,
+    pub file: ScenarioFile,
+    pub sources: Sources,
+}
+
+/// Reads the built-in scenario `spec`, or else the scenario file at path `spec`, and applies
+/// `overrides` in order.
+pub fn load(spec: &str, overrides: &[Override]) -> Result<Loaded, ScenarioError> {
+    let (file_name, text, default_name) = match BUILTIN_SCENARIOS.iter().find(|b| b.name == spec) {
+        Some(b) => (
+            format!("<built-in {}>", b.name),
+            b.text.to_owned(),
+            b.name.to_owned(),
+        ),
+        None => {
+            let path = std::path::Path::new(spec);
+            let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+                origin: Origin::File {
+                    file: spec.to_owned(),
+                    line: None,
+                },
+                key: None,
+                message: if path.exists() {
+                    format!("cannot read the scenario file: {e}")
+                } else {
+                    let names: Vec<&str> = BUILTIN_SCENARIOS.iter().map(|b| b.name).collect();
+                    format!(
+                        "no such scenario file, and not a built-in scenario (built-ins: {})",
+                        names.join(", ")
+                    )
+                },
+            })?;
+            let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+            (
+                spec.to_owned(),
+                text,
+                stem.unwrap_or_else(|| "scenario".into()),
+            )
+        }
+    };
+    let (file, sources) = load::parse(&file_name, &text, overrides)?;
+    let name = file.name.clone().unwrap_or(default_name);
+    Ok(Loaded {
+        name,
+        file,
+        sources,
+    })
+}
+
+#[cfg(test)]
+mod tests;

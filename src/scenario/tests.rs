@@ -1,0 +1,100 @@
+use super::*;
+
+fn set(text: &str) -> Override {
+    Override::parse_set(text).unwrap()
+}
+
+#[test]
+fn every_builtin_parses() {
+    for b in BUILTIN_SCENARIOS {
+        let loaded = load(b.name, &[]).unwrap_or_else(|e| panic!("{}: {e}", b.name));
+        assert_eq!(loaded.name, b.name);
+        assert!(
+            loaded.file.surface.and_then(|s| s.source).is_some(),
+            "{} has a surface",
+            b.name
+        );
+    }
+}
+
+#[test]
+fn overrides_replace_single_keys() {
+    let loaded = load(
+        "crater",
+        &[set("rover.m_payload=8"), set("integrator.method=rk4")],
+    )
+    .unwrap();
+    let rover = loaded.file.rover.unwrap();
+    assert_eq!(rover.m_payload, Some(8.0));
+    assert_eq!(rover.m_annulus, None);
+    let integrator = loaded.file.integrator.unwrap();
+    assert_eq!(integrator.method.as_deref(), Some("rk4"));
+    assert_eq!(integrator.rtol, Some(1e-6), "keys not overridden stay");
+    assert_eq!(
+        loaded.sources.origin("rover.m_payload"),
+        Origin::Option("--set rover.m_payload=8".into())
+    );
+}
+
+#[test]
+fn surface_short_and_table_forms_merge() {
+    let loaded = load("crater", &[set("surface.params.depth=2")]).unwrap();
+    let surface = loaded.file.surface.unwrap();
+    assert_eq!(surface.source.as_deref(), Some("crater"));
+    assert_eq!(surface.params.unwrap()["depth"], 2.0);
+}
+
+#[test]
+fn unknown_key_names_key_file_and_line() {
+    let text = "surface = \"crater\"\n\n[rover]\nm_payload = 3\nm_paylod = 4\n";
+    let err = load::parse("s.toml", text, &[]).unwrap_err();
+    assert_eq!(
+        err.origin,
+        Origin::File {
+            file: "s.toml".into(),
+            line: Some(5)
+        }
+    );
+    assert!(err.message.contains("m_paylod"), "{err}");
+}
+
+#[test]
+fn wrong_type_names_the_line() {
+    let text = "surface = \"crater\"\n[initial]\nomega_s = \"fast\"\n";
+    let err = load::parse("s.toml", text, &[]).unwrap_err();
+    assert_eq!(
+        err.origin,
+        Origin::File {
+            file: "s.toml".into(),
+            line: Some(3)
+        }
+    );
+}
+
+#[test]
+fn unknown_override_key_names_the_option() {
+    let err = load("crater", &[set("rover.m_paylod=8")]).unwrap_err();
+    assert_eq!(err.origin, Origin::Option("--set rover.m_paylod=8".into()));
+    assert!(err.to_string().contains("m_paylod"), "{err}");
+    assert!(Override::parse_set("novalue").is_err());
+}
+
+#[test]
+fn non_finite_numbers_are_rejected_with_their_key_and_line() {
+    let text = "surface = \"crater\"\n[environment]\ng = nan\n";
+    let err = load::parse("s.toml", text, &[]).unwrap_err();
+    assert_eq!(err.key.as_deref(), Some("environment.g"));
+    assert_eq!(
+        err.origin,
+        Origin::File {
+            file: "s.toml".into(),
+            line: Some(3)
+        }
+    );
+}
+
+#[test]
+fn missing_file_says_what_exists() {
+    let err = load("no/such/scenario.toml", &[]).unwrap_err();
+    assert!(err.message.contains("crater"), "{err}");
+}
