@@ -5,9 +5,18 @@
 //! The crate is `#![no_std]` without the default `std` feature; enable `libm` then.
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod dynamics;
+pub mod environment;
+pub mod kinematics;
+pub mod rover;
+pub mod state;
 pub mod surface;
 
 /// Re-exported so that generated surfaces and users name the same nalgebra.
 pub use nalgebra;
 
+pub use dynamics::{Dynamics, DynamicsError, Terms};
+pub use environment::Environment;
+pub use rover::{Components, ParamError, Rover, RoverParams};
+pub use state::{InitialState, State, StateError, STATE_LEN};
 pub use surface::{Surface, SurfaceEval, SurfaceParams};

@@ -1,0 +1,232 @@
+//! Attitude and contact kinematics (SPEC sections 1 and 3): direction cosine matrices from
+//! quaternions, the quaternion rates `Γ`, the contact-point rate `ṙ_w = (1 + Q)⁻¹ ṙ_s`, and the
+//! velocity map `Π` with its rate `Π̇` (the 9×4 matrices, for diagnostics and tests; the
+//! right-hand side in `dynamics` multiplies them blockwise instead).
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
+
+use nalgebra::{Matrix3, RealField, SMatrix, Vector2, Vector3, Vector4};
+
+use crate::surface::SurfaceEval;
+
+/// A literal in generic code (`nalgebra::convert`, exact for the small constants we use).
+#[inline(always)]
+pub(crate) fn lit<T: RealField + Copy>(x: f64) -> T {
+    nalgebra::convert(x)
+}
+
+/// The cross-product (skew) matrix `a×`, so that `a× b = a × b`.
+#[inline]
+pub fn skew<T: RealField + Copy>(a: &Vector3<T>) -> Matrix3<T> {
+    let z = T::zero();
+    Matrix3::new(z, -a.z, a.y, a.z, z, -a.x, -a.y, a.x, z)
+}
+
+/// `C(q) = 1 + 2 ε×ε× − 2 η ε×` for `q = (ε, η)` (scalar last): maps components in F_a to
+/// F_b when `q = q_ba`. `q` must have unit length.
+#[inline]
+pub fn dcm<T: RealField + Copy>(q: &Vector4<T>) -> Matrix3<T> {
+    let (e1, e2, e3, eta) = (q.x, q.y, q.z, q.w);
+    let two = lit::<T>(2.0);
+    let one = T::one();
+    // Expanded form of 1 + 2ε×ε× − 2ηε× (ε×ε× = εεᵀ − εᵀε 1).
+    Matrix3::new(
+        one - two * (e2 * e2 + e3 * e3),
+        two * (e1 * e2 + eta * e3),
+        two * (e1 * e3 - eta * e2),
+        two * (e1 * e2 - eta * e3),
+        one - two * (e1 * e1 + e3 * e3),
+        two * (e2 * e3 + eta * e1),
+        two * (e1 * e3 + eta * e2),
+        two * (e2 * e3 - eta * e1),
+        one - two * (e1 * e1 + e2 * e2),
+    )
+}
+
+/// `q̇ = Γ(q) ω_b`, `Γ = ½ [η1 + ε× ; −εᵀ]`.
+#[inline]
+pub fn quaternion_rate<T: RealField + Copy>(q: &Vector4<T>, omega: &Vector3<T>) -> Vector4<T> {
+    let half = lit::<T>(0.5);
+    let eps = q.xyz();
+    let eta = q.w;
+    let d = (omega * eta + eps.cross(omega)) * half;
+    Vector4::new(d.x, d.y, d.z, -eps.dot(omega) * half)
+}
+
+/// `C_ps = C2(θ)` from the hinge quaternion `q̂_ps = (ε2, η) = (sin θ/2, cos θ/2)`:
+/// `[[1 − 2ε2², 0, −2ηε2], [0, 1, 0], [2ηε2, 0, 1 − 2ε2²]]`.
+#[inline]
+pub fn hinge_dcm<T: RealField + Copy>(q_ps: &Vector2<T>) -> Matrix3<T> {
+    let (s, eta) = (q_ps.x, q_ps.y);
+    let two = lit::<T>(2.0);
+    let c = T::one() - two * s * s;
+    let sn = two * eta * s;
+    let (z, o) = (T::zero(), T::one());
+    Matrix3::new(c, z, -sn, z, o, z, sn, z, c)
+}
+
+/// `q̂̇_ps = ½ [η ; −ε2] θ̇`.
+#[inline]
+pub fn hinge_quaternion_rate<T: RealField + Copy>(q_ps: &Vector2<T>, theta_dot: T) -> Vector2<T> {
+    let half = lit::<T>(0.5);
+    Vector2::new(q_ps.y * theta_dot * half, -q_ps.x * theta_dot * half)
+}
+
+/// The contact geometry at `r_w` for a sphere of radius `r` (SPEC sections 2 and 3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactGeometry<T: RealField + Copy> {
+    /// `n = ∇f/‖∇f‖`, from the contact point towards the sphere centre (F_i).
+    pub n: Vector3<T>,
+    /// `‖∇f‖`.
+    pub grad_norm: T,
+    /// `(1/‖∇f‖)(1 − n nᵀ) H`, the derivative of `n` along the surface, so `ṅ = dn ṙ_w`
+    /// and `Q = r dn`.
+    pub dn: Matrix3<T>,
+    /// The smallest principal factor `1 + r κ_min` of `1 + Q` on the tangent plane
+    /// (`κ` the principal curvatures, negative in hollows); see [`curvature_margin`].
+    pub margin: T,
+}
+
+/// Why the contact geometry is unusable.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GeometryFailure {
+    /// `‖∇f‖` vanishes (or is not finite) at the contact point.
+    VanishingGradient,
+}
+
+impl<T: RealField + Copy> ContactGeometry<T> {
+    /// Normal, `dn` and the curvature margin from one surface evaluation.
+    #[inline]
+    pub fn new(eval: &SurfaceEval<T>, r: T) -> Result<Self, GeometryFailure> {
+        let grad_norm = eval.grad.norm();
+        // `!(x > tiny)` also catches NaN.
+        if !(grad_norm > T::default_epsilon() * T::default_epsilon()) || !grad_norm.is_finite() {
+            return Err(GeometryFailure::VanishingGradient);
+        }
+        let inv = T::one() / grad_norm;
+        let n = eval.grad * inv;
+        let hn = eval.hessian * n;
+        // (1 − n nᵀ) H = H − n (H n)ᵀ since H is symmetric.
+        let dn = (eval.hessian - n * hn.transpose()) * inv;
+        let margin = curvature_margin(&eval.hessian, &n, &hn, r * inv);
+        Ok(ContactGeometry {
+            n,
+            grad_norm,
+            dn,
+            margin,
+        })
+    }
+
+    /// `1 + Q = 1 + r dn`.
+    #[inline]
+    pub fn one_plus_q(&self, r: T) -> Matrix3<T> {
+        Matrix3::identity() + self.dn * r
+    }
+}
+
+/// The smallest eigenvalue of `1 + Q` restricted to the tangent plane, `1 + r κ_min`.
+///
+/// `K = (r/‖∇f‖) P H P` (`P = 1 − n nᵀ`) is symmetric with eigenvalues `r κ1, r κ2, 0`; in the
+/// basis (t1, t2, n) `1 + Q = [[1 + K_t, b], [0, 1]]`, so `(1 + Q)⁻¹` amplifies tangential
+/// motion by `1/(1 + r κ_min)`: this is the number that goes to zero when a hollow's radius of
+/// curvature shrinks to `r`. From the invariants of `K` (no eigen-solver):
+/// `s = tr K = ρ (tr H − nᵀHn)`, `tr K² = ρ² (‖H‖_F² − 2‖Hn‖² + (nᵀHn)²)`,
+/// `p = ½ (s² − tr K²) = r² κ1 κ2`, `r κ_min = (s − √(s² − 4p))/2`, with `ρ = r/‖∇f‖`.
+#[inline]
+pub fn curvature_margin<T: RealField + Copy>(
+    hessian: &Matrix3<T>,
+    n: &Vector3<T>,
+    hn: &Vector3<T>,
+    rho: T,
+) -> T {
+    let nhn = n.dot(hn);
+    let s = rho * (hessian.trace() - nhn);
+    let tr_k2 =
+        rho * rho * (hessian.norm_squared() - lit::<T>(2.0) * hn.norm_squared() + nhn * nhn);
+    let half = lit::<T>(0.5);
+    // s² − 4p = 2 tr K² − s² = (rκ1 − rκ2)² ≥ 0 up to rounding.
+    let disc = (lit::<T>(2.0) * tr_k2 - s * s).max(T::zero());
+    T::one() + (s - disc.sqrt()) * half
+}
+
+/// `Π` (9×4): `ν = [ṙ_s; ω_s; ω_p] = Π ω̂` with
+/// `Π = [[−r n× C_siᵀ, 0], [1, 0], [C_ps, e2]]`.
+pub fn pi<T: RealField + Copy>(
+    r: T,
+    n: &Vector3<T>,
+    c_si: &Matrix3<T>,
+    c_ps: &Matrix3<T>,
+) -> SMatrix<T, 9, 4> {
+    let mut p = SMatrix::<T, 9, 4>::zeros();
+    let a = -skew(n) * c_si.transpose() * r;
+    p.fixed_view_mut::<3, 3>(0, 0).copy_from(&a);
+    p.fixed_view_mut::<3, 3>(3, 0)
+        .copy_from(&Matrix3::identity());
+    p.fixed_view_mut::<3, 3>(6, 0).copy_from(c_ps);
+    p[(7, 3)] = T::one();
+    p
+}
+
+/// `Π̇` (9×4): `[[−r ṅ× C_siᵀ − r n× C_siᵀ ω_s×, 0], [0, 0], [−θ̇ e2× C_ps, 0]]`.
+pub fn pi_dot<T: RealField + Copy>(
+    r: T,
+    n: &Vector3<T>,
+    n_dot: &Vector3<T>,
+    c_si: &Matrix3<T>,
+    c_ps: &Matrix3<T>,
+    omega_s: &Vector3<T>,
+    theta_dot: T,
+) -> SMatrix<T, 9, 4> {
+    let mut p = SMatrix::<T, 9, 4>::zeros();
+    let ct = c_si.transpose();
+    let a = -(skew(n_dot) * ct + skew(n) * ct * skew(omega_s)) * r;
+    p.fixed_view_mut::<3, 3>(0, 0).copy_from(&a);
+    let b = -skew(&Vector3::y()) * c_ps * theta_dot;
+    p.fixed_view_mut::<3, 3>(6, 0).copy_from(&b);
+    p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dcm_matches_its_definition() {
+        let q = Vector4::new(0.1, -0.3, 0.5, 0.7).normalize();
+        let eps = q.xyz();
+        let ex = skew(&eps);
+        let c = Matrix3::identity() + ex * ex * 2.0 - ex * (2.0 * q.w);
+        assert!((dcm(&q) - c).norm() < 1e-15);
+        assert!((dcm(&q) * dcm(&q).transpose() - Matrix3::identity()).norm() < 1e-15);
+    }
+
+    #[test]
+    fn hinge_dcm_is_c2() {
+        let th = 0.7_f64;
+        let q = Vector2::new((th / 2.0).sin(), (th / 2.0).cos());
+        let c2 = Matrix3::new(
+            th.cos(),
+            0.0,
+            -th.sin(),
+            0.0,
+            1.0,
+            0.0,
+            th.sin(),
+            0.0,
+            th.cos(),
+        );
+        assert!((hinge_dcm(&q) - c2).norm() < 1e-15);
+        let full = dcm(&Vector4::new(0.0, q.x, 0.0, q.y));
+        assert!((hinge_dcm(&q) - full).norm() < 1e-15);
+    }
+
+    #[test]
+    fn quaternion_rate_inverts_s() {
+        // ω = S(q) q̇ with S = 2[η1 − ε×, −ε].
+        let q = Vector4::new(0.2, 0.1, -0.4, 0.8).normalize();
+        let w = Vector3::new(0.3, -1.2, 2.0);
+        let qd = quaternion_rate(&q, &w);
+        let eps = q.xyz();
+        let back = ((Matrix3::identity() * q.w - skew(&eps)) * qd.xyz() - eps * qd.w) * 2.0;
+        assert!((back - w).norm() < 1e-14);
+    }
+}
