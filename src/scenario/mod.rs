@@ -5,12 +5,14 @@
 
 mod file;
 mod load;
+mod resolve;
 
 pub use file::{
     EnvironmentSection, Inertia, InitialSection, IntegratorSection, RoverSection, ScenarioFile,
     StopSection, SurfaceSection,
 };
 pub use load::{Origin, Override, ScenarioError, Sources};
+pub use resolve::{resolve, IntegratorSettings, Method, Resolved, StopSettings};
 
 /// A scenario that ships with the program.
 #[derive(Debug, Clone, Copy)]

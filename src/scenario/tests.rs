@@ -98,3 +98,75 @@ fn missing_file_says_what_exists() {
     let err = load("no/such/scenario.toml", &[]).unwrap_err();
     assert!(err.message.contains("crater"), "{err}");
 }
+
+fn resolved(spec: &str, sets: &[&str]) -> Result<Resolved, ScenarioError> {
+    let overrides: Vec<Override> = sets.iter().map(|s| set(s)).collect();
+    resolve(&load(spec, &overrides)?)
+}
+
+#[test]
+fn builtins_resolve_with_the_papers_values() {
+    let crater = resolved("crater", &[]).unwrap();
+    assert_eq!(crater.surface, "crater");
+    assert_eq!(crater.duration, 60.0);
+    assert_eq!((crater.initial.x, crater.initial.y), (-40.0, 40.0));
+    assert_eq!(crater.initial.omega_s.y, 7.0);
+    assert_eq!(crater.rover.total_mass(), 26.0);
+    assert_eq!(crater.integrator.rtol, 1e-6);
+    let no_annulus = resolved("wavefield-no-annulus", &[]).unwrap();
+    assert_eq!(no_annulus.rover.total_mass(), 21.0);
+    let incline = resolved("incline", &[]).unwrap();
+    assert_eq!(incline.surface_params, vec![("slope".to_owned(), 0.2)]);
+}
+
+#[test]
+fn bad_values_name_the_key_and_where_it_was_set() {
+    let err = resolved("crater", &["rover.m_payload=-1"]).unwrap_err();
+    assert_eq!(err.key.as_deref(), Some("rover.m_payload"));
+    assert_eq!(
+        err.origin,
+        Origin::Option("--set rover.m_payload=-1".into())
+    );
+    let err = resolved("crater", &["rover.radius=0"]).unwrap_err();
+    assert_eq!(err.key.as_deref(), Some("rover.radius"), "{err}");
+    let err = resolved("crater", &["integrator.rtol=0"]).unwrap_err();
+    assert_eq!(err.key.as_deref(), Some("integrator.rtol"));
+    let err = resolved("crater", &["integrator.method=euler"]).unwrap_err();
+    assert!(err.message.contains("dopri5"), "{err}");
+    let err = resolved("crater", &["rover.j_p=[1, 1, -1]"]).unwrap_err();
+    assert_eq!(err.key.as_deref(), Some("rover.j_p"), "{err}");
+    let err = resolved("crater", &["initial.q_si=[0, 0, 0, 0]"]).unwrap_err();
+    assert_eq!(err.key.as_deref(), Some("initial.q_si"));
+}
+
+#[test]
+fn bad_value_in_a_file_names_its_line() {
+    let text = "surface = \"crater\"\n\n[environment]\ng = 9.81\nair_density = -0.02\n";
+    let (file, sources) = load::parse("s.toml", text, &[]).unwrap();
+    let loaded = Loaded {
+        name: "s".into(),
+        file,
+        sources,
+    };
+    let err = resolve(&loaded).unwrap_err();
+    assert_eq!(err.key.as_deref(), Some("environment.air_density"), "{err}");
+    assert_eq!(
+        err.origin,
+        Origin::File {
+            file: "s.toml".into(),
+            line: Some(5)
+        }
+    );
+}
+
+#[test]
+fn a_scenario_without_surface_is_an_error() {
+    let (file, sources) = load::parse("s.toml", "duration = 3\n", &[]).unwrap();
+    let err = resolve(&Loaded {
+        name: "s".into(),
+        file,
+        sources,
+    })
+    .unwrap_err();
+    assert_eq!(err.key.as_deref(), Some("surface"));
+}

@@ -1,0 +1,305 @@
+//! From a scenario as written to the values a run uses: defaults filled in (SPEC.md section 6
+//! through the runtime's `Components::paper` and `Environment::paper`), every value checked,
+//! and every error naming its key and where it was written.
+
+use super::{Loaded, ScenarioError};
+use tumbleweed_runtime::nalgebra::{Matrix3, Vector2, Vector3, Vector4};
+use tumbleweed_runtime::{Components, Environment, InitialState, Rover};
+
+/// The integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Adaptive Dormand–Prince 5(4), as ode45.
+    Dopri5,
+    /// Classic fixed-step Runge–Kutta 4, for real-time use.
+    Rk4,
+}
+
+/// `[integrator]` with defaults.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct IntegratorSettings {
+    pub method: Method,
+    pub rtol: f64,
+    pub atol: f64,
+    /// The fixed step of RK4 (s).
+    pub step: f64,
+    /// The output sampling interval (s).
+    pub sample: f64,
+    pub max_steps: u64,
+}
+
+/// `[stop]` with defaults.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct StopSettings {
+    /// The rover is at rest once its speed stays below this (m/s)…
+    pub at_rest_speed: f64,
+    /// …for this long (s).
+    pub at_rest_hold: f64,
+    /// `[x_min, x_max, y_min, y_max]` the contact point must stay in.
+    pub region: Option<[f64; 4]>,
+}
+
+/// A scenario ready to run.
+#[derive(Debug, Clone)]
+pub struct Resolved {
+    pub name: String,
+    /// A built-in surface's key or a `.surf` path (`FILE.surf[:NAME]`).
+    pub surface: String,
+    /// Values for the surface's parameters, in the order written.
+    pub surface_params: Vec<(String, f64)>,
+    pub duration: f64,
+    pub components: Components<f64>,
+    pub rover: Rover<f64>,
+    pub environment: Environment<f64>,
+    pub initial: InitialState<f64>,
+    /// The initial hinge angle θ (rad).
+    pub theta: f64,
+    pub integrator: IntegratorSettings,
+    pub stop: StopSettings,
+}
+
+/// Scenario keys of the component table and the runtime's field names, in table order.
+const COMPONENT_KEYS: [(&str, &str); 15] = [
+    ("m_inflated_sphere", "m_is"),
+    ("m_central_rod", "m_cr"),
+    ("m_annulus", "m_sa"),
+    ("m_pendulum_rod", "m_pr"),
+    ("m_payload", "m_pa"),
+    ("l_pendulum_rod", "l_pr"),
+    ("l_central_rod", "l_cr"),
+    ("w_pendulum_rod", "w_pr"),
+    ("w_central_rod", "w_cr"),
+    ("w_annulus", "w_sa"),
+    ("h_payload", "h_p"),
+    ("radius", "r"),
+    ("b_r", "b_r"),
+    ("b_s", "b_s"),
+    ("b_p", "b_p"),
+];
+
+/// Fills in defaults and checks every value.
+pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
+    let file = &loaded.file;
+    let src = &loaded.sources;
+
+    let surface_section = file.surface.clone().unwrap_or_default();
+    let surface = surface_section
+        .source
+        .clone()
+        .ok_or_else(|| ScenarioError {
+            origin: super::Origin::File {
+                file: src.file().to_owned(),
+                line: None,
+            },
+            key: Some("surface".into()),
+            message:
+                "missing: name a built-in surface (e.g. `surface = \"crater\"`) or a .surf file"
+                    .into(),
+        })?;
+    let surface_params: Vec<(String, f64)> = surface_section
+        .params
+        .clone()
+        .unwrap_or_default()
+        .into_iter()
+        .collect();
+
+    let positive = |key: &str, v: f64| {
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(src.error(key, format!("must be positive, got {v}")))
+        }
+    };
+    let non_negative = |key: &str, v: f64| {
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(src.error(key, format!("must not be negative, got {v}")))
+        }
+    };
+
+    let duration = positive("duration", file.duration.unwrap_or(60.0))?;
+
+    // The rover: the component table, then direct overrides of derived quantities.
+    let rover_section = file.rover.clone().unwrap_or_default();
+    let mut components = Components::<f64>::paper();
+    let r = rover_section.radius.unwrap_or(components.r);
+    // b_s defaults to r² b_r for the radius and b_r actually used.
+    let b_r = rover_section.b_r.unwrap_or(components.b_r);
+    components.b_s = r * r * b_r;
+    {
+        let c = &mut components;
+        let fields: [&mut f64; 15] = [
+            &mut c.m_is,
+            &mut c.m_cr,
+            &mut c.m_sa,
+            &mut c.m_pr,
+            &mut c.m_pa,
+            &mut c.l_pr,
+            &mut c.l_cr,
+            &mut c.w_pr,
+            &mut c.w_cr,
+            &mut c.w_sa,
+            &mut c.h_p,
+            &mut c.r,
+            &mut c.b_r,
+            &mut c.b_s,
+            &mut c.b_p,
+        ];
+        let given = [
+            rover_section.m_inflated_sphere,
+            rover_section.m_central_rod,
+            rover_section.m_annulus,
+            rover_section.m_pendulum_rod,
+            rover_section.m_payload,
+            rover_section.l_pendulum_rod,
+            rover_section.l_central_rod,
+            rover_section.w_pendulum_rod,
+            rover_section.w_central_rod,
+            rover_section.w_annulus,
+            rover_section.h_payload,
+            rover_section.radius,
+            rover_section.b_r,
+            rover_section.b_s,
+            rover_section.b_p,
+        ];
+        for (field, value) in fields.into_iter().zip(given) {
+            if let Some(v) = value {
+                *field = v;
+            }
+        }
+    }
+    for (key, value) in [
+        ("rover.b_r", components.b_r),
+        ("rover.b_s", components.b_s),
+        ("rover.b_p", components.b_p),
+    ] {
+        non_negative(key, value)?;
+    }
+    let scenario_key = |field: &str| -> String {
+        let key = COMPONENT_KEYS
+            .iter()
+            .find(|(_, f)| *f == field)
+            .map_or(field, |(k, _)| k);
+        format!("rover.{key}")
+    };
+    let mut params = components
+        .derive()
+        .map_err(|e| src.error(&scenario_key(e.field), e.reason))?;
+    if let Some(j_s) = rover_section.j_s {
+        params.j_s = Matrix3::from_fn(|i, j| j_s.matrix()[i][j]);
+    }
+    if let Some(j_p) = rover_section.j_p {
+        params.j_p = Matrix3::from_fn(|i, j| j_p.matrix()[i][j]);
+    }
+    if let Some(c_p) = rover_section.c_p {
+        params.c_p = Vector3::from(c_p);
+    }
+    let rover = Rover::new(params).map_err(|e| src.error(&scenario_key(e.field), e.reason))?;
+
+    let env_section = file.environment.clone().unwrap_or_default();
+    let mut environment = Environment::<f64>::paper(components.r);
+    if let Some(g) = env_section.g {
+        environment.g = g;
+    }
+    if let Some(w) = env_section.wind {
+        environment.wind = Vector3::from(w);
+    }
+    if let Some(v) = env_section.air_density {
+        environment.air_density = v;
+    }
+    if let Some(v) = env_section.drag_coefficient {
+        environment.drag_coefficient = v;
+    }
+    if let Some(v) = env_section.frontal_area {
+        environment.frontal_area = v;
+    }
+    environment
+        .validate()
+        .map_err(|e| src.error(&format!("environment.{}", e.field), e.reason))?;
+
+    let init = file.initial.clone().unwrap_or_default();
+    let [x, y] = init.contact_xy.unwrap_or([0.0, 0.0]);
+    let q_si = init.q_si.unwrap_or([0.0, 0.0, 0.0, 1.0]);
+    if !(Vector4::from(q_si).norm() > 0.0) {
+        return Err(src.error(
+            "initial.q_si",
+            "must be a non-zero quaternion (ε1, ε2, ε3, η)",
+        ));
+    }
+    let theta = init.theta.unwrap_or(0.0);
+    let initial = InitialState {
+        x,
+        y,
+        z_guess: 0.0,
+        q_si: Vector4::from(q_si),
+        q_ps: Vector2::new((theta / 2.0).sin(), (theta / 2.0).cos()),
+        omega_s: Vector3::from(init.omega_s.unwrap_or([0.0; 3])),
+        theta_dot: init.theta_dot.unwrap_or(0.0),
+    };
+
+    let int = file.integrator.clone().unwrap_or_default();
+    let method = match int.method.as_deref() {
+        None | Some("dopri5") => Method::Dopri5,
+        Some("rk4") => Method::Rk4,
+        Some(other) => {
+            return Err(src.error(
+                "integrator.method",
+                format!("unknown method `{other}`: expected `dopri5` or `rk4`"),
+            ))
+        }
+    };
+    let integrator = IntegratorSettings {
+        method,
+        rtol: positive("integrator.rtol", int.rtol.unwrap_or(1e-6))?,
+        atol: positive("integrator.atol", int.atol.unwrap_or(1e-6))?,
+        step: positive("integrator.step", int.step.unwrap_or(1e-3))?,
+        sample: positive("integrator.sample", int.sample.unwrap_or(0.05))?,
+        max_steps: match int.max_steps.unwrap_or(10_000_000) {
+            0 => return Err(src.error("integrator.max_steps", "must be positive")),
+            n => n,
+        },
+    };
+
+    let stop_section = file.stop.clone().unwrap_or_default();
+    if let Some([x0, x1, y0, y1]) = stop_section.region {
+        if !(x0 < x1 && y0 < y1) {
+            return Err(src.error(
+                "stop.region",
+                "expected [x_min, x_max, y_min, y_max] with min < max",
+            ));
+        }
+        if !(x0 <= x && x <= x1 && y0 <= y && y <= y1) {
+            return Err(src.error(
+                "stop.region",
+                "the initial contact point is outside the region",
+            ));
+        }
+    }
+    let stop = StopSettings {
+        at_rest_speed: non_negative(
+            "stop.at_rest_speed",
+            stop_section.at_rest_speed.unwrap_or(1e-3),
+        )?,
+        at_rest_hold: non_negative(
+            "stop.at_rest_hold",
+            stop_section.at_rest_hold.unwrap_or(2.0),
+        )?,
+        region: stop_section.region,
+    };
+
+    Ok(Resolved {
+        name: loaded.name.clone(),
+        surface,
+        surface_params,
+        duration,
+        components,
+        rover,
+        environment,
+        initial,
+        theta,
+        integrator,
+        stop,
+    })
+}
