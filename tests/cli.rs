@@ -1,0 +1,366 @@
+//! End-to-end tests of the `tumbleweed` program: every built-in scenario (shortened), scenario
+//! files with overrides, interpreted terrains, every kind of bad input (message and exit code),
+//! and outputs that are complete and parse.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A fresh directory under the system's temp dir, removed when dropped.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> TempDir {
+        let dir = std::env::temp_dir().join(format!("tumbleweed-cli-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        TempDir(dir)
+    }
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.path(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn tumbleweed(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tumbleweed"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[track_caller]
+fn assert_exit(out: &Output, code: i32) {
+    assert_eq!(
+        out.status.code(),
+        Some(code),
+        "exit code\n--- stdout\n{}\n--- stderr\n{}",
+        stdout(out),
+        stderr(out)
+    );
+}
+
+/// Reads trajectory.csv: the header and the rows as numbers.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(str::to_owned).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("number: {v}"))).collect())
+        .collect();
+    for row in &rows {
+        assert_eq!(row.len(), header.len(), "every row has every column");
+    }
+    (header, rows)
+}
+
+fn read_summary(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+fn column(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("column {name}"))
+}
+
+/// Checks what every successful run writes.
+fn check_outputs(dir: &Path, duration: f64, sample: f64, plots: bool) -> (Vec<String>, Vec<Vec<f64>>) {
+    let (header, rows) = read_csv(&dir.join("trajectory.csv"));
+    assert_eq!(header.first().map(String::as_str), Some("t"));
+    let expected_rows = (duration / sample).round() as usize + 1;
+    assert_eq!(rows.len(), expected_rows, "one row per sample from 0 to the end");
+    assert!(rows.iter().flatten().all(|v| v.is_finite()), "all values finite");
+    let t = column(&header, "t");
+    assert_eq!(rows[0][t], 0.0);
+    assert!((rows.last().unwrap()[t] - duration).abs() < 1e-9);
+    let summary = read_summary(dir);
+    for key in [
+        "scenario", "parameters", "final_state", "distance", "time_to_rest", "max_abs_roll_deg",
+        "swing_range_deg", "harvested_energy", "min_normal_force", "max_mu_req",
+        "max_constraint_residuals", "energy_balance_residual", "steps", "wall_time_s", "error",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json has `{key}`: {summary:#}");
+    }
+    assert!(summary["error"].is_null());
+    if plots {
+        for name in ["trajectory_3d", "side_view", "attitude", "energy", "contact"] {
+            let png = std::fs::read(dir.join(format!("{name}.png"))).unwrap();
+            assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png is a PNG");
+            let svg = std::fs::read_to_string(dir.join(format!("{name}.svg"))).unwrap();
+            assert!(svg.contains("<svg"), "{name}.svg is an SVG");
+        }
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "no temporary files left: {leftovers:?}");
+    (header, rows)
+}
+
+#[test]
+fn scenarios_lists_the_builtins() {
+    let out = tumbleweed(&["scenarios"]);
+    assert_exit(&out, 0);
+    for name in ["crater", "wavefield", "wavefield-no-annulus", "incline"] {
+        assert!(stdout(&out).lines().any(|l| l.starts_with(name)), "{name} listed");
+    }
+}
+
+#[test]
+fn every_builtin_scenario_runs_shortened_and_writes_complete_outputs() {
+    let tmp = TempDir::new("builtins");
+    for name in ["crater", "wavefield", "wavefield-no-annulus", "incline"] {
+        let dir = tmp.path(name);
+        let plots = name == "crater";
+        let mut args = vec!["simulate", name, "--duration", "2", "--quiet", "--out"];
+        let dir_text = dir.to_string_lossy().into_owned();
+        args.push(&dir_text);
+        if !plots {
+            args.push("--no-plots");
+        }
+        let out = tumbleweed(&args);
+        assert_exit(&out, 0);
+        check_outputs(&dir, 2.0, 0.05, plots);
+        let summary = read_summary(&dir);
+        assert_eq!(summary["scenario"], name);
+    }
+}
+
+#[test]
+fn crater_rolls_in_along_the_papers_initial_direction() {
+    let tmp = TempDir::new("crater-direction");
+    let dir = tmp.path("out");
+    let out = tumbleweed(&[
+        "simulate", "crater", "--duration", "3", "--quiet", "--no-plots", "--out", dir.to_str().unwrap(),
+    ]);
+    assert_exit(&out, 0);
+    let (header, rows) = check_outputs(&dir, 3.0, 0.05, false);
+    let (x, y) = (column(&header, "rs_x"), column(&header, "rs_y"));
+    let first = &rows[0];
+    let last = rows.last().unwrap();
+    // ω_s = 7 e2 about s2 = e_y: the centre moves along +x at ≈ 7 m/s at first.
+    assert!(last[x] - first[x] > 10.0, "moved along +x: {} → {}", first[x], last[x]);
+    assert!((first[y] - 40.0).abs() < 1e-9);
+}
+
+#[test]
+fn scenario_file_with_overrides_and_cli_options() {
+    let tmp = TempDir::new("overrides");
+    let scenario = tmp.write(
+        "hill.toml",
+        r#"
+name = "my-hill"
+surface = "crater"
+duration = 5.0
+
+[rover]
+m_payload = 6.0
+
+[initial]
+contact_xy = [-45.0, 0.0]
+omega_s = [0.0, 2.0, 0.0]
+
+[integrator]
+sample = 0.1
+"#,
+    );
+    let dir = tmp.path("out");
+    let out = tumbleweed(&[
+        "simulate",
+        scenario.to_str().unwrap(),
+        "--set",
+        "rover.m_payload=8",
+        "--set",
+        "environment.wind=[0, 3, 0]",
+        "--duration",
+        "1.5",
+        "--sample",
+        "0.25",
+        "--rtol",
+        "1e-8",
+        "--quiet",
+        "--no-plots",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_exit(&out, 0);
+    check_outputs(&dir, 1.5, 0.25, false);
+    let summary = read_summary(&dir);
+    assert_eq!(summary["scenario"], "my-hill");
+    let p = &summary["parameters"];
+    assert_eq!(p["components"]["m_pa"], 8.0, "{p:#}");
+    assert_eq!(p["environment"]["wind"], serde_json::json!([0.0, 3.0, 0.0]));
+    assert_eq!(p["integrator"]["rtol"], 1e-8);
+    assert_eq!(p["duration"], 1.5);
+}
+
+#[test]
+fn interpreted_surf_terrain_runs() {
+    let tmp = TempDir::new("interpreted");
+    let surf = tmp.write(
+        "ramp.surf",
+        "/// A gentle ramp that flattens out.\nsurface Ramp {\n    param drop = 2;\n    f = z + drop * tanh(x / 20);\n}\n",
+    );
+    let dir = tmp.path("out");
+    let spec = format!("{}:Ramp", surf.display());
+    let out = tumbleweed(&[
+        "simulate", "incline", "--surface", &spec, "--duration", "2", "--quiet", "--no-plots",
+        "--set", "surface.params.drop=3", "--out", dir.to_str().unwrap(),
+    ]);
+    // The incline scenario sets `slope`, which Ramp does not have: a clear error.
+    assert_exit(&out, 1);
+    assert!(stderr(&out).contains("slope"), "{}", stderr(&out));
+
+    let scenario = tmp.write(
+        "ramp.toml",
+        &format!("surface = {:?}\nduration = 2.0\n[initial]\ncontact_xy = [-10.0, 0.0]\n", surf.display().to_string()),
+    );
+    let out = tumbleweed(&[
+        "simulate", scenario.to_str().unwrap(), "--set", "surface.params.drop=3", "--quiet",
+        "--no-plots", "--out", dir.to_str().unwrap(),
+    ]);
+    assert_exit(&out, 0);
+    let (header, rows) = check_outputs(&dir, 2.0, 0.05, false);
+    let x = column(&header, "rs_x");
+    assert!(rows.last().unwrap()[x] > rows[0][x], "rolls down the ramp towards +x");
+    let summary = read_summary(&dir);
+    assert_eq!(summary["parameters"]["surface"]["params"]["drop"], 3.0);
+    assert_eq!(summary["parameters"]["surface"]["evaluation"], "interpreted");
+}
+
+#[test]
+fn bad_scenario_inputs_are_clear_errors_with_exit_code_1() {
+    let tmp = TempDir::new("bad");
+    let cases: Vec<(&str, String, Vec<&str>, &[&str])> = vec![
+        ("unknown key", "surface = \"crater\"\n[rover]\nm_paylod = 3\n".into(), vec![], &["bad.toml:3", "m_paylod"]),
+        ("wrong type", "surface = \"crater\"\n[initial]\n\nomega_s = 7\n".into(), vec![], &["bad.toml:4"]),
+        ("bad value", "surface = \"crater\"\n[rover]\nradius = -1\n".into(), vec![], &["bad.toml:3", "rover.radius", "positive"]),
+        ("unknown surface", "surface = \"moon\"\n".into(), vec![], &["moon", "crater"]),
+        ("bad override", "surface = \"crater\"\n".into(), vec!["--set", "rover.m_payload=heavy"], &["--set rover.m_payload=heavy"]),
+        ("bad set syntax", "surface = \"crater\"\n".into(), vec!["--set", "novalue"], &["KEY=VALUE"]),
+        ("nan", "surface = \"crater\"\n[environment]\ng = nan\n".into(), vec![], &["bad.toml:3", "environment.g", "finite"]),
+        ("negative duration", "surface = \"crater\"\n".into(), vec!["--duration", "-1"], &["--duration", "positive"]),
+    ];
+    for (what, text, extra, expected) in cases {
+        let scenario = tmp.write("bad.toml", &text);
+        let dir = tmp.path("out");
+        let mut args = vec!["simulate", scenario.to_str().unwrap(), "--quiet", "--out", dir.to_str().unwrap()];
+        args.extend(extra);
+        let out = tumbleweed(&args);
+        assert_exit(&out, 1);
+        let err = stderr(&out);
+        for e in expected {
+            assert!(err.contains(e), "{what}: message should contain {e:?}: {err}");
+        }
+        assert!(!dir.join("trajectory.csv").exists(), "{what}: nothing simulated");
+    }
+    let out = tumbleweed(&["simulate", "no/such/file.toml", "--quiet"]);
+    assert_exit(&out, 1);
+    assert!(stderr(&out).contains("no/such/file.toml"));
+}
+
+#[test]
+fn bad_usage_is_exit_code_2() {
+    assert_exit(&tumbleweed(&["simulate"]), 2);
+    assert_exit(&tumbleweed(&["simulate", "crater", "--no-such-flag"]), 2);
+    assert_exit(&tumbleweed(&["frobnicate"]), 2);
+    let help = tumbleweed(&["simulate", "--help"]);
+    assert_exit(&help, 0);
+    assert!(stdout(&help).contains("--duration"));
+    for sub in [&["surface", "eval", "--help"][..], &["surface", "check", "--help"], &["scenarios", "--help"]] {
+        assert_exit(&tumbleweed(sub), 0);
+    }
+}
+
+#[test]
+fn surface_commands_check_eval_and_emit() {
+    let out = tumbleweed(&["surface", "check", "surfaces/crater.surf"]);
+    assert_exit(&out, 0);
+
+    let out = tumbleweed(&["surface", "eval", "surfaces/crater.surf", "--at", "-40,40,0", "--json"]);
+    assert_exit(&out, 0);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    // f = z + exp(1.5 (1 − (x/30)² − (y/30)²)) at (−40, 40, 0).
+    let u: f64 = 1.5 * (1.0 - 2.0 * (40.0f64 / 30.0).powi(2));
+    assert!((v["f"].as_f64().unwrap() - u.exp()).abs() < 1e-14);
+    let fx = u.exp() * 1.5 * (-2.0 * -40.0 / 900.0);
+    assert!((v["grad"][0].as_f64().unwrap() - fx).abs() < 1e-14);
+    assert_eq!(v["grad"][2], 1.0);
+    assert_eq!(v["hessian"].as_array().unwrap().len(), 3);
+
+    let out = tumbleweed(&["surface", "eval", "surfaces/crater.surf", "--at", "0,0,0", "--set", "depth=0", "--json"]);
+    assert_exit(&out, 0);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(v["f"], 1.0, "exp(0) with depth = 0");
+
+    let out = tumbleweed(&["surface", "eval", "surfaces/crater.surf", "--at", "0,0", "--json"]);
+    assert_exit(&out, 1);
+    assert!(stderr(&out).contains("X,Y,Z"));
+    let out = tumbleweed(&["surface", "eval", "surfaces/crater.surf", "--at", "0,0,0", "--set", "dept=1"]);
+    assert_exit(&out, 1);
+    assert!(stderr(&out).contains("depth"), "lists the parameters: {}", stderr(&out));
+
+    let out = tumbleweed(&["surface", "emit", "surfaces/crater.surf"]);
+    assert_exit(&out, 0);
+    assert!(stdout(&out).contains("impl"), "{}", stdout(&out));
+    assert!(stdout(&out).contains("Crater"));
+}
+
+#[test]
+fn surface_check_reports_every_error_with_file_line_and_column() {
+    let tmp = TempDir::new("surfcheck");
+    let surf = tmp.write(
+        "bad.surf",
+        "surface Bad {\n    param radius = 30;\n    f = z + exp(-(x / radus)^2) + abs(y);\n}\n",
+    );
+    let out = tumbleweed(&["surface", "check", surf.to_str().unwrap()]);
+    assert_exit(&out, 1);
+    let err = stderr(&out);
+    assert!(err.contains("bad.surf:3:"), "{err}");
+    assert!(err.contains("radius"), "did you mean: {err}");
+    assert!(err.contains("abs"), "second error reported too: {err}");
+}
+
+#[test]
+fn a_run_that_fails_keeps_what_it_sampled_and_says_why() {
+    let tmp = TempDir::new("fail");
+    // A hollow more curved than the sphere (curvature 2 > 1/r at the bottom): the run must stop
+    // with a clear error once the rover gets there, not integrate through it.
+    let surf = tmp.write("pit.surf", "surface Pit {\n    f = z - (x^2 + y^2);\n}\n");
+    let scenario = tmp.write(
+        "pit.toml",
+        &format!(
+            "surface = {:?}\nduration = 20.0\n[initial]\ncontact_xy = [1.5, 0.0]\n",
+            surf.display().to_string()
+        ),
+    );
+    let dir = tmp.path("out");
+    let out = tumbleweed(&["simulate", scenario.to_str().unwrap(), "--quiet", "--no-plots", "--out", dir.to_str().unwrap()]);
+    assert_exit(&out, 1);
+    let err = stderr(&out);
+    assert!(err.contains("curved"), "{err}");
+    let (_, rows) = read_csv(&dir.join("trajectory.csv"));
+    assert!(!rows.is_empty(), "the samples before the failure are kept");
+    let summary = read_summary(&dir);
+    assert!(summary["error"].as_str().unwrap().contains("curved"), "{summary:#}");
+}
