@@ -66,6 +66,17 @@ pub enum DynamicsError<T: RealField + Copy> {
         /// The threshold it fell below.
         threshold: T,
     },
+    /// The foot-point Newton of the projection did not converge (the surface folds back
+    /// within a sphere radius, or the state is far off the manifold).
+    #[error("projection onto the surface did not converge near ({x}, {y}, {z})")]
+    ProjectionFailed {
+        /// Last iterate x.
+        x: T,
+        /// Last iterate y.
+        y: T,
+        /// Last iterate z.
+        z: T,
+    },
     /// `M̂` lost positive definiteness (only with a non-finite state or absurd parameters).
     #[error("reduced mass matrix is not positive definite at ({x}, {y}, {z})")]
     MassMatrix {

@@ -5,9 +5,11 @@
 //! The crate is `#![no_std]` without the default `std` feature; enable `libm` then.
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod diagnostics;
 pub mod dynamics;
 pub mod environment;
 pub mod kinematics;
+pub mod projection;
 pub mod rover;
 pub mod state;
 pub mod surface;
@@ -15,6 +17,7 @@ pub mod surface;
 /// Re-exported so that generated surfaces and users name the same nalgebra.
 pub use nalgebra;
 
+pub use diagnostics::{Diagnostics, Residuals};
 pub use dynamics::{Dynamics, DynamicsError, Terms};
 pub use environment::Environment;
 pub use rover::{Components, ParamError, Rover, RoverParams};
