@@ -1,0 +1,285 @@
+//! Errors and warnings of the terrain compiler, with their position, rendered like rustc's:
+//!
+//! ```text
+//! error: unknown name `radus`
+//!  --> surfaces/crater.surf:4:28
+//!   |
+//! 4 |     f = z + exp(depth * (x / radus)^2);
+//!   |                              ^^^^^
+//!   = help: did you mean `radius`?
+//! ```
+//!
+//! Every stage pushes its diagnostics into one list (see [`Sink`]) and goes on, so all the
+//! mistakes of a file are reported together, not only the first.
+
+use std::fmt;
+
+use proc_macro2::Span;
+
+/// How bad a [`Diagnostic`] is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Severity {
+    /// The surface is compiled, but probably not what the author meant.
+    Warning,
+    /// Nothing is compiled.
+    Error,
+}
+
+impl fmt::Display for Severity {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Severity::Warning => "warning",
+            Severity::Error => "error",
+        })
+    }
+}
+
+/// One error or warning at one place of the source.
+#[derive(Clone, Debug)]
+pub struct Diagnostic {
+    pub severity: Severity,
+    /// What is wrong, and what was expected; one line, no trailing period.
+    pub message: String,
+    /// Where: the user's tokens (in the macro, the compiler points at them).
+    pub span: Span,
+    /// The file name given to [`crate::compile`].
+    pub file: String,
+    /// 1-based line of the span's start.
+    pub line: usize,
+    /// 1-based column (in characters) of the span's start.
+    pub column: usize,
+    /// Extra lines, each starting with `help:` or `note:`.
+    pub notes: Vec<String>,
+    /// The text of line `line`, for the snippet (empty when the source is not known, as in the
+    /// macro, where rustc prints the snippet itself).
+    pub source_line: String,
+    /// Number of characters the caret covers (at least 1).
+    pub width: usize,
+}
+
+impl Diagnostic {
+    /// A diagnostic at `span`, its line and column taken from the span (proc-macro2's
+    /// `span-locations`).
+    pub fn new(severity: Severity, span: Span, file: &str, message: impl Into<String>) -> Self {
+        let start = span.start();
+        let end = span.end();
+        let width = if end.line == start.line && end.column > start.column {
+            end.column - start.column
+        } else {
+            1
+        };
+        Diagnostic {
+            severity,
+            message: message.into(),
+            span,
+            file: file.to_owned(),
+            line: start.line,
+            column: start.column + 1,
+            notes: Vec::new(),
+            source_line: String::new(),
+            width,
+        }
+    }
+
+    /// An error at `span`.
+    pub fn error(span: Span, file: &str, message: impl Into<String>) -> Self {
+        Self::new(Severity::Error, span, file, message)
+    }
+
+    /// A warning at `span`.
+    pub fn warning(span: Span, file: &str, message: impl Into<String>) -> Self {
+        Self::new(Severity::Warning, span, file, message)
+    }
+
+    /// Adds a `help: …` line.
+    pub fn help(mut self, text: impl fmt::Display) -> Self {
+        self.notes.push(format!("help: {text}"));
+        self
+    }
+
+    /// Adds a `note: …` line.
+    pub fn note(mut self, text: impl fmt::Display) -> Self {
+        self.notes.push(format!("note: {text}"));
+        self
+    }
+
+    /// Fills [`Diagnostic::source_line`] from the whole source text.
+    pub fn with_source(mut self, source: &str) -> Self {
+        if self.line >= 1 {
+            if let Some(text) = source.lines().nth(self.line - 1) {
+                self.source_line = text.trim_end().to_owned();
+            }
+        }
+        self
+    }
+
+    /// The message and its notes as one text, for `compile_error!` (rustc adds the position
+    /// and the snippet itself).
+    pub fn message_with_notes(&self) -> String {
+        let mut text = self.message.clone();
+        for note in &self.notes {
+            text.push('\n');
+            text.push_str(note);
+        }
+        text
+    }
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "{}: {}", self.severity, self.message)?;
+        let gutter = self.line.to_string().len();
+        let pad = " ".repeat(gutter);
+        writeln!(f, "{pad}--> {}:{}:{}", self.file, self.line, self.column)?;
+        if !self.source_line.is_empty() {
+            writeln!(f, "{pad} |")?;
+            writeln!(f, "{} | {}", self.line, self.source_line)?;
+            // Tabs are kept so that the caret lines up with the text above it.
+            let lead: String = self
+                .source_line
+                .chars()
+                .take(self.column.saturating_sub(1))
+                .map(|c| if c == '\t' { '\t' } else { ' ' })
+                .collect();
+            writeln!(f, "{pad} | {lead}{}", "^".repeat(self.width.max(1)))?;
+        }
+        for note in &self.notes {
+            writeln!(f, "{pad} = {note}")?;
+        }
+        Ok(())
+    }
+}
+
+/// All the diagnostics of one compilation (at least one of them an error when returned as
+/// `Err`), in source order.
+#[derive(Clone, Debug, Default)]
+pub struct Diagnostics(pub Vec<Diagnostic>);
+
+impl Diagnostics {
+    /// Renders every diagnostic, taking the snippet lines from `source` where a diagnostic
+    /// does not carry its own, then a summary line (`error: could not compile …`).
+    pub fn render(&self, source: &str) -> String {
+        let mut out = String::new();
+        for d in &self.0 {
+            let d = if d.source_line.is_empty() {
+                d.clone().with_source(source)
+            } else {
+                d.clone()
+            };
+            out.push_str(&d.to_string());
+            out.push('\n');
+        }
+        out.push_str(&self.summary());
+        out
+    }
+
+    /// Number of errors (not counting warnings).
+    pub fn error_count(&self) -> usize {
+        self.0
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+            .count()
+    }
+
+    /// `error: could not compile `file` due to 2 previous errors`.
+    fn summary(&self) -> String {
+        let errors = self.error_count();
+        let file = self.0.first().map(|d| d.file.as_str()).unwrap_or("<input>");
+        let s = if errors == 1 { "" } else { "s" };
+        format!("error: could not compile `{file}` due to {errors} previous error{s}\n")
+    }
+}
+
+impl fmt::Display for Diagnostics {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for d in &self.0 {
+            writeln!(f, "{d}")?;
+        }
+        f.write_str(&self.summary())
+    }
+}
+
+impl std::error::Error for Diagnostics {}
+
+/// Where the stages of the compiler put their diagnostics (serde_derive's `Ctxt`): pushing
+/// never stops a stage, which recovers and goes on.
+#[derive(Debug)]
+pub(crate) struct Sink {
+    file: String,
+    source: Option<String>,
+    diagnostics: Vec<Diagnostic>,
+}
+
+impl Sink {
+    /// A sink for `file`; `source` (when known) fills the snippet lines.
+    pub(crate) fn new(file: &str, source: Option<&str>) -> Self {
+        Sink {
+            file: file.to_owned(),
+            source: source.map(str::to_owned),
+            diagnostics: Vec::new(),
+        }
+    }
+
+    /// The file name diagnostics are reported against.
+    pub(crate) fn file(&self) -> &str {
+        &self.file
+    }
+
+    /// An error at `span`; returns it so that the caller can add notes.
+    pub(crate) fn error(&mut self, span: Span, message: impl Into<String>) -> &mut Diagnostic {
+        let d = Diagnostic::error(span, &self.file, message);
+        self.push(d)
+    }
+
+    /// A warning at `span`.
+    pub(crate) fn warning(&mut self, span: Span, message: impl Into<String>) -> &mut Diagnostic {
+        let d = Diagnostic::warning(span, &self.file, message);
+        self.push(d)
+    }
+
+    /// Adds a diagnostic.
+    pub(crate) fn push(&mut self, d: Diagnostic) -> &mut Diagnostic {
+        let d = match &self.source {
+            Some(source) => d.with_source(source),
+            None => d,
+        };
+        self.diagnostics.push(d);
+        let last = self.diagnostics.len() - 1;
+        &mut self.diagnostics[last]
+    }
+
+    /// Whether an error (not a warning) was reported.
+    pub(crate) fn has_errors(&self) -> bool {
+        self.diagnostics
+            .iter()
+            .any(|d| d.severity == Severity::Error)
+    }
+
+    /// Ends the compilation: `Err` with everything if there is an error, else the warnings.
+    pub(crate) fn finish(mut self) -> Result<Vec<Diagnostic>, Diagnostics> {
+        // Stable sort: source order, and within one position the order of the stages.
+        self.diagnostics.sort_by_key(|d| (d.line, d.column));
+        if self.has_errors() {
+            Err(Diagnostics(self.diagnostics))
+        } else {
+            Ok(self.diagnostics)
+        }
+    }
+}
+
+/// Helpers to add notes to a `&mut Diagnostic` returned by [`Sink`].
+pub(crate) trait NoteExt {
+    fn add_help(&mut self, text: impl fmt::Display) -> &mut Self;
+    fn add_note(&mut self, text: impl fmt::Display) -> &mut Self;
+}
+
+impl NoteExt for Diagnostic {
+    fn add_help(&mut self, text: impl fmt::Display) -> &mut Self {
+        self.notes.push(format!("help: {text}"));
+        self
+    }
+    fn add_note(&mut self, text: impl fmt::Display) -> &mut Self {
+        self.notes.push(format!("note: {text}"));
+        self
+    }
+}
