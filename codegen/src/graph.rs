@@ -3,7 +3,13 @@
 //! elimination across f, ∇f and the Hessian — is free, and the node order is an emission order.
 //!
 //! The builder methods (`add`, `mul`, …) are the only way nodes get in; the simplifier hooks
-//! into them (see `simplify`), so every graph is kept simplified as it is built.
+//! into them (see [`crate::simplify`]), so every graph is kept simplified as it is built: the
+//! front end's lowering and the differentiation both get it. [`Graph::insert`] is the raw,
+//! unsimplified door (used by tests as the reference).
+//!
+//! Commutative operands are put in a canonical order — constants first, then by a structural
+//! hash that does not depend on ids — so `a + b` and `b + a` are one node, and a graph printed
+//! and parsed again (see [`crate::sexpr`]) is the same graph whatever order nodes were made in.
 
 use std::collections::HashMap;
 
@@ -138,6 +144,17 @@ pub enum Node {
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, Id>,
+    /// Per node: a structural hash (independent of ids) and the set of coordinates it depends on.
+    meta: Vec<Meta>,
+}
+
+/// What the graph remembers of each node besides the node itself.
+#[derive(Clone, Copy, Debug)]
+struct Meta {
+    /// A hash of the node's structure (its kind and its children's hashes), not of its ids.
+    hash: u64,
+    /// Bit `i` set when the node depends on coordinate `Var::ALL[i]`.
+    vars: u8,
 }
 
 impl Graph {
@@ -166,6 +183,29 @@ impl Graph {
         self.nodes.is_empty()
     }
 
+    /// The value of `id` if it is a constant.
+    pub fn as_const(&self, id: Id) -> Option<f64> {
+        match self.node(id) {
+            Node::Const(c) => Some(c.0),
+            _ => None,
+        }
+    }
+
+    /// Whether `id` is the constant `value`.
+    pub fn is_const(&self, id: Id, value: f64) -> bool {
+        self.as_const(id) == Some(value)
+    }
+
+    /// Whether the node `id` depends on the coordinate `var`.
+    pub fn depends_on(&self, id: Id, var: Var) -> bool {
+        self.meta[id.index()].vars & var_bit(var) != 0
+    }
+
+    /// The structural hash of `id`: equal for structurally equal nodes of different graphs.
+    pub fn structural_hash(&self, id: Id) -> u64 {
+        self.meta[id.index()].hash
+    }
+
     /// Inserts `node` as it is (no simplification), or returns the id it already has.
     /// Its children must already be in the graph.
     pub fn insert(&mut self, node: Node) -> Id {
@@ -174,13 +214,44 @@ impl Graph {
         }
         let id =
             Id(u32::try_from(self.nodes.len()).expect("expression graph exceeds u32::MAX nodes"));
+        let meta = self.meta_of(node);
         self.nodes.push(node);
+        self.meta.push(meta);
         self.index.insert(node, id);
         id
     }
 
-    /// The constant `value`.
+    fn meta_of(&self, node: Node) -> Meta {
+        let m = |id: Id| self.meta[id.index()];
+        let (tag, payload, kids): (u64, u64, [Option<Id>; 2]) = match node {
+            Node::Const(c) => (1, c.0.to_bits(), [None, None]),
+            Node::Var(v) => (2, v as u64, [None, None]),
+            Node::Param(i) => (3, u64::from(i), [None, None]),
+            Node::Add(a, b) => (4, 0, [Some(a), Some(b)]),
+            Node::Sub(a, b) => (5, 0, [Some(a), Some(b)]),
+            Node::Mul(a, b) => (6, 0, [Some(a), Some(b)]),
+            Node::Div(a, b) => (7, 0, [Some(a), Some(b)]),
+            Node::Neg(a) => (8, 0, [Some(a), None]),
+            Node::Powi(a, n) => (9, n as u32 as u64, [Some(a), None]),
+            Node::Powf(a, b) => (10, 0, [Some(a), Some(b)]),
+            Node::Call(f, a) => (11, f as u64, [Some(a), None]),
+        };
+        let mut hash = mix(tag.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ payload);
+        let mut vars = match node {
+            Node::Var(v) => var_bit(v),
+            _ => 0,
+        };
+        for kid in kids.into_iter().flatten() {
+            hash = mix(hash ^ m(kid).hash.rotate_left(17));
+            vars |= m(kid).vars;
+        }
+        Meta { hash, vars }
+    }
+
+    /// The constant `value`. `-0.0` is stored as `0.0` (they differ only in the sign of a zero,
+    /// which no surface depends on), so that there is one zero.
     pub fn constant(&mut self, value: f64) -> Id {
+        let value = if value == 0.0 { 0.0 } else { value };
         self.insert(Node::Const(Const(value)))
     }
 
@@ -194,43 +265,85 @@ impl Graph {
         self.insert(Node::Param(index))
     }
 
-    /// `a + b`.
+    /// `a + b`, simplified.
     pub fn add(&mut self, a: Id, b: Id) -> Id {
-        self.insert(Node::Add(a, b))
+        crate::simplify::add(self, a, b)
     }
 
-    /// `a - b`.
+    /// `a - b`, simplified.
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
-        self.insert(Node::Sub(a, b))
+        crate::simplify::sub(self, a, b)
     }
 
-    /// `a * b`.
+    /// `a * b`, simplified.
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
-        self.insert(Node::Mul(a, b))
+        crate::simplify::mul(self, a, b)
     }
 
-    /// `a / b`.
+    /// `a / b`, simplified.
     pub fn div(&mut self, a: Id, b: Id) -> Id {
-        self.insert(Node::Div(a, b))
+        crate::simplify::div(self, a, b)
     }
 
-    /// `-a`.
+    /// `-a`, simplified.
     pub fn neg(&mut self, a: Id) -> Id {
-        self.insert(Node::Neg(a))
+        crate::simplify::neg(self, a)
     }
 
-    /// `a^n`, `n` an integer.
+    /// `a^n`, `n` an integer, simplified.
     pub fn powi(&mut self, a: Id, n: i32) -> Id {
-        self.insert(Node::Powi(a, n))
+        crate::simplify::powi(self, a, n)
     }
 
-    /// `a^b`.
+    /// `a^b`, simplified (an integer constant `b` gives [`Graph::powi`]).
     pub fn powf(&mut self, a: Id, b: Id) -> Id {
-        self.insert(Node::Powf(a, b))
+        crate::simplify::powf(self, a, b)
     }
 
-    /// `func(a)`.
+    /// `func(a)`, simplified.
     pub fn call(&mut self, func: Func, a: Id) -> Id {
-        self.insert(Node::Call(func, a))
+        crate::simplify::call(self, func, a)
     }
+
+    /// The ids `roots` depend on (themselves included), ascending: children before parents.
+    pub fn cone(&self, roots: &[Id]) -> Vec<Id> {
+        let mut seen = vec![false; self.len()];
+        let mut stack: Vec<Id> = roots.to_vec();
+        while let Some(id) = stack.pop() {
+            if std::mem::replace(&mut seen[id.index()], true) {
+                continue;
+            }
+            stack.extend(self.node(id).children());
+        }
+        (0..self.len())
+            .filter(|&i| seen[i])
+            .map(|i| Id(i as u32))
+            .collect()
+    }
+}
+
+impl Node {
+    /// The node's children, in order (at most two).
+    pub fn children(self) -> impl Iterator<Item = Id> {
+        let (a, b) = match self {
+            Node::Const(_) | Node::Var(_) | Node::Param(_) => (None, None),
+            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) | Node::Div(a, b) => {
+                (Some(a), Some(b))
+            }
+            Node::Powf(a, b) => (Some(a), Some(b)),
+            Node::Neg(a) | Node::Powi(a, _) | Node::Call(_, a) => (Some(a), None),
+        };
+        a.into_iter().chain(b)
+    }
+}
+
+fn var_bit(var: Var) -> u8 {
+    1 << (var as u8)
+}
+
+/// A 64-bit finaliser (splitmix64): deterministic across runs, unlike `RandomState`.
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
 }
