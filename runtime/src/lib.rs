@@ -8,9 +8,11 @@
 pub mod diagnostics;
 pub mod dynamics;
 pub mod environment;
+pub mod integrate;
 pub mod kinematics;
 pub mod projection;
 pub mod rover;
+pub mod simulation;
 pub mod state;
 pub mod surface;
 
@@ -21,5 +23,8 @@ pub use diagnostics::{Diagnostics, Residuals};
 pub use dynamics::{Dynamics, DynamicsError, Terms};
 pub use environment::Environment;
 pub use rover::{Components, ParamError, Rover, RoverParams};
+pub use simulation::{
+    Finish, Progress, Region, RestCriterion, RoverSystem, SimError, Simulation, SimulationOptions,
+};
 pub use state::{InitialState, State, StateError, STATE_LEN};
 pub use surface::{Surface, SurfaceEval, SurfaceParams};

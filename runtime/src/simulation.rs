@@ -1,0 +1,526 @@
+//! Running a rover: the rover as an [`OdeSystem`] (right-hand side of Eq. 28 and projection
+//! after every accepted step), the built-in events, and [`Simulation`], which drives the
+//! Dormand–Prince integrator and turns its outcomes into the rover's terms.
+//!
+//! Built-in events (each optional):
+//! - **lost contact**: the normal force `N = F_c·n` falls through zero. The rover would leave
+//!   the ground and the model no longer holds, so the run stops with
+//!   [`SimError::LostContact`] giving the time and where.
+//! - **at rest**: the centre's speed `‖ṙ_s‖` stays below a threshold for a hold time. Two
+//!   event functions: `‖ṙ_s‖ − v_rest` (both directions, arms and disarms a timer) and
+//!   `t − t_below − hold` (terminal, while armed).
+//! - **left the region**: the centre leaves an `x`–`y` box (`min` of the four signed
+//!   distances falls through zero).
+//!
+//! Nothing allocates after [`Simulation::new`].
+
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
+
+use nalgebra::{RealField, SVector, Vector3};
+
+use crate::diagnostics::Residuals;
+use crate::dynamics::{Dynamics, DynamicsError};
+use crate::integrate::{
+    Crossing, Direction, Dopri5, EventHit, EventSet, EventSpec, IntegrationError, OdeSystem,
+    Options, Stats, StopReason,
+};
+use crate::kinematics::lit;
+use crate::projection::project;
+use crate::state::{State, STATE_LEN};
+use crate::surface::Surface;
+
+/// Number of built-in event functions.
+pub const EVENT_COUNT: usize = 4;
+const LOST_CONTACT: usize = 0;
+const SPEED: usize = 1;
+const HOLD: usize = 2;
+const REGION: usize = 3;
+
+/// "At rest": speed below `speed` (m/s) for `hold` seconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RestCriterion<T> {
+    /// Speed threshold of the centre (m/s).
+    pub speed: T,
+    /// How long the speed must stay below it (s).
+    pub hold: T,
+}
+
+/// An axis-aligned box in `x`, `y` that the sphere centre must stay in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Region<T> {
+    /// Smallest x.
+    pub x_min: T,
+    /// Largest x.
+    pub x_max: T,
+    /// Smallest y.
+    pub y_min: T,
+    /// Largest y.
+    pub y_max: T,
+}
+
+/// How a run is integrated and when it stops.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimulationOptions<T: RealField + Copy> {
+    /// Relative tolerance of Dormand–Prince (every component).
+    pub rtol: T,
+    /// Absolute tolerance (every component).
+    pub atol: T,
+    /// End time (s), from `t = 0`.
+    pub t_end: T,
+    /// Largest step (s); `None`: unlimited.
+    pub max_step: Option<T>,
+    /// Largest number of step attempts.
+    pub max_steps: usize,
+    /// Project onto the constraints after accepted steps (SPEC 5); on by default.
+    pub projection: bool,
+    /// Project only when a residual exceeds this (default `atol / 10`): below it the state
+    /// is left bit-for-bit unchanged and the integrator keeps its FSAL stage.
+    pub projection_tolerance: T,
+    /// Stop when the rover has come to rest.
+    pub rest: Option<RestCriterion<T>>,
+    /// Stop when the centre leaves this box.
+    pub region: Option<Region<T>>,
+    /// Stop with [`SimError::LostContact`] when the normal force reaches zero (costs one more
+    /// right-hand side per step); on by default.
+    pub lost_contact: bool,
+}
+
+impl<T: RealField + Copy> SimulationOptions<T> {
+    /// `rtol`, `atol`, `t_end`; projection and the lost-contact check on, no rest or region
+    /// criterion, at most 10⁶ step attempts.
+    pub fn new(rtol: T, atol: T, t_end: T) -> Self {
+        SimulationOptions {
+            rtol,
+            atol,
+            t_end,
+            max_step: None,
+            max_steps: 1_000_000,
+            projection: true,
+            projection_tolerance: atol * lit(0.1),
+            rest: None,
+            region: None,
+            lost_contact: true,
+        }
+    }
+}
+
+/// How a run ended normally.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Finish<T: RealField + Copy> {
+    /// `t_end` was reached.
+    ReachedEnd {
+        /// The end time.
+        t: T,
+    },
+    /// The rover came to rest (speed below the threshold since `t − hold`).
+    AtRest {
+        /// The time the hold elapsed.
+        t: T,
+    },
+    /// The centre left the region.
+    LeftRegion {
+        /// When.
+        t: T,
+        /// Where the centre crossed the boundary.
+        r_s: Vector3<T>,
+    },
+}
+
+/// What [`Simulation::step`] did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Progress<T: RealField + Copy> {
+    /// One accepted step, now at `t`.
+    Stepped {
+        /// The new time.
+        t: T,
+    },
+    /// The run is over.
+    Finished(Finish<T>),
+}
+
+/// Why a run failed. Every variant carries the time and the state where it happened.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum SimError<T: RealField + Copy> {
+    /// The normal force reached zero: the rover would leave the ground.
+    #[error("lost contact at t = {t}: the normal force reached zero with the contact point at ({x}, {y}, {z})")]
+    LostContact {
+        /// Time of the event.
+        t: T,
+        /// Contact point x.
+        x: T,
+        /// Contact point y.
+        y: T,
+        /// Contact point z.
+        z: T,
+        /// The state at the event.
+        state: State<T>,
+    },
+    /// The model failed: vanishing `∇f`, surface too curved, projection failure.
+    #[error("at t = {t}: {source}")]
+    Dynamics {
+        /// Time.
+        t: T,
+        /// State.
+        state: State<T>,
+        /// What failed.
+        #[source]
+        source: DynamicsError<T>,
+    },
+    /// The step size underflowed.
+    #[error("step size underflow at t = {t} (h = {h})")]
+    StepSizeTooSmall {
+        /// Time.
+        t: T,
+        /// The step size.
+        h: T,
+        /// State.
+        state: State<T>,
+    },
+    /// A state or derivative became NaN or infinite.
+    #[error("non-finite state or derivative at t = {t}")]
+    NonFinite {
+        /// Time of the last finite state.
+        t: T,
+        /// The last finite state.
+        state: State<T>,
+    },
+    /// The step limit was reached.
+    #[error("too many steps ({max_steps}) at t = {t}")]
+    TooManySteps {
+        /// Time.
+        t: T,
+        /// The limit.
+        max_steps: usize,
+        /// State.
+        state: State<T>,
+    },
+    /// An option is out of range.
+    #[error("invalid option `{field}`: {reason}")]
+    InvalidInput {
+        /// The option.
+        field: &'static str,
+        /// What is wrong.
+        reason: &'static str,
+    },
+}
+
+impl<T: RealField + Copy> SimError<T> {
+    fn from_integration(e: IntegrationError<T, DynamicsError<T>, STATE_LEN>) -> Self {
+        match e {
+            IntegrationError::StepSizeTooSmall { t, h, y } => SimError::StepSizeTooSmall {
+                t,
+                h,
+                state: State(y),
+            },
+            IntegrationError::NonFinite { t, y, .. } => SimError::NonFinite { t, state: State(y) },
+            IntegrationError::TooManySteps { t, max_steps, y } => SimError::TooManySteps {
+                t,
+                max_steps,
+                state: State(y),
+            },
+            IntegrationError::System { t, y, source } => SimError::Dynamics {
+                t,
+                state: State(y),
+                source,
+            },
+            IntegrationError::InvalidInput { field, reason } => {
+                SimError::InvalidInput { field, reason }
+            }
+        }
+    }
+}
+
+/// The rover as an ODE system: Eq. 28 and, after each accepted step, the projection of
+/// [`crate::projection`]; records the largest residuals seen before projection.
+#[derive(Clone, Copy, Debug)]
+pub struct RoverSystem<T: RealField + Copy, S> {
+    dynamics: Dynamics<T, S>,
+    projection: bool,
+    projection_tolerance: T,
+    max_residuals: Residuals<T>,
+    projections: usize,
+}
+
+impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
+    /// `dynamics` with projection on when `projection` (above `tolerance`).
+    pub fn new(dynamics: Dynamics<T, S>, projection: bool, tolerance: T) -> Self {
+        RoverSystem {
+            dynamics,
+            projection,
+            projection_tolerance: tolerance,
+            max_residuals: Residuals {
+                quaternion: T::zero(),
+                surface: T::zero(),
+                offset: T::zero(),
+            },
+            projections: 0,
+        }
+    }
+    /// The model.
+    pub fn dynamics(&self) -> &Dynamics<T, S> {
+        &self.dynamics
+    }
+    /// The largest constraint residuals after any accepted step (before its projection).
+    pub fn max_residuals(&self) -> Residuals<T> {
+        self.max_residuals
+    }
+    /// How many accepted steps were followed by a projection.
+    pub fn projections(&self) -> usize {
+        self.projections
+    }
+}
+
+impl<T: RealField + Copy, S: Surface<T>> OdeSystem<T, STATE_LEN> for RoverSystem<T, S> {
+    type Error = DynamicsError<T>;
+
+    #[inline]
+    fn rhs(
+        &mut self,
+        _t: T,
+        y: &SVector<T, STATE_LEN>,
+        dydt: &mut SVector<T, STATE_LEN>,
+    ) -> Result<(), Self::Error> {
+        self.dynamics.rhs(y, dydt)
+    }
+
+    fn after_step(&mut self, _t: T, y: &mut SVector<T, STATE_LEN>) -> Result<(), Self::Error> {
+        let r = self.dynamics.rover().params().r;
+        let tol = if self.projection {
+            self.projection_tolerance
+        } else {
+            // Only measure: an infinite tolerance never projects.
+            T::max_value().unwrap_or_else(|| lit(f64::MAX))
+        };
+        let before = *y;
+        let res = project(self.dynamics.surface(), r, y, tol)?;
+        if *y != before {
+            self.projections += 1;
+        }
+        self.max_residuals = self.max_residuals.max(&res);
+        Ok(())
+    }
+}
+
+/// The built-in event functions (module documentation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoverEvents<T: RealField + Copy> {
+    lost_contact: bool,
+    rest: Option<RestCriterion<T>>,
+    region: Option<Region<T>>,
+    below_since: Option<T>,
+}
+
+impl<T: RealField + Copy, S: Surface<T>> EventSet<T, RoverSystem<T, S>, STATE_LEN, EVENT_COUNT>
+    for RoverEvents<T>
+{
+    fn spec(&self, index: usize) -> EventSpec {
+        match index {
+            LOST_CONTACT => EventSpec::terminal(Direction::Falling),
+            SPEED => EventSpec::report(Direction::Either),
+            HOLD => EventSpec::terminal(Direction::Rising),
+            _ => EventSpec::terminal(Direction::Falling),
+        }
+    }
+
+    fn value(
+        &mut self,
+        system: &RoverSystem<T, S>,
+        index: usize,
+        t: T,
+        y: &SVector<T, STATE_LEN>,
+    ) -> Result<T, DynamicsError<T>> {
+        let one = T::one();
+        match index {
+            LOST_CONTACT if self.lost_contact => system.dynamics.normal_force(y),
+            SPEED => match self.rest {
+                Some(rest) => Ok(speed(&system.dynamics, y)? - rest.speed),
+                None => Ok(one),
+            },
+            HOLD => match (self.rest, self.below_since) {
+                (Some(rest), Some(t0)) => Ok(t - t0 - rest.hold),
+                (Some(rest), None) => Ok(-rest.hold - one),
+                _ => Ok(-one),
+            },
+            REGION => match self.region {
+                Some(b) => {
+                    let (x, yy) = (y[0], y[1]);
+                    Ok((x - b.x_min)
+                        .min(b.x_max - x)
+                        .min(yy - b.y_min)
+                        .min(b.y_max - yy))
+                }
+                None => Ok(one),
+            },
+            _ => Ok(one),
+        }
+    }
+
+    fn on_event(&mut self, hit: &EventHit<T, STATE_LEN>) {
+        if hit.index == SPEED {
+            self.below_since = match hit.crossing {
+                Crossing::Falling => Some(hit.t),
+                Crossing::Rising => None,
+            };
+        }
+    }
+}
+
+/// `‖ṙ_s‖ = r ‖n × C_siᵀ ω_s‖` (one surface evaluation, no dynamics).
+fn speed<T: RealField + Copy, S: Surface<T>>(
+    dynamics: &Dynamics<T, S>,
+    y: &SVector<T, STATE_LEN>,
+) -> Result<T, DynamicsError<T>> {
+    let s = State(*y);
+    let r_w = s.r_w();
+    let g = dynamics.surface().eval(&r_w).grad;
+    let gn = g.norm();
+    if !(gn > T::zero()) {
+        return Err(DynamicsError::VanishingGradient {
+            x: r_w.x,
+            y: r_w.y,
+            z: r_w.z,
+        });
+    }
+    let c_si = crate::kinematics::dcm(&s.q_si());
+    Ok((g / gn).cross(&c_si.tr_mul(&s.omega_s())).norm() * dynamics.rover().params().r)
+}
+
+/// A run of a rover on a surface: Dormand–Prince 5(4) with the built-in events.
+#[derive(Clone, Debug)]
+pub struct Simulation<T: RealField + Copy, S: Surface<T>> {
+    solver: Dopri5<T, RoverSystem<T, S>, STATE_LEN, RoverEvents<T>, EVENT_COUNT>,
+}
+
+impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
+    /// Starts at `t = 0` from `initial` (evaluates the right-hand side there).
+    pub fn new(
+        dynamics: Dynamics<T, S>,
+        initial: State<T>,
+        options: &SimulationOptions<T>,
+    ) -> Result<Self, SimError<T>> {
+        let mut opts = Options::new(options.rtol, options.atol).with_max_steps(options.max_steps);
+        if let Some(h) = options.max_step {
+            opts = opts.with_h_max(h);
+        }
+        if !(options.projection_tolerance > T::zero()) {
+            return Err(SimError::InvalidInput {
+                field: "projection_tolerance",
+                reason: "must be > 0",
+            });
+        }
+        if let Some(rest) = options.rest {
+            if !(rest.speed > T::zero() && rest.hold >= T::zero()) {
+                return Err(SimError::InvalidInput {
+                    field: "rest",
+                    reason: "speed must be > 0 and hold >= 0",
+                });
+            }
+        }
+        let system = RoverSystem::new(dynamics, options.projection, options.projection_tolerance);
+        let events = RoverEvents {
+            lost_contact: options.lost_contact,
+            rest: options.rest,
+            region: options.region,
+            below_since: None,
+        };
+        let solver = Dopri5::with_events(system, events, T::zero(), initial.0, options.t_end, opts)
+            .map_err(SimError::from_integration)?;
+        Ok(Simulation { solver })
+    }
+
+    /// Takes one accepted step (never allocates).
+    pub fn step(&mut self) -> Result<Progress<T>, SimError<T>> {
+        loop {
+            let reason = self.solver.step().map_err(SimError::from_integration)?;
+            match self.interpret(reason)? {
+                Some(p) => return Ok(p),
+                None => continue,
+            }
+        }
+    }
+
+    /// Runs to the end, calling `on_sample(t, state)` every `dt` seconds from the current
+    /// time (through the dense output; the steps are not changed), and at the end.
+    pub fn run(
+        &mut self,
+        dt: T,
+        mut on_sample: impl FnMut(T, &State<T>),
+    ) -> Result<Finish<T>, SimError<T>> {
+        let reason = self
+            .solver
+            .solve_sampled(dt, |t, y| on_sample(t, &State(*y)))
+            .map_err(SimError::from_integration)?;
+        match self.interpret(reason)? {
+            Some(Progress::Finished(f)) => Ok(f),
+            // `solve_sampled` only returns when the run is over.
+            _ => Ok(Finish::ReachedEnd { t: self.solver.t() }),
+        }
+    }
+
+    /// Runs to the end without sampling.
+    pub fn run_to_end(&mut self) -> Result<Finish<T>, SimError<T>> {
+        loop {
+            if let Progress::Finished(f) = self.step()? {
+                return Ok(f);
+            }
+        }
+    }
+
+    fn interpret(
+        &mut self,
+        reason: StopReason<T, STATE_LEN>,
+    ) -> Result<Option<Progress<T>>, SimError<T>> {
+        Ok(match reason {
+            StopReason::Stepped { t } => Some(Progress::Stepped { t }),
+            StopReason::ReachedEnd { t } => Some(Progress::Finished(Finish::ReachedEnd { t })),
+            StopReason::Event(_) => None,
+            StopReason::TerminalEvent(hit) => match hit.index {
+                LOST_CONTACT => {
+                    let s = State(hit.y);
+                    let r_w = s.r_w();
+                    return Err(SimError::LostContact {
+                        t: hit.t,
+                        x: r_w.x,
+                        y: r_w.y,
+                        z: r_w.z,
+                        state: s,
+                    });
+                }
+                HOLD => Some(Progress::Finished(Finish::AtRest { t: hit.t })),
+                _ => Some(Progress::Finished(Finish::LeftRegion {
+                    t: hit.t,
+                    r_s: State(hit.y).r_s(),
+                })),
+            },
+        })
+    }
+
+    /// Current time.
+    pub fn t(&self) -> T {
+        self.solver.t()
+    }
+    /// Current state.
+    pub fn state(&self) -> State<T> {
+        State(*self.solver.y())
+    }
+    /// The model.
+    pub fn dynamics(&self) -> &Dynamics<T, S> {
+        self.solver.system().dynamics()
+    }
+    /// Integrator statistics (evaluations, accepted and rejected steps).
+    pub fn stats(&self) -> &Stats {
+        self.solver.stats()
+    }
+    /// Largest constraint residuals seen after accepted steps, before projection.
+    pub fn max_residuals(&self) -> Residuals<T> {
+        self.solver.system().max_residuals()
+    }
+    /// Number of accepted steps that were followed by a projection.
+    pub fn projections(&self) -> usize {
+        self.solver.system().projections()
+    }
+    /// The state at `t` inside the last accepted step (dense output).
+    pub fn interpolate(&mut self, t: T) -> Option<State<T>> {
+        self.solver.interpolate(t).map(State)
+    }
+}
