@@ -1,0 +1,753 @@
+//! The adaptive Dormand–Prince 5(4) integrator with dense output and events.
+
+use nalgebra::{RealField, SVector};
+
+use super::controller::PiController;
+use super::dense::DenseStep;
+use super::error::IntegrationError;
+use super::events::{crossing, locate, Crossing, EventAction, EventHit, EventSet, NoEvents};
+use super::options::{Options, Stats};
+use super::sampling::Sampler;
+use super::system::OdeSystem;
+use super::tableau::Coefficients;
+
+/// The error type of an integrator over system `S`.
+pub type ErrorFor<T, S, const N: usize> = IntegrationError<T, <S as OdeSystem<T, N>>::Error, N>;
+
+/// Why [`Dopri5::step`] returned.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StopReason<T, const N: usize> {
+    /// A step was accepted; the integrator is at `t` (its state is [`Dopri5::y`]).
+    Stepped {
+        /// The new time.
+        t: T,
+    },
+    /// A non-terminal event inside the last accepted step (reported before that step's
+    /// `Stepped`/`ReachedEnd`); integration continues with the next call.
+    Event(EventHit<T, N>),
+    /// A terminal event: the integrator stopped at the event (`Dopri5::t() == hit.t`).
+    TerminalEvent(EventHit<T, N>),
+    /// The integrator reached `t_end` exactly.
+    ReachedEnd {
+        /// `t_end`.
+        t: T,
+    },
+}
+
+impl<T, const N: usize> StopReason<T, N> {
+    /// Whether integration is over (`TerminalEvent` or `ReachedEnd`).
+    pub fn is_finished(&self) -> bool {
+        matches!(self, Self::TerminalEvent(_) | Self::ReachedEnd { .. })
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Phase<T, const N: usize> {
+    /// The next call takes a step.
+    Stepping,
+    /// The events located in the last step are being reported.
+    Reporting { at_end: bool },
+    /// Integration is over; every call returns this reason again.
+    Finished(StopReason<T, N>),
+}
+
+/// Dormand–Prince 5(4) on system `S` (`N` states) watching the event set `E` (`M` functions).
+///
+/// Nothing is allocated after construction: the stages, the dense output and the event values
+/// all live in this struct. See the [module documentation](super) for the method.
+#[derive(Clone, Debug)]
+pub struct Dopri5<T, S, const N: usize, E = NoEvents, const M: usize = 0> {
+    system: S,
+    events: E,
+    options: Options<T, N>,
+    coef: Coefficients<T>,
+    controller: PiController<T>,
+    stats: Stats,
+    /// Current time and (projected) state, and `f(t, y)` for the next step's first stage.
+    t: T,
+    y: SVector<T, N>,
+    f: SVector<T, N>,
+    t_end: T,
+    /// +1 or −1: the direction of integration.
+    dir: T,
+    /// The next step size to try (signed).
+    h: T,
+    h_max: T,
+    rejected: bool,
+    /// The last accepted step: start, size, start state, end state before `after_step`,
+    /// stages, and its interpolant once computed.
+    t_old: T,
+    h_last: T,
+    y_old: SVector<T, N>,
+    y_raw: SVector<T, N>,
+    k: [SVector<T, N>; 7],
+    dense: Option<DenseStep<T, N>>,
+    /// Event values at `(t, y)`, at the end of the last step before projection, and the
+    /// crossings located in the last step and not yet reported.
+    g: [T; M],
+    g_end: [T; M],
+    roots: [Option<(T, Crossing)>; M],
+    events_in_step: bool,
+    phase: Phase<T, N>,
+}
+
+impl<T, S, const N: usize> Dopri5<T, S, N, NoEvents, 0>
+where
+    T: RealField + Copy,
+    S: OdeSystem<T, N>,
+{
+    /// An integrator from `(t0, y0)` to `t_end` (which may be below `t0`, or infinite) without
+    /// events. Evaluates `f(t0, y0)` and, unless `options.h_init` is set, once more to choose
+    /// the first step.
+    pub fn new(
+        system: S,
+        t0: T,
+        y0: SVector<T, N>,
+        t_end: T,
+        options: Options<T, N>,
+    ) -> Result<Self, ErrorFor<T, S, N>> {
+        Dopri5::with_events(system, NoEvents, t0, y0, t_end, options)
+    }
+}
+
+impl<T, S, E, const N: usize, const M: usize> Dopri5<T, S, N, E, M>
+where
+    T: RealField + Copy,
+    S: OdeSystem<T, N>,
+    E: EventSet<T, S, N, M>,
+{
+    /// As [`Dopri5::new`], watching the event functions of `events` (evaluated once at `t0`).
+    pub fn with_events(
+        system: S,
+        events: E,
+        t0: T,
+        y0: SVector<T, N>,
+        t_end: T,
+        options: Options<T, N>,
+    ) -> Result<Self, ErrorFor<T, S, N>> {
+        options
+            .validate()
+            .map_err(|(field, reason)| IntegrationError::InvalidInput { field, reason })?;
+        if N == 0 {
+            return Err(IntegrationError::InvalidInput {
+                field: "N",
+                reason: "the system needs at least one state",
+            });
+        }
+        let zero = T::zero();
+        let mut solver = Self {
+            system,
+            events,
+            options,
+            coef: Coefficients::new(),
+            controller: PiController::new(options.controller),
+            stats: Stats::default(),
+            t: t0,
+            y: y0,
+            f: SVector::zeros(),
+            t_end,
+            dir: T::one(),
+            h: zero,
+            h_max: zero,
+            rejected: false,
+            t_old: t0,
+            h_last: zero,
+            y_old: y0,
+            y_raw: y0,
+            k: [SVector::zeros(); 7],
+            dense: None,
+            g: [zero; M],
+            g_end: [zero; M],
+            roots: [None; M],
+            events_in_step: false,
+            phase: Phase::Stepping,
+        };
+        solver.restart(t0, y0)?;
+        Ok(solver)
+    }
+
+    /// Re-initialises the integration at `(t, y)` towards the same `t_end`, as if newly
+    /// constructed (new first step, controller memory cleared) but keeping the statistics.
+    /// Use it after changing the state discontinuously or the system through
+    /// [`system_mut`](Self::system_mut).
+    pub fn restart(&mut self, t: T, y: SVector<T, N>) -> Result<(), ErrorFor<T, S, N>> {
+        if !t.is_finite() {
+            return Err(IntegrationError::InvalidInput {
+                field: "t0",
+                reason: "must be finite",
+            });
+        }
+        if is_nan(self.t_end) {
+            return Err(IntegrationError::InvalidInput {
+                field: "t_end",
+                reason: "must not be NaN",
+            });
+        }
+        if !is_finite(&y) {
+            return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
+        }
+        self.t = t;
+        self.y = y;
+        self.dir = if self.t_end >= t { T::one() } else { -T::one() };
+        self.h_max = self.options.h_max.unwrap_or((self.t_end - t).abs());
+        self.controller = PiController::new(self.options.controller);
+        self.rejected = false;
+        self.dense = None;
+        self.h_last = T::zero();
+        self.roots = [None; M];
+        self.events_in_step = false;
+        let mut f = SVector::zeros();
+        eval(&mut self.system, &mut self.stats, t, &y, &mut f)?;
+        if !is_finite(&f) {
+            return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
+        }
+        self.f = f;
+        self.refresh_g()?;
+        if self.t_end == t {
+            self.h = T::zero();
+            self.phase = Phase::Finished(StopReason::ReachedEnd { t });
+            return Ok(());
+        }
+        self.h = match self.options.h_init {
+            Some(h) => self.dir * h.min(self.h_max),
+            None => self.initial_step()?,
+        };
+        self.phase = Phase::Stepping;
+        Ok(())
+    }
+
+    /// Moves `t_end` further (in the direction of integration) and continues after the
+    /// integration finished, also after a terminal event (which is not found again).
+    pub fn resume(&mut self, t_end: T) -> Result<(), ErrorFor<T, S, N>> {
+        if is_nan(t_end) || self.dir * (t_end - self.t) < T::zero() {
+            return Err(IntegrationError::InvalidInput {
+                field: "t_end",
+                reason: "must not lie behind the current time",
+            });
+        }
+        self.t_end = t_end;
+        if self.options.h_max.is_none() {
+            self.h_max = self.h_max.max((t_end - self.t).abs());
+        }
+        self.phase = if t_end == self.t {
+            Phase::Finished(StopReason::ReachedEnd { t: t_end })
+        } else {
+            if self.h == T::zero() {
+                self.h = self.initial_step()?;
+            }
+            Phase::Stepping
+        };
+        Ok(())
+    }
+
+    /// Advances to the next point of interest: the end of one accepted step, or an event in
+    /// it. Never allocates. After `ReachedEnd` or `TerminalEvent` it returns that again.
+    pub fn step(&mut self) -> Result<StopReason<T, N>, ErrorFor<T, S, N>> {
+        match self.phase {
+            Phase::Finished(reason) => Ok(reason),
+            Phase::Reporting { at_end } => self.report_next(at_end),
+            Phase::Stepping => {
+                let at_end = self.advance()?;
+                self.project()?;
+                if M > 0 {
+                    self.find_roots()?;
+                }
+                self.phase = Phase::Reporting { at_end };
+                self.report_next(at_end)
+            }
+        }
+    }
+
+    /// Steps until `t_end` or a terminal event, and returns which.
+    pub fn solve(&mut self) -> Result<StopReason<T, N>, ErrorFor<T, S, N>> {
+        loop {
+            let reason = self.step()?;
+            if reason.is_finished() {
+                return Ok(reason);
+            }
+        }
+    }
+
+    /// As [`solve`](Self::solve), calling `on_sample(t, y)` at `t = t0 + k dt` (`k = 0, 1, …`,
+    /// `t0` the current time, `dt > 0` in the direction of integration) through `t_end` or the
+    /// terminal event. Samples come from the dense output and do not change the steps.
+    pub fn solve_sampled(
+        &mut self,
+        dt: T,
+        mut on_sample: impl FnMut(T, &SVector<T, N>),
+    ) -> Result<StopReason<T, N>, ErrorFor<T, S, N>> {
+        let invalid = IntegrationError::InvalidInput {
+            field: "dt",
+            reason: "must be finite and > 0",
+        };
+        if dt <= T::zero() || is_nan(dt) {
+            return Err(invalid);
+        }
+        let mut sampler = Sampler::new(self.t, self.dir * dt).ok_or(invalid)?;
+        sampler.emit(None, self.t, &self.y, false, &mut on_sample);
+        loop {
+            let reason = self.step()?;
+            let t = match reason {
+                StopReason::Event(_) => continue,
+                StopReason::Stepped { t } | StopReason::ReachedEnd { t } => t,
+                StopReason::TerminalEvent(hit) => hit.t,
+            };
+            let finished = reason.is_finished();
+            let dense = self.dense_output().copied();
+            sampler.emit(dense.as_ref(), t, &self.y, finished, &mut on_sample);
+            if finished {
+                return Ok(reason);
+            }
+        }
+    }
+
+    /// The current time.
+    pub fn t(&self) -> T {
+        self.t
+    }
+
+    /// The current state (after `after_step`).
+    pub fn y(&self) -> &SVector<T, N> {
+        &self.y
+    }
+
+    /// `f(t, y)` at the current state.
+    pub fn derivative(&self) -> &SVector<T, N> {
+        &self.f
+    }
+
+    /// The end of the integration interval.
+    pub fn t_end(&self) -> T {
+        self.t_end
+    }
+
+    /// The signed step size the next step will try.
+    pub fn next_step_size(&self) -> T {
+        self.h
+    }
+
+    /// Work counters.
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+
+    /// The options in use.
+    pub fn options(&self) -> &Options<T, N> {
+        &self.options
+    }
+
+    /// The system.
+    pub fn system(&self) -> &S {
+        &self.system
+    }
+
+    /// The system, mutably; call [`restart`](Self::restart) if the change alters `f`.
+    pub fn system_mut(&mut self) -> &mut S {
+        &mut self.system
+    }
+
+    /// The event set.
+    pub fn events(&self) -> &E {
+        &self.events
+    }
+
+    /// The event set, mutably.
+    pub fn events_mut(&mut self) -> &mut E {
+        &mut self.events
+    }
+
+    /// Takes the system and the event set back.
+    pub fn into_parts(self) -> (S, E) {
+        (self.system, self.events)
+    }
+
+    /// The interpolant of the last accepted step (computed on first use in each step), or
+    /// `None` before the first step. After a terminal event it still spans the whole step.
+    pub fn dense_output(&mut self) -> Option<&DenseStep<T, N>> {
+        if self.h_last == T::zero() {
+            return None;
+        }
+        if self.dense.is_none() {
+            self.dense = Some(DenseStep::new(
+                self.t_old,
+                self.h_last,
+                &self.y_old,
+                &self.y_raw,
+                &self.k,
+                &self.coef.d,
+            ));
+        }
+        self.dense.as_ref()
+    }
+
+    /// The state at `t` inside the last accepted step, from the dense output.
+    pub fn interpolate(&mut self, t: T) -> Option<SVector<T, N>> {
+        let dense = self.dense_output()?;
+        dense.contains(t).then(|| dense.eval(t))
+    }
+
+    /// Takes one accepted step (retrying rejected ones); returns whether it reached `t_end`.
+    fn advance(&mut self) -> Result<bool, ErrorFor<T, S, N>> {
+        let eps = T::default_epsilon();
+        let tenth: T = nalgebra::convert(0.1);
+        let stretch: T = nalgebra::convert(1.01);
+        loop {
+            if self.stats.n_steps >= self.options.max_steps {
+                return Err(IntegrationError::TooManySteps {
+                    t: self.t,
+                    max_steps: self.options.max_steps,
+                    y: self.y,
+                });
+            }
+            let mut h = self.h;
+            if tenth * h.abs() <= self.t.abs() * eps || h == T::zero() {
+                return Err(IntegrationError::StepSizeTooSmall {
+                    t: self.t,
+                    h,
+                    y: self.y,
+                });
+            }
+            let mut last = false;
+            if self.dir * (self.t + stretch * h - self.t_end) > T::zero() {
+                h = self.t_end - self.t;
+                last = true;
+            }
+            if !last && h.abs() < self.options.h_min {
+                return Err(IntegrationError::StepSizeTooSmall {
+                    t: self.t,
+                    h,
+                    y: self.y,
+                });
+            }
+            self.stats.n_steps += 1;
+            let t_new = if last { self.t_end } else { self.t + h };
+            let y_new = self.stages(h, t_new)?;
+            let err = self.error_norm(h, &y_new);
+            if err <= T::one() {
+                let mut h_new = self.controller.accept(h, err);
+                if h_new.abs() > self.h_max {
+                    h_new = self.dir * self.h_max;
+                }
+                if self.rejected {
+                    h_new = self.dir * h_new.abs().min(h.abs());
+                }
+                self.rejected = false;
+                self.t_old = self.t;
+                self.h_last = h;
+                self.y_old = self.y;
+                self.y_raw = y_new;
+                self.f = self.k[6];
+                self.t = t_new;
+                self.y = y_new;
+                self.dense = None;
+                self.stats.n_accepted += 1;
+                self.h = h_new;
+                return Ok(last);
+            }
+            // A NaN norm (only possible with a zero tolerance scale) shrinks the step most.
+            self.h = if is_nan(err) {
+                h * self.options.controller.fac_min
+            } else {
+                self.controller.reject(h, err)
+            };
+            self.rejected = true;
+            self.stats.n_rejected += 1;
+        }
+    }
+
+    /// The six new stages of a step of size `h` from `(t, y)`; returns the 5th-order `y₁`.
+    fn stages(&mut self, h: T, t_new: T) -> Result<SVector<T, N>, ErrorFor<T, S, N>> {
+        let a = &self.coef.a;
+        let c = &self.coef.c;
+        let (t, y) = (self.t, self.y);
+        let k = &mut self.k;
+        k[0] = self.f;
+        let mut yt = SVector::<T, N>::zeros();
+        for s in 1..7 {
+            for i in 0..N {
+                let mut acc = T::zero();
+                for j in 0..s {
+                    acc += a[s][j] * k[j][i];
+                }
+                yt[i] = y[i] + h * acc;
+            }
+            if !is_finite(&yt) {
+                return Err(IntegrationError::NonFinite { t, h, y });
+            }
+            let ts = if s >= 5 { t_new } else { t + c[s] * h };
+            eval(&mut self.system, &mut self.stats, ts, &yt, &mut k[s])?;
+            if !is_finite(&k[s]) {
+                return Err(IntegrationError::NonFinite { t, h, y });
+            }
+        }
+        // Row 7 of `a` is `b`, so the last trial state is the 5th-order solution.
+        Ok(yt)
+    }
+
+    /// `sqrt(1/N Σ (h Σ e_j k_j,i / sk_i)²)`, `sk_i = atol_i + rtol_i max(|y_i|, |y₁_i|)`.
+    fn error_norm(&self, h: T, y_new: &SVector<T, N>) -> T {
+        let e = &self.coef.e;
+        let k = &self.k;
+        let mut sum = T::zero();
+        for i in 0..N {
+            let est = h
+                * (e[0] * k[0][i]
+                    + e[2] * k[2][i]
+                    + e[3] * k[3][i]
+                    + e[4] * k[4][i]
+                    + e[5] * k[5][i]
+                    + e[6] * k[6][i]);
+            let sk =
+                self.options.atol[i] + self.options.rtol[i] * self.y[i].abs().max(y_new[i].abs());
+            let q = est / sk;
+            sum += q * q;
+        }
+        (sum / nalgebra::convert(N as f64)).sqrt()
+    }
+
+    /// Hairer's `HINIT`: an explicit Euler step of size `h₀ = 0.01 ‖y₀‖/‖f₀‖` estimates the
+    /// second derivative, and `h = min(100 h₀, (0.01 / max(‖f₀‖, ‖y''‖))^(1/5), h_max)`, all
+    /// norms weighted by `atol + rtol |y₀|` (sums of squares, as in `dopri5.f`).
+    fn initial_step(&mut self) -> Result<T, ErrorFor<T, S, N>> {
+        let cv = |x: f64| -> T { nalgebra::convert(x) };
+        let (t, y, f0) = (self.t, self.y, self.f);
+        let mut dnf = T::zero();
+        let mut dny = T::zero();
+        for i in 0..N {
+            let sk = self.options.atol[i] + self.options.rtol[i] * y[i].abs();
+            dnf += (f0[i] / sk) * (f0[i] / sk);
+            dny += (y[i] / sk) * (y[i] / sk);
+        }
+        let mut h = if dnf <= cv(1e-10) || dny <= cv(1e-10) {
+            cv(1e-6)
+        } else {
+            (dny / dnf).sqrt() * cv(0.01)
+        };
+        h = h.min(self.h_max);
+        let h_signed = self.dir * h;
+        let y1 = y + f0 * h_signed;
+        let mut f1 = SVector::zeros();
+        eval(
+            &mut self.system,
+            &mut self.stats,
+            t + h_signed,
+            &y1,
+            &mut f1,
+        )?;
+        if !is_finite(&f1) {
+            return Err(IntegrationError::NonFinite { t, h: h_signed, y });
+        }
+        let mut der2 = T::zero();
+        for i in 0..N {
+            let sk = self.options.atol[i] + self.options.rtol[i] * y[i].abs();
+            let d = (f1[i] - f0[i]) / sk;
+            der2 += d * d;
+        }
+        let der2 = der2.sqrt() / h;
+        let der12 = der2.abs().max(dnf.sqrt());
+        let h1 = if der12 <= cv(1e-15) {
+            cv(1e-6).max(h * cv(1e-3))
+        } else {
+            (cv(0.01) / der12).powf(cv(0.2))
+        };
+        Ok(self.dir * (h * cv(100.0)).min(h1).min(self.h_max))
+    }
+
+    /// Passes the new state through `after_step` and refreshes `f` if it changed.
+    fn project(&mut self) -> Result<(), ErrorFor<T, S, N>> {
+        let t = self.t;
+        let mut y = self.y_raw;
+        self.system
+            .after_step(t, &mut y)
+            .map_err(|source| IntegrationError::System {
+                t,
+                y: self.y_raw,
+                source,
+            })?;
+        if y != self.y_raw {
+            self.set_state(y)?;
+        }
+        Ok(())
+    }
+
+    /// Makes `y` the current state at the current time and evaluates `f` there.
+    fn set_state(&mut self, y: SVector<T, N>) -> Result<(), ErrorFor<T, S, N>> {
+        let t = self.t;
+        if !is_finite(&y) {
+            return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
+        }
+        self.y = y;
+        let mut f = SVector::zeros();
+        eval(&mut self.system, &mut self.stats, t, &y, &mut f)?;
+        self.stats.n_refresh += 1;
+        if !is_finite(&f) {
+            return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
+        }
+        self.f = f;
+        Ok(())
+    }
+
+    /// Evaluates every event function at the current `(t, y)`.
+    fn refresh_g(&mut self) -> Result<(), ErrorFor<T, S, N>> {
+        for i in 0..M {
+            self.g[i] = event_value(
+                &mut self.events,
+                &self.system,
+                &mut self.stats,
+                i,
+                self.t,
+                &self.y,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Evaluates the event functions at the end of the last step and locates every crossing.
+    fn find_roots(&mut self) -> Result<(), ErrorFor<T, S, N>> {
+        let Some(dense) = self.dense_output().copied() else {
+            return Ok(());
+        };
+        let (t0, t1) = (self.t_old, self.t);
+        let scale = t0.abs().max(t1.abs()).max(self.h_last.abs());
+        let rtol = self
+            .options
+            .event_rtol
+            .max(T::default_epsilon() * nalgebra::convert(8.0));
+        let tol = rtol * scale;
+        for i in 0..M {
+            let spec = self.events.spec(i);
+            let g1 = event_value(
+                &mut self.events,
+                &self.system,
+                &mut self.stats,
+                i,
+                t1,
+                &self.y_raw,
+            )?;
+            self.g_end[i] = g1;
+            self.roots[i] = None;
+            if let Some(cr) = crossing(spec.direction, self.g[i], g1) {
+                let (events, system, stats) = (&mut self.events, &self.system, &mut self.stats);
+                let root = locate(t0, self.g[i], t1, g1, tol, |tc| {
+                    let yc = dense.eval(tc);
+                    event_value(events, system, stats, i, tc, &yc)
+                })?;
+                self.roots[i] = Some((root, cr));
+            }
+        }
+        Ok(())
+    }
+
+    /// Reports the earliest unreported event of the last step, or finishes the step.
+    fn report_next(&mut self, at_end: bool) -> Result<StopReason<T, N>, ErrorFor<T, S, N>> {
+        let mut best: Option<(usize, T, Crossing)> = None;
+        for (i, root) in self.roots.iter().enumerate() {
+            if let Some((ti, cr)) = *root {
+                if best.is_none_or(|(_, tb, _)| self.dir * (ti - tb) < T::zero()) {
+                    best = Some((i, ti, cr));
+                }
+            }
+        }
+        if let Some((index, t, crossing)) = best {
+            self.roots[index] = None;
+            self.events_in_step = true;
+            let current = self.y;
+            let y = self.dense_output().map_or(current, |dense| dense.eval(t));
+            let action = self.events.spec(index).action;
+            let hit = EventHit {
+                index,
+                t,
+                y,
+                crossing,
+                action,
+            };
+            self.events.on_event(&hit);
+            if action == EventAction::Continue {
+                return Ok(StopReason::Event(hit));
+            }
+            // Stop at the event: it becomes the current state, projected like a step end.
+            self.t = t;
+            let mut yp = y;
+            self.system
+                .after_step(t, &mut yp)
+                .map_err(|source| IntegrationError::System { t, y, source })?;
+            self.set_state(yp)?;
+            self.refresh_g()?;
+            self.roots = [None; M];
+            self.events_in_step = false;
+            let reason = StopReason::TerminalEvent(hit);
+            self.phase = Phase::Finished(reason);
+            return Ok(reason);
+        }
+        if M > 0 {
+            if self.y == self.y_raw && !self.events_in_step {
+                self.g = self.g_end;
+            } else {
+                self.refresh_g()?;
+            }
+        }
+        self.events_in_step = false;
+        let t = self.t;
+        let reason = if at_end {
+            let reason = StopReason::ReachedEnd { t };
+            self.phase = Phase::Finished(reason);
+            reason
+        } else {
+            self.phase = Phase::Stepping;
+            StopReason::Stepped { t }
+        };
+        Ok(reason)
+    }
+}
+
+/// `x` is NaN (`RealField` has no `is_nan`).
+#[inline]
+#[allow(clippy::eq_op)] // reason: NaN is the only value that differs from itself
+pub(crate) fn is_nan<T: PartialEq>(x: T) -> bool {
+    x != x
+}
+
+/// Whether every component is finite.
+#[inline]
+pub(crate) fn is_finite<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// One counted right-hand-side evaluation, with the system's error wrapped.
+#[inline]
+pub(crate) fn eval<T, S, const N: usize>(
+    system: &mut S,
+    stats: &mut Stats,
+    t: T,
+    y: &SVector<T, N>,
+    out: &mut SVector<T, N>,
+) -> Result<(), ErrorFor<T, S, N>>
+where
+    T: RealField + Copy,
+    S: OdeSystem<T, N>,
+{
+    stats.n_eval += 1;
+    system
+        .rhs(t, y, out)
+        .map_err(|source| IntegrationError::System { t, y: *y, source })
+}
+
+/// One counted event-function evaluation, with the system's error wrapped.
+fn event_value<T, S, E, const N: usize, const M: usize>(
+    events: &mut E,
+    system: &S,
+    stats: &mut Stats,
+    index: usize,
+    t: T,
+    y: &SVector<T, N>,
+) -> Result<T, ErrorFor<T, S, N>>
+where
+    T: RealField + Copy,
+    S: OdeSystem<T, N>,
+    E: EventSet<T, S, N, M>,
+{
+    stats.n_event_eval += 1;
+    events
+        .value(system, index, t, y)
+        .map_err(|source| IntegrationError::System { t, y: *y, source })
+}

@@ -1,0 +1,141 @@
+//! Options and statistics of the adaptive integrator.
+
+use nalgebra::{RealField, SVector};
+
+use super::controller::ControllerOptions;
+
+/// Options of [`Dopri5`](super::Dopri5). Build with [`Options::new`] (scalar tolerances) and
+/// change fields or use the `with_*` methods.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options<T, const N: usize> {
+    /// Relative tolerance per component (> 0).
+    pub rtol: SVector<T, N>,
+    /// Absolute tolerance per component (≥ 0). A step is accepted when
+    /// `sqrt(1/N Σ (err_i / (atol_i + rtol_i max(|y_i|, |y₁_i|)))²) ≤ 1`.
+    pub atol: SVector<T, N>,
+    /// The first step size; `None` selects it with Hairer's algorithm (one extra evaluation).
+    pub h_init: Option<T>,
+    /// Largest step size; `None` means `|t_end − t0|`.
+    pub h_max: Option<T>,
+    /// Smallest step size (≥ 0) below which integration fails with `StepSizeTooSmall`; the
+    /// last step, shortened to land on `t_end`, is exempt. With 0 only the round-off limit
+    /// `0.1 |h| ≤ ε |t|` applies.
+    pub h_min: T,
+    /// Largest number of step attempts (accepted + rejected).
+    pub max_steps: usize,
+    /// Relative tolerance on event times (see the `events` module); clamped below at `8ε`.
+    pub event_rtol: T,
+    /// The step-size controller's constants.
+    pub controller: ControllerOptions<T>,
+}
+
+impl<T: RealField + Copy, const N: usize> Options<T, N> {
+    /// Scalar tolerances, Hairer's controller, automatic first step, at most 100 000 steps.
+    pub fn new(rtol: T, atol: T) -> Self {
+        Self {
+            rtol: SVector::repeat(rtol),
+            atol: SVector::repeat(atol),
+            h_init: None,
+            h_max: None,
+            h_min: T::zero(),
+            max_steps: 100_000,
+            event_rtol: nalgebra::convert(1e-12),
+            controller: ControllerOptions::default(),
+        }
+    }
+
+    /// Per-component absolute tolerances.
+    pub fn with_atol(mut self, atol: SVector<T, N>) -> Self {
+        self.atol = atol;
+        self
+    }
+
+    /// Per-component relative tolerances.
+    pub fn with_rtol(mut self, rtol: SVector<T, N>) -> Self {
+        self.rtol = rtol;
+        self
+    }
+
+    /// A fixed first step size instead of the automatic one.
+    pub fn with_h_init(mut self, h: T) -> Self {
+        self.h_init = Some(h);
+        self
+    }
+
+    /// A largest step size.
+    pub fn with_h_max(mut self, h: T) -> Self {
+        self.h_max = Some(h);
+        self
+    }
+
+    /// A smallest step size.
+    pub fn with_h_min(mut self, h: T) -> Self {
+        self.h_min = h;
+        self
+    }
+
+    /// A limit on the number of step attempts.
+    pub fn with_max_steps(mut self, n: usize) -> Self {
+        self.max_steps = n;
+        self
+    }
+
+    /// Checks every field; returns the offending field's name and what is wrong.
+    pub fn validate(&self) -> Result<(), (&'static str, &'static str)> {
+        let zero = T::zero();
+        if !self.rtol.iter().all(|&r| r > zero && r.is_finite()) {
+            return Err(("rtol", "every component must be finite and > 0"));
+        }
+        if !self.atol.iter().all(|&a| a >= zero && a.is_finite()) {
+            return Err(("atol", "every component must be finite and >= 0"));
+        }
+        if let Some(h) = self.h_init {
+            if !(h > zero && h.is_finite()) {
+                return Err(("h_init", "must be finite and > 0"));
+            }
+        }
+        if let Some(h) = self.h_max {
+            if h <= zero || super::dopri5::is_nan(h) {
+                return Err(("h_max", "must be > 0"));
+            }
+        }
+        if !(self.h_min >= zero && self.h_min.is_finite()) {
+            return Err(("h_min", "must be finite and >= 0"));
+        }
+        if self.max_steps == 0 {
+            return Err(("max_steps", "must be > 0"));
+        }
+        if !(self.event_rtol >= zero && self.event_rtol < T::one()) {
+            return Err(("event_rtol", "must be in [0, 1)"));
+        }
+        self.controller.validate()
+    }
+}
+
+impl<T: RealField + Copy, const N: usize> Default for Options<T, N> {
+    /// `rtol = atol = 1e-6`, the tolerances of SPEC section 7.
+    fn default() -> Self {
+        Self::new(nalgebra::convert(1e-6), nalgebra::convert(1e-6))
+    }
+}
+
+/// Work counters of an integration, for benchmarks and for snapshot tests that catch
+/// unintended changes of the controller.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Stats {
+    /// Right-hand-side evaluations, all included: the initial one, the one of the first-step
+    /// selection, six per step attempt, and the FSAL refreshes after `after_step` changed the
+    /// state or after a terminal event. (Hairer's `dopri5.f` always adds 2 for the start.)
+    pub n_eval: usize,
+    /// Step attempts, accepted and rejected (Hairer's `NSTEP`).
+    pub n_steps: usize,
+    /// Accepted steps.
+    pub n_accepted: usize,
+    /// Rejected steps, including any before the first accepted one (`dopri5.f` does not count
+    /// those).
+    pub n_rejected: usize,
+    /// Evaluations spent re-computing `f` at a state changed by `after_step` (part of `n_eval`).
+    pub n_refresh: usize,
+    /// Event-function evaluations.
+    pub n_event_eval: usize,
+}

@@ -1,0 +1,77 @@
+//! The interface between a model and the integrators: a right-hand side `ẏ = f(t, y)` and a
+//! hook that may project the state back onto its constraint manifold after each step.
+
+use nalgebra::{RealField, SVector};
+
+/// An ODE `ẏ = f(t, y)` in `N` states, for the integrators of this module.
+///
+/// `rhs` takes `&mut self` so that a system may keep scratch data or counters; it must still be
+/// a function of `(t, y)` alone, because the integrators evaluate it at trial points that are
+/// thrown away when a step is rejected.
+pub trait OdeSystem<T: RealField + Copy, const N: usize> {
+    /// The system's own failure (e.g. a vanishing `∇f` in the rover); the integrators wrap it in
+    /// [`IntegrationError::System`](super::IntegrationError::System) with the time and state.
+    type Error;
+
+    /// Writes `f(t, y)` into `dydt`. Every component of `dydt` must be written.
+    fn rhs(&mut self, t: T, y: &SVector<T, N>, dydt: &mut SVector<T, N>)
+        -> Result<(), Self::Error>;
+
+    /// Called once after every accepted step with the new state, which it may change in place
+    /// (normalise quaternions, project a contact point back onto the surface).
+    ///
+    /// If `y` is changed, the integrator re-evaluates `f(t, y)` at the changed state before the
+    /// next step instead of reusing the last stage (FSAL), and counts that evaluation in
+    /// `n_eval` and `n_refresh`. A system that wants to avoid that cost leaves `y` bit-for-bit
+    /// unchanged when its constraint residuals are already small enough.
+    fn after_step(&mut self, t: T, y: &mut SVector<T, N>) -> Result<(), Self::Error> {
+        let _ = (t, y);
+        Ok(())
+    }
+}
+
+impl<T, S, const N: usize> OdeSystem<T, N> for &mut S
+where
+    T: RealField + Copy,
+    S: OdeSystem<T, N> + ?Sized,
+{
+    type Error = S::Error;
+
+    #[inline]
+    fn rhs(
+        &mut self,
+        t: T,
+        y: &SVector<T, N>,
+        dydt: &mut SVector<T, N>,
+    ) -> Result<(), Self::Error> {
+        (**self).rhs(t, y, dydt)
+    }
+
+    #[inline]
+    fn after_step(&mut self, t: T, y: &mut SVector<T, N>) -> Result<(), Self::Error> {
+        (**self).after_step(t, y)
+    }
+}
+
+/// A system given by a closure `|t, y, dydt| { … }` that cannot fail and has no `after_step`.
+#[derive(Clone, Copy, Debug)]
+pub struct FnSystem<F>(pub F);
+
+impl<T, F, const N: usize> OdeSystem<T, N> for FnSystem<F>
+where
+    T: RealField + Copy,
+    F: FnMut(T, &SVector<T, N>, &mut SVector<T, N>),
+{
+    type Error = core::convert::Infallible;
+
+    #[inline]
+    fn rhs(
+        &mut self,
+        t: T,
+        y: &SVector<T, N>,
+        dydt: &mut SVector<T, N>,
+    ) -> Result<(), Self::Error> {
+        (self.0)(t, y, dydt);
+        Ok(())
+    }
+}
