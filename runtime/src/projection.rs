@@ -44,7 +44,7 @@ pub fn project<T: RealField + Copy, S: Surface<T>>(
     let r_s = s.r_s();
     let mut p = s.r_w();
     let mut d = r;
-    let tol = lit::<T>(4.0) * T::default_epsilon();
+    let tol = lit::<T>(16.0) * T::default_epsilon();
     let mut converged = false;
     for _ in 0..10 {
         let e = surface.eval(&p);
@@ -73,9 +73,9 @@ pub fn project<T: RealField + Copy, S: Surface<T>>(
         };
         p -= step.xyz();
         d -= step.w;
-        if step.xyz().norm() <= tol * (T::one() + p.norm())
-            && step.w.abs() <= tol * (T::one() + d.abs())
-        {
+        // The residual `p + d n − r_s` is computed at the scale of ‖r_s‖, so both `p` and
+        // `d` are resolved to rounding at that scale.
+        if step.norm() <= tol * (T::one() + r_s.norm()) {
             converged = true;
             break;
         }
