@@ -257,7 +257,7 @@ fn surface(
                         ),
                     )
                     .add_note("each `param` becomes a field of the generated struct");
-                    continue;
+                    // Still defined, so that its uses are not reported as unknown names.
                 }
                 if let Some(&first) = defined.get(&name.text) {
                     let first_at = names::location(sink, first);

@@ -230,7 +230,13 @@ fn arguments(sink: &mut Sink, s: &Stream<'_>, depth: usize) -> PResult<Vec<Tall>
             s.next();
         } else if !s.is_empty() {
             let (span, found) = s.found();
-            sink.error(span, format!("expected `,` or `)`, found {found}"));
+            let d = sink.error(span, format!("expected `,` or `)`, found {found}"));
+            if matches!(
+                s.peek(),
+                Some(TokenTree::Ident(_) | TokenTree::Literal(_) | TokenTree::Group(_))
+            ) {
+                d.add_help("a product is written with `*`, like `2 * x`");
+            }
             return Err(Fail);
         }
     }

@@ -6,7 +6,7 @@ use std::str::FromStr;
 
 use proc_macro2::{Span, TokenStream};
 
-use crate::diagnostic::{NoteExt, Sink};
+use crate::diagnostic::{Diagnostic, NoteExt, Sink};
 
 /// Splits `src` into Rust tokens (comments dropped, `///` turned into `#[doc = "…"]`), or
 /// reports the one lexer error there is (proc-macro2 stops at the first).
@@ -34,6 +34,9 @@ fn report(src: &str, span: Span, sink: &mut Sink) {
     match first {
         None => {
             sink.error(span, "unexpected end of file");
+        }
+        Some(c @ ('(' | '[' | '{' | ')' | ']' | '}')) if unbalanced(src, sink, span) => {
+            let _ = c;
         }
         Some(c @ ('(' | '[' | '{')) => {
             let close = match c {
@@ -85,4 +88,139 @@ fn ascii_for(c: char) -> Option<&'static str> {
         '\u{221a}' => "sqrt(…)",
         _ => return None,
     })
+}
+
+/// Finds the delimiter that is not closed (or closed by the wrong kind) by scanning `src`
+/// (skipping comments and strings), and reports it at its own position; `false` if the scan
+/// finds nothing to say. proc-macro2 only tells where it gave up.
+fn unbalanced(src: &str, sink: &mut Sink, span: Span) -> bool {
+    let mut stack: Vec<(char, usize, usize)> = Vec::new();
+    let (mut line, mut col) = (1usize, 1usize);
+    let mut chars = src.chars().peekable();
+    let mut block_depth = 0usize;
+    let mut in_line_comment = false;
+    let mut in_string = false;
+    while let Some(c) = chars.next() {
+        let here = (line, col);
+        if c == '\n' {
+            line += 1;
+            col = 1;
+            in_line_comment = false;
+        } else {
+            col += 1;
+        }
+        if in_line_comment {
+            continue;
+        }
+        if block_depth > 0 {
+            if c == '*' && chars.peek() == Some(&'/') {
+                chars.next();
+                col += 1;
+                block_depth -= 1;
+            } else if c == '/' && chars.peek() == Some(&'*') {
+                chars.next();
+                col += 1;
+                block_depth += 1;
+            }
+            continue;
+        }
+        if in_string {
+            if c == '\\' {
+                if chars.next() == Some('\n') {
+                    line += 1;
+                    col = 1;
+                } else {
+                    col += 1;
+                }
+            } else if c == '"' {
+                in_string = false;
+            }
+            continue;
+        }
+        match c {
+            '/' if chars.peek() == Some(&'/') => in_line_comment = true,
+            '/' if chars.peek() == Some(&'*') => {
+                chars.next();
+                col += 1;
+                block_depth = 1;
+            }
+            '"' => in_string = true,
+            '(' | '[' | '{' => stack.push((c, here.0, here.1)),
+            ')' | ']' | '}' => {
+                let open = match c {
+                    ')' => '(',
+                    ']' => '[',
+                    _ => '{',
+                };
+                let opened_deeper = stack.iter().any(|&(o, _, _)| o == open);
+                match stack.pop() {
+                    Some((o, _, _)) if o == open => {}
+                    // The innermost delimiter was never closed: `{ ( }`.
+                    Some((o, l, k)) if opened_deeper => {
+                        let file = sink_file(sink);
+                        report_at(sink, span, l, k, format!("unclosed delimiter `{o}`")).add_note(
+                            format!(
+                                "`{c}` at {}:{}:{} closes it, but `{}` was expected",
+                                file,
+                                here.0,
+                                here.1,
+                                closing(o)
+                            ),
+                        );
+                        return true;
+                    }
+                    // Nothing of this kind is open: a closing delimiter too many.
+                    Some(_) | None => {
+                        report_at(
+                            sink,
+                            span,
+                            here.0,
+                            here.1,
+                            format!("unexpected closing delimiter `{c}`"),
+                        )
+                        .add_help(format!("no `{open}` before it is left open"));
+                        return true;
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    match stack.pop() {
+        Some((o, l, k)) => {
+            report_at(sink, span, l, k, format!("unclosed delimiter `{o}`")).add_help(format!(
+                "expected a matching `{}` before the end of the file",
+                closing(o)
+            ));
+            true
+        }
+        None => false,
+    }
+}
+
+fn closing(open: char) -> char {
+    match open {
+        '(' => ')',
+        '[' => ']',
+        _ => '}',
+    }
+}
+
+fn sink_file(sink: &Sink) -> String {
+    sink.file().to_owned()
+}
+
+/// An error at `line:column` (the lexer's span is elsewhere: spans cannot be made at will).
+fn report_at(
+    sink: &mut Sink,
+    span: Span,
+    line: usize,
+    column: usize,
+    message: String,
+) -> &mut Diagnostic {
+    let mut d = Diagnostic::error(span, sink.file(), message);
+    d.line = line;
+    d.column = column;
+    d.width = 1;
+    sink.push(d)
 }

@@ -231,15 +231,34 @@ fn statement(sink: &mut Sink, s: &Stream<'_>) -> Option<Stmt> {
                 kw.span(),
                 format!("expected `param`, `let` or `f`, found `{other}`"),
             );
-            if s.peek2()
-                .is_some_and(|tt| matches!(tt, TokenTree::Punct(p) if p.as_char() == '='))
-            {
-                match suggest(other, ["param", "let"]) {
-                    Some(best) => d.add_help(format!("did you mean `{best}`?")),
-                    None => d.add_help(format!("a binding is written `let {other} = …;`")),
+            let is_eq = |tt: Option<TokenTree>| matches!(tt, Some(TokenTree::Punct(p)) if p.as_char() == '=');
+            let best = suggest(other, ["param", "let"]);
+            if is_eq(s.peek2()) {
+                // `h = …;`: most likely a `let` without its keyword; kept as one, so that
+                // the uses of `h` are not reported as unknown.
+                d.add_help(format!("a binding is written `let {other} = …;`"));
+                let name = Name {
+                    text: other.to_owned(),
+                    span: kw.span(),
                 };
-            } else if let Some(best) = suggest(other, ["param", "let"]) {
+                s.next();
+                let value = definition(sink, s);
+                return Some(Stmt::Let { name, value });
+            }
+            if let Some(best) = best {
+                // `lett g = …;`: a misspelt keyword; kept as the keyword it resembles.
                 d.add_help(format!("did you mean `{best}`?"));
+                s.next();
+                if let Ok(name) = name(sink, s, &best) {
+                    let value = definition(sink, s);
+                    return Some(if best == "param" {
+                        Stmt::Param { name, value }
+                    } else {
+                        Stmt::Let { name, value }
+                    });
+                }
+                s.skip_statement();
+                return None;
             }
             s.next();
             s.skip_statement();

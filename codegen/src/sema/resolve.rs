@@ -240,6 +240,8 @@ impl<'a, 's> Resolver<'a, 's> {
             return RExpr::Error;
         }
         if self.value_names().iter().any(|n| n == text) {
+            // Resolve it as a value all the same, so that it counts as used.
+            let _ = self.name(name);
             self.sink
                 .error(span, format!("`{text}` is not a function"))
                 .add_help(format!(
