@@ -1,0 +1,69 @@
+//! A counting global allocator proves that stepping the crater run allocates nothing: 10,000
+//! accepted steps (with projection, events and diagnostics) and zero heap allocations.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use common::Crater;
+use tumbleweed_runtime::{Progress, Simulation, SimulationOptions};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator unchanged and only counts.
+#[allow(unsafe_code)] // reason: a global allocator cannot be written without `unsafe`
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn ten_thousand_steps_allocate_nothing() {
+    let dynamics = common::dynamics(Crater, common::paper_rover::<f64>(), true);
+    let y0 = common::crater_initial::<f64>().build(&Crater, 1.0).unwrap();
+    // Tight tolerances so that 10,000 steps stay inside a long run; the rest criterion and a
+    // region are on so that every event function is evaluated.
+    let mut options = SimulationOptions::new(1e-12, 1e-12, 1e6);
+    options.rest = Some(tumbleweed_runtime::RestCriterion {
+        speed: 1e-9,
+        hold: 5.0,
+    });
+    options.region = Some(tumbleweed_runtime::Region {
+        x_min: -100.0,
+        x_max: 100.0,
+        y_min: -100.0,
+        y_max: 100.0,
+    });
+    let mut sim = Simulation::new(dynamics, y0, &options).unwrap();
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let mut energy = 0.0;
+    for _ in 0..10_000 {
+        match sim.step().unwrap() {
+            Progress::Stepped { .. } => {}
+            Progress::Finished(f) => panic!("finished early: {f:?}"),
+        }
+        energy += sim.dynamics().diagnostics(&sim.state().0).unwrap().energy;
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert!(energy.is_finite());
+    assert_eq!(sim.stats().n_accepted, 10_000);
+    assert_eq!(after - before, 0, "heap allocations during 10,000 steps");
+}
