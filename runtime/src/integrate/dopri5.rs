@@ -5,11 +5,14 @@ use nalgebra::{RealField, SVector};
 use super::controller::PiController;
 use super::dense::DenseStep;
 use super::error::IntegrationError;
-use super::events::{crossing, locate, Crossing, EventAction, EventHit, EventSet, NoEvents};
+use super::events::{Crossing, EventHit, EventSet, NoEvents};
 use super::options::{Options, Stats};
 use super::sampling::Sampler;
 use super::system::OdeSystem;
 use super::tableau::Coefficients;
+
+mod hinit;
+mod scan;
 
 /// The error type of an integrator over system `S`.
 pub type ErrorFor<T, S, const N: usize> = IntegrationError<T, <S as OdeSystem<T, N>>::Error, N>;
@@ -505,54 +508,6 @@ where
         (sum / nalgebra::convert(N as f64)).sqrt()
     }
 
-    /// Hairer's `HINIT`: an explicit Euler step of size `h₀ = 0.01 ‖y₀‖/‖f₀‖` estimates the
-    /// second derivative, and `h = min(100 h₀, (0.01 / max(‖f₀‖, ‖y''‖))^(1/5), h_max)`, all
-    /// norms weighted by `atol + rtol |y₀|` (sums of squares, as in `dopri5.f`).
-    fn initial_step(&mut self) -> Result<T, ErrorFor<T, S, N>> {
-        let cv = |x: f64| -> T { nalgebra::convert(x) };
-        let (t, y, f0) = (self.t, self.y, self.f);
-        let mut dnf = T::zero();
-        let mut dny = T::zero();
-        for i in 0..N {
-            let sk = self.options.atol[i] + self.options.rtol[i] * y[i].abs();
-            dnf += (f0[i] / sk) * (f0[i] / sk);
-            dny += (y[i] / sk) * (y[i] / sk);
-        }
-        let mut h = if dnf <= cv(1e-10) || dny <= cv(1e-10) {
-            cv(1e-6)
-        } else {
-            (dny / dnf).sqrt() * cv(0.01)
-        };
-        h = h.min(self.h_max);
-        let h_signed = self.dir * h;
-        let y1 = y + f0 * h_signed;
-        let mut f1 = SVector::zeros();
-        eval(
-            &mut self.system,
-            &mut self.stats,
-            t + h_signed,
-            &y1,
-            &mut f1,
-        )?;
-        if !is_finite(&f1) {
-            return Err(IntegrationError::NonFinite { t, h: h_signed, y });
-        }
-        let mut der2 = T::zero();
-        for i in 0..N {
-            let sk = self.options.atol[i] + self.options.rtol[i] * y[i].abs();
-            let d = (f1[i] - f0[i]) / sk;
-            der2 += d * d;
-        }
-        let der2 = der2.sqrt() / h;
-        let der12 = der2.abs().max(dnf.sqrt());
-        let h1 = if der12 <= cv(1e-15) {
-            cv(1e-6).max(h * cv(1e-3))
-        } else {
-            (cv(0.01) / der12).powf(cv(0.2))
-        };
-        Ok(self.dir * (h * cv(100.0)).min(h1).min(self.h_max))
-    }
-
     /// Passes the new state through `after_step` and refreshes `f` if it changed.
     fn project(&mut self) -> Result<(), ErrorFor<T, S, N>> {
         let t = self.t;
@@ -571,7 +526,7 @@ where
     }
 
     /// Makes `y` the current state at the current time and evaluates `f` there.
-    fn set_state(&mut self, y: SVector<T, N>) -> Result<(), ErrorFor<T, S, N>> {
+    pub(super) fn set_state(&mut self, y: SVector<T, N>) -> Result<(), ErrorFor<T, S, N>> {
         let t = self.t;
         if !is_finite(&y) {
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
@@ -585,118 +540,6 @@ where
         }
         self.f = f;
         Ok(())
-    }
-
-    /// Evaluates every event function at the current `(t, y)`.
-    fn refresh_g(&mut self) -> Result<(), ErrorFor<T, S, N>> {
-        for i in 0..M {
-            self.g[i] = event_value(
-                &mut self.events,
-                &self.system,
-                &mut self.stats,
-                i,
-                self.t,
-                &self.y,
-            )?;
-        }
-        Ok(())
-    }
-
-    /// Evaluates the event functions at the end of the last step and locates every crossing.
-    fn find_roots(&mut self) -> Result<(), ErrorFor<T, S, N>> {
-        let Some(dense) = self.dense_output().copied() else {
-            return Ok(());
-        };
-        let (t0, t1) = (self.t_old, self.t);
-        let scale = t0.abs().max(t1.abs()).max(self.h_last.abs());
-        let rtol = self
-            .options
-            .event_rtol
-            .max(T::default_epsilon() * nalgebra::convert(8.0));
-        let tol = rtol * scale;
-        for i in 0..M {
-            let spec = self.events.spec(i);
-            let g1 = event_value(
-                &mut self.events,
-                &self.system,
-                &mut self.stats,
-                i,
-                t1,
-                &self.y_raw,
-            )?;
-            self.g_end[i] = g1;
-            self.roots[i] = None;
-            if let Some(cr) = crossing(spec.direction, self.g[i], g1) {
-                let (events, system, stats) = (&mut self.events, &self.system, &mut self.stats);
-                let root = locate(t0, self.g[i], t1, g1, tol, |tc| {
-                    let yc = dense.eval(tc);
-                    event_value(events, system, stats, i, tc, &yc)
-                })?;
-                self.roots[i] = Some((root, cr));
-            }
-        }
-        Ok(())
-    }
-
-    /// Reports the earliest unreported event of the last step, or finishes the step.
-    fn report_next(&mut self, at_end: bool) -> Result<StopReason<T, N>, ErrorFor<T, S, N>> {
-        let mut best: Option<(usize, T, Crossing)> = None;
-        for (i, root) in self.roots.iter().enumerate() {
-            if let Some((ti, cr)) = *root {
-                if best.is_none_or(|(_, tb, _)| self.dir * (ti - tb) < T::zero()) {
-                    best = Some((i, ti, cr));
-                }
-            }
-        }
-        if let Some((index, t, crossing)) = best {
-            self.roots[index] = None;
-            self.events_in_step = true;
-            let current = self.y;
-            let y = self.dense_output().map_or(current, |dense| dense.eval(t));
-            let action = self.events.spec(index).action;
-            let hit = EventHit {
-                index,
-                t,
-                y,
-                crossing,
-                action,
-            };
-            self.events.on_event(&hit);
-            if action == EventAction::Continue {
-                return Ok(StopReason::Event(hit));
-            }
-            // Stop at the event: it becomes the current state, projected like a step end.
-            self.t = t;
-            let mut yp = y;
-            self.system
-                .after_step(t, &mut yp)
-                .map_err(|source| IntegrationError::System { t, y, source })?;
-            self.set_state(yp)?;
-            self.refresh_g()?;
-            self.roots = [None; M];
-            self.events_in_step = false;
-            let reason = StopReason::TerminalEvent(hit);
-            self.phase = Phase::Finished(reason);
-            return Ok(reason);
-        }
-        if M > 0 {
-            if self.y == self.y_raw && !self.events_in_step {
-                self.g = self.g_end;
-            } else {
-                self.refresh_g()?;
-            }
-        }
-        self.events_in_step = false;
-        let t = self.t;
-        let reason = if at_end {
-            let reason = StopReason::ReachedEnd { t };
-            self.phase = Phase::Finished(reason);
-            reason
-        } else {
-            self.phase = Phase::Stepping;
-            StopReason::Stepped { t }
-        };
-        Ok(reason)
     }
 }
 
@@ -729,25 +572,5 @@ where
     stats.n_eval += 1;
     system
         .rhs(t, y, out)
-        .map_err(|source| IntegrationError::System { t, y: *y, source })
-}
-
-/// One counted event-function evaluation, with the system's error wrapped.
-fn event_value<T, S, E, const N: usize, const M: usize>(
-    events: &mut E,
-    system: &S,
-    stats: &mut Stats,
-    index: usize,
-    t: T,
-    y: &SVector<T, N>,
-) -> Result<T, ErrorFor<T, S, N>>
-where
-    T: RealField + Copy,
-    S: OdeSystem<T, N>,
-    E: EventSet<T, S, N, M>,
-{
-    stats.n_event_eval += 1;
-    events
-        .value(system, index, t, y)
         .map_err(|source| IntegrationError::System { t, y: *y, source })
 }
