@@ -121,7 +121,10 @@ fn run(kind: &str, name: &str) {
         return;
     }
     let expected = expectations(&src);
-    assert!(!expected.is_empty(), "{file_name} has no `// error …` header");
+    assert!(
+        !expected.is_empty(),
+        "{file_name} has no `// error …` header"
+    );
     let rendered: Vec<String> = actual.iter().map(header_line).collect();
     assert_eq!(
         actual.len(),

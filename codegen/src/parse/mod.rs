@@ -26,6 +26,14 @@ pub(crate) fn parse_file(tokens: TokenStream, sink: &mut Sink) -> ast::File {
         .last()
         .map_or_else(Span::call_site, |tt| tt.span());
     let mut file = ast::File::default();
+    if let Some(span) = too_deep(&tokens) {
+        sink.error(
+            span,
+            format!("delimiters nested too deeply (more than {MAX_NESTING} levels)"),
+        )
+        .add_help("split the expression into `let` bindings");
+        return file;
+    }
     let _ = run(sink, tokens, end, "end of input", |sink, s| {
         while !s.is_empty() {
             let doc = docs(sink, s);
@@ -55,6 +63,30 @@ pub(crate) fn parse_file(tokens: TokenStream, sink: &mut Sink) -> ast::File {
         Ok(())
     });
     file
+}
+
+/// How deep `( [ {` may nest. The expression parser has its own, smaller limit; this one
+/// protects `syn`, whose token buffer recurses into every group before parsing starts.
+const MAX_NESTING: usize = 128;
+
+/// The first group nested deeper than [`MAX_NESTING`], found without recursion.
+fn too_deep(tokens: &TokenStream) -> Option<Span> {
+    let mut stack = vec![tokens.clone().into_iter()];
+    while let Some(top) = stack.last_mut() {
+        match top.next() {
+            Some(TokenTree::Group(g)) => {
+                if stack.len() > MAX_NESTING {
+                    return Some(g.span_open());
+                }
+                stack.push(g.stream().into_iter());
+            }
+            Some(_) => {}
+            None => {
+                stack.pop();
+            }
+        }
+    }
+    None
 }
 
 /// Collects the `///` lines (`#[doc = "…"]`) before an item or a statement; skips `//!`.
