@@ -61,6 +61,10 @@ pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 
 // Back end.
 pub mod diff;
+pub mod emit;
 pub mod eval;
+pub mod interp;
+pub mod opcount;
+mod plan;
 pub mod sexpr;
 pub mod simplify;

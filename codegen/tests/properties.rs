@@ -74,3 +74,46 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The interpreter's f, ∇f and H equal num-dual's second-order dual numbers evaluated over
+    /// the unsimplified expression, where it is well conditioned.
+    #[test]
+    fn interpreter_equals_num_dual(e in expr(), (p, params) in point()) {
+        use tumbleweed_codegen::interp::InterpretedSurface;
+        use tumbleweed_codegen::ir::{ParamDef, SurfaceIr};
+        use tumbleweed_runtime::{Surface, SurfaceParams};
+
+        let mut raw = Graph::new();
+        let raw_id = build_raw(&mut raw, &e);
+        let (f, grad, h) = dual_eval(&raw, raw_id, p, &params);
+        let expected = [f, grad[0], grad[1], grad[2], h[0][0], h[0][1], h[0][2], h[1][1], h[1][2], h[2][2]];
+        if eval_bound(&e, &p, &params).is_none() || expected.iter().any(|v| !v.is_finite()) {
+            return Ok(());
+        }
+        let mut graph = Graph::new();
+        let f_id = build(&mut graph, &e);
+        let ir = SurfaceIr {
+            name: "Random".into(),
+            doc: String::new(),
+            params: (0..PARAMS).map(|i| ParamDef { name: format!("p{i}"), default: 0.0 }).collect(),
+            source: to_sexpr(&graph, f_id),
+            graph,
+            f: f_id,
+        };
+        let mut s = InterpretedSurface::new(&ir);
+        for (i, &v) in params.iter().enumerate() {
+            s.set_param_value(i, v);
+        }
+        let r = s.eval(&nalgebra::Vector3::from(p));
+        let hh = r.hessian;
+        let got = [r.f, r.grad.x, r.grad.y, r.grad.z, hh[(0, 0)], hh[(0, 1)], hh[(0, 2)], hh[(1, 1)], hh[(1, 2)], hh[(2, 2)]];
+        let scale = expected.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        for (k, (&a, &b)) in got.iter().zip(&expected).enumerate() {
+            prop_assert!(close(a, b, 1e-9, scale, 0.0), "output {} of {}: {} vs {}", k, ir.source, a, b);
+        }
+        prop_assert_eq!(s.value(&nalgebra::Vector3::from(p)).to_bits(), r.f.to_bits());
+    }
+}

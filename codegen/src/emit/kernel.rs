@@ -1,0 +1,386 @@
+//! One straight-line function body: the needed nodes of some outputs, in node order, as `let`s
+//! for the nodes used more than once (and for every library call), with single-use nodes
+//! inlined into their one user. Parentheses come from the graph: an operand is wrapped exactly
+//! when its own precedence is lower than its position needs.
+
+use std::collections::HashMap;
+
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::graph::{Func, Graph, Id, Node};
+use crate::opcount::OpCount;
+use crate::plan::Plan;
+
+/// A lowered function body.
+pub(crate) struct Kernel {
+    /// Hoisted constants, then the node statements, in order.
+    pub stmts: Vec<TokenStream>,
+    /// One expression per requested output.
+    pub outputs: Vec<TokenStream>,
+    /// The operations of `stmts` and `outputs`.
+    pub count: OpCount,
+    /// Whether the body reads the point `p`.
+    pub uses_point: bool,
+}
+
+/// Rust precedence levels that matter for the expressions emitted here, loosest first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    Sum,
+    Product,
+    Unary,
+    Atom,
+}
+
+struct Ex {
+    ts: TokenStream,
+    prec: Prec,
+}
+
+impl Ex {
+    fn atom(ts: TokenStream) -> Ex {
+        Ex {
+            ts,
+            prec: Prec::Atom,
+        }
+    }
+
+    /// The tokens, parenthesised if the expression binds looser than `min`.
+    fn at(self, min: Prec) -> TokenStream {
+        let ts = self.ts;
+        if self.prec < min {
+            quote!((#ts))
+        } else {
+            ts
+        }
+    }
+}
+
+/// Lowers `outputs` of `g`. `rt` is the path of the runtime crate; `params[i]` the field of
+/// parameter `i`.
+pub(crate) fn lower(g: &Graph, outputs: &[Id], rt: &TokenStream, params: &[Ident]) -> Kernel {
+    let plan = Plan::new(g, outputs);
+    let mut forced = vec![false; g.len()];
+    for &id in &plan.order {
+        match g.node(id) {
+            Node::Powi(a, 2 | 3 | -2) => forced[a.index()] = true,
+            Node::Call(Func::Tanh, a) => forced[a.index()] = true,
+            _ => {}
+        }
+    }
+    let mut l = Lowerer {
+        g,
+        rt,
+        params,
+        plan,
+        forced,
+        names: HashMap::new(),
+        consts: Vec::new(),
+        const_names: HashMap::new(),
+        stmts: Vec::new(),
+        count: OpCount::default(),
+    };
+    let mut uses_point = false;
+    for i in 0..l.plan.order.len() {
+        let id = l.plan.order[i];
+        match g.node(id) {
+            Node::Var(v) => {
+                uses_point = true;
+                let (name, k) = (format_ident!("{}", v.name()), v as usize);
+                let field = format_ident!("{}", ["x", "y", "z"][k]);
+                l.stmts.push(quote!(let #name = p.#field;));
+            }
+            Node::Const(_) | Node::Param(_) => {}
+            _ if l.bound(id) && !l.names.contains_key(&id) => l.statement(id),
+            _ => {}
+        }
+    }
+    let outputs = outputs.iter().map(|&o| l.expr(o).ts).collect();
+    let mut stmts = std::mem::take(&mut l.consts);
+    stmts.append(&mut l.stmts);
+    Kernel {
+        stmts,
+        outputs,
+        count: l.count,
+        uses_point,
+    }
+}
+
+struct Lowerer<'a> {
+    g: &'a Graph,
+    rt: &'a TokenStream,
+    params: &'a [Ident],
+    plan: Plan,
+    /// Nodes that must be a name because their user reads them twice.
+    forced: Vec<bool>,
+    names: HashMap<Id, Ident>,
+    consts: Vec<TokenStream>,
+    const_names: HashMap<u64, Ident>,
+    stmts: Vec<TokenStream>,
+    count: OpCount,
+}
+
+impl Lowerer<'_> {
+    fn bound(&self, id: Id) -> bool {
+        matches!(self.g.node(id), Node::Call(..))
+            || self.plan.uses[id.index()] > 1
+            || self.forced[id.index()]
+    }
+
+    fn name(&mut self, id: Id) -> Ident {
+        let name = format_ident!("v{}", id.0);
+        self.names.insert(id, name.clone());
+        name
+    }
+
+    /// The name of the hoisted constant `value` (`let kN: T = convert(value);`).
+    fn lit(&mut self, value: f64) -> Ident {
+        let value = if value == 0.0 { 0.0 } else { value };
+        if let Some(name) = self.const_names.get(&value.to_bits()) {
+            return name.clone();
+        }
+        let name = format_ident!("k{}", self.const_names.len());
+        let rt = self.rt;
+        let v = if value.is_nan() {
+            quote!(f64::NAN)
+        } else if value.is_infinite() {
+            if value > 0.0 {
+                quote!(f64::INFINITY)
+            } else {
+                quote!(f64::NEG_INFINITY)
+            }
+        } else {
+            let lit = Literal::f64_suffixed(value.abs());
+            if value < 0.0 {
+                quote!(-#lit)
+            } else {
+                quote!(#lit)
+            }
+        };
+        self.consts
+            .push(quote!(let #name: T = #rt::nalgebra::convert(#v);));
+        self.const_names.insert(value.to_bits(), name.clone());
+        name
+    }
+
+    /// `id` as an operand: its name, or its expression inlined.
+    fn expr(&mut self, id: Id) -> Ex {
+        match self.g.node(id) {
+            Node::Var(v) => {
+                let n = format_ident!("{}", v.name());
+                Ex::atom(quote!(#n))
+            }
+            Node::Param(i) => match self.params.get(i as usize) {
+                Some(field) => Ex::atom(quote!(self.#field)),
+                // A parameter the surface does not declare has no value.
+                None => {
+                    let k = self.lit(f64::NAN);
+                    Ex::atom(quote!(#k))
+                }
+            },
+            Node::Const(c) => {
+                let k = self.lit(c.0);
+                Ex::atom(quote!(#k))
+            }
+            _ => match self.names.get(&id) {
+                Some(n) => Ex::atom(quote!(#n)),
+                None => self.inline(id),
+            },
+        }
+    }
+
+    /// The expression computing `id` from its operands.
+    fn inline(&mut self, id: Id) -> Ex {
+        let rt = self.rt;
+        match self.g.node(id) {
+            Node::Add(a, b) | Node::Sub(a, b) => {
+                self.count.adds += 1;
+                let a = self.expr(a).at(Prec::Sum);
+                let b = self.expr(b).at(Prec::Product);
+                let ts = if matches!(self.g.node(id), Node::Add(..)) {
+                    quote!(#a + #b)
+                } else {
+                    quote!(#a - #b)
+                };
+                Ex {
+                    ts,
+                    prec: Prec::Sum,
+                }
+            }
+            Node::Mul(a, b) | Node::Div(a, b) => {
+                let a = self.expr(a).at(Prec::Product);
+                let b = self.expr(b).at(Prec::Unary);
+                let ts = if matches!(self.g.node(id), Node::Mul(..)) {
+                    self.count.muls += 1;
+                    quote!(#a * #b)
+                } else {
+                    self.count.divs += 1;
+                    quote!(#a / #b)
+                };
+                Ex {
+                    ts,
+                    prec: Prec::Product,
+                }
+            }
+            Node::Neg(a) => {
+                self.count.negs += 1;
+                let a = self.expr(a).at(Prec::Unary);
+                Ex {
+                    ts: quote!(-#a),
+                    prec: Prec::Unary,
+                }
+            }
+            Node::Powi(a, n) => {
+                let product = |ts: TokenStream| Ex {
+                    ts,
+                    prec: Prec::Product,
+                };
+                match n {
+                    2 | 3 | -2 => {
+                        let a = self.expr(a).at(Prec::Atom);
+                        match n {
+                            2 => {
+                                self.count.muls += 1;
+                                product(quote!(#a * #a))
+                            }
+                            3 => {
+                                self.count.muls += 2;
+                                product(quote!(#a * #a * #a))
+                            }
+                            _ => {
+                                let one = self.lit(1.0);
+                                self.count.muls += 1;
+                                self.count.divs += 1;
+                                product(quote!(#one / (#a * #a)))
+                            }
+                        }
+                    }
+                    -1 => {
+                        let one = self.lit(1.0);
+                        let a = self.expr(a).at(Prec::Unary);
+                        self.count.divs += 1;
+                        product(quote!(#one / #a))
+                    }
+                    _ => {
+                        let a = self.expr(a).ts;
+                        self.count.call("powi");
+                        Ex::atom(quote!(#rt::nalgebra::ComplexField::powi(#a, #n)))
+                    }
+                }
+            }
+            Node::Powf(a, b) => {
+                let a = self.expr(a).ts;
+                let b = self.expr(b).ts;
+                self.count.call("powf");
+                Ex::atom(quote!(#rt::nalgebra::ComplexField::powf(#a, #b)))
+            }
+            Node::Call(..) | Node::Const(_) | Node::Var(_) | Node::Param(_) => {
+                // Calls are always statements and leaves always atoms (see `lower`).
+                self.expr(id)
+            }
+        }
+    }
+
+    /// The `let` statement(s) of the bound node `id`.
+    fn statement(&mut self, id: Id) {
+        let rt = self.rt;
+        let cf = quote!(#rt::nalgebra::ComplexField);
+        let Node::Call(func, u) = self.g.node(id) else {
+            let ts = self.inline(id).ts;
+            let name = self.name(id);
+            self.stmts.push(quote!(let #name = #ts;));
+            return;
+        };
+        let arg = self.expr(u).ts;
+        let partner = self.plan.partner.get(&id).copied();
+        match (func, partner) {
+            (Func::Sin | Func::Cos, Some(other)) => {
+                let (s, c) = if func == Func::Sin {
+                    (id, other)
+                } else {
+                    (other, id)
+                };
+                let (s, c) = (self.name(s), self.name(c));
+                self.count.call("sin_cos");
+                self.stmts.push(quote!(let (#s, #c) = #cf::sin_cos(#arg);));
+            }
+            (Func::Sinh | Func::Cosh, _) => {
+                // Always through the one formula (alone too), so that `value` and `eval`, and
+                // the interpreter, compute identical bits.
+                let (s, c) = match (func, partner) {
+                    (Func::Sinh, Some(o)) => (Some(self.name(id)), Some(self.name(o))),
+                    (_, Some(o)) => (Some(self.name(o)), Some(self.name(id))),
+                    (Func::Sinh, None) => (Some(self.name(id)), None),
+                    (_, None) => (None, Some(self.name(id))),
+                };
+                let (a, m, e, r) = (
+                    format_ident!("a{}", id.0),
+                    format_ident!("m{}", id.0),
+                    format_ident!("e{}", id.0),
+                    format_ident!("r{}", id.0),
+                );
+                let (one, half) = (self.lit(1.0), self.lit(0.5));
+                self.count.call("exp_m1");
+                self.count.signs += 1;
+                self.count.adds += 1;
+                self.count.divs += 1;
+                let mut ts = quote! {
+                    let #a = #arg;
+                    let #m = #cf::exp_m1(#cf::abs(#a));
+                    let #e = #m + #one;
+                    let #r = #one / #e;
+                };
+                if let Some(s) = s {
+                    self.count.adds += 1;
+                    self.count.muls += 2;
+                    self.count.signs += 1;
+                    ts.extend(quote! {
+                        let #s = #rt::nalgebra::RealField::copysign(#half * (#m * (#one + #r)), #a);
+                    });
+                }
+                if let Some(c) = c {
+                    self.count.adds += 1;
+                    self.count.muls += 1;
+                    ts.extend(quote!(let #c = #half * (#e + #r);));
+                }
+                self.stmts.push(ts);
+            }
+            (Func::Tanh, _) => {
+                let m = format_ident!("m{}", id.0);
+                let (minus_two, two) = (self.lit(-2.0), self.lit(2.0));
+                let name = self.name(id);
+                self.count.call("exp_m1");
+                self.count.muls += 1;
+                self.count.signs += 2;
+                self.count.negs += 1;
+                self.count.divs += 1;
+                self.count.adds += 1;
+                self.stmts.push(quote! {
+                    let #m = #cf::exp_m1(#minus_two * #cf::abs(#arg));
+                    let #name = #rt::nalgebra::RealField::copysign(-#m / (#m + #two), #arg);
+                });
+            }
+            _ => {
+                let (method, count_as) = match func {
+                    Func::Exp => (quote!(exp), "exp"),
+                    Func::Ln => (quote!(ln), "ln"),
+                    Func::Sqrt => (quote!(sqrt), "sqrt"),
+                    Func::Sin => (quote!(sin), "sin"),
+                    Func::Cos => (quote!(cos), "cos"),
+                    Func::Tan => (quote!(tan), "tan"),
+                    // Handled above; kept for exhaustiveness.
+                    Func::Sinh => (quote!(sinh), "sinh"),
+                    Func::Cosh => (quote!(cosh), "cosh"),
+                    Func::Atan => (quote!(atan), "atan"),
+                    Func::Asin => (quote!(asin), "asin"),
+                    Func::Acos => (quote!(acos), "acos"),
+                    Func::Tanh => (quote!(tanh), "tanh"),
+                };
+                self.count.call(count_as);
+                let name = self.name(id);
+                self.stmts.push(quote!(let #name = #cf::#method(#arg);));
+            }
+        }
+    }
+}

@@ -1,0 +1,355 @@
+//! The interpreter: a surface's differentiated graph compiled to a compact tape, evaluated
+//! without recompiling, so a new `.surf` file can be tried at once.
+//!
+//! The tape is a `Vec` of three-address instructions over a register file of `f64`:
+//! registers `0..3` hold x, y, z, then come the parameters and the constants (an image copied
+//! in at each call, so [`SurfaceParams::set_param_value`] only writes the image), then the
+//! temporaries. Temporaries are reused once their value is dead (last-use allocation), which
+//! keeps the file small: the wavefield's f, ∇f and H need about 30 registers.
+//!
+//! # No allocation on the hot path
+//! [`Surface::eval`] takes `&self`, so scratch space cannot live in `self` without a `RefCell`
+//! (which would make the surface `!Sync`, and the dynamics shares surfaces across threads) or
+//! a lock. The register file is therefore a stack array, sized by the smallest of a few
+//! const-generic buckets (32 … 1024 registers) that fits the tape; zeroing 32–64 `f64`s costs a
+//! few nanoseconds. Only a tape needing more than 1024 registers falls back to a heap `Vec`.
+//!
+//! The instructions compute exactly what the emitted code computes — the same graph, the same
+//! `tanh`/`sinh`/`cosh` formulas ([`crate::plan::formulas`]), `sin_cos` for paired sines and
+//! cosines, the same expansion of small integer powers — so the two agree to rounding (in
+//! practice bit for bit).
+
+use std::collections::HashMap;
+
+use tumbleweed_runtime::nalgebra::{Matrix3, Vector3};
+use tumbleweed_runtime::{Surface, SurfaceEval, SurfaceParams};
+
+use crate::diff::derivatives;
+use crate::graph::{Func, Graph, Id, Node};
+use crate::ir::{ParamDef, SurfaceIr};
+use crate::plan::{formulas, Plan};
+
+/// A surface evaluated by interpreting its tape.
+#[derive(Clone, Debug)]
+pub struct InterpretedSurface {
+    name: String,
+    params: Vec<ParamDef>,
+    /// f, ∇f and H: outputs `[f, gx, gy, gz, hxx, hxy, hxz, hyy, hyz, hzz]`.
+    eval_tape: Tape,
+    /// f alone.
+    value_tape: Tape,
+}
+
+impl InterpretedSurface {
+    /// Differentiates `ir` and compiles the tapes of `eval` and `value`.
+    pub fn new(ir: &SurfaceIr) -> Self {
+        let mut graph = ir.graph.clone();
+        let d = derivatives(&mut graph, ir.f);
+        let values: Vec<f64> = ir.params.iter().map(|p| p.default).collect();
+        InterpretedSurface {
+            name: ir.name.clone(),
+            params: ir.params.clone(),
+            eval_tape: Tape::compile(&graph, &d.outputs(), &values),
+            value_tape: Tape::compile(&graph, &[d.f], &values),
+        }
+    }
+
+    /// Number of instructions of the `eval` tape.
+    pub fn eval_tape_len(&self) -> usize {
+        self.eval_tape.code.len()
+    }
+
+    /// Number of registers the `eval` tape uses.
+    pub fn eval_registers(&self) -> usize {
+        self.eval_tape.registers
+    }
+}
+
+impl Surface<f64> for InterpretedSurface {
+    fn eval(&self, p: &Vector3<f64>) -> SurfaceEval<f64> {
+        let mut o = [0.0; 10];
+        self.eval_tape.run(p, &mut o);
+        let [f, gx, gy, gz, xx, xy, xz, yy, yz, zz] = o;
+        SurfaceEval {
+            f,
+            grad: Vector3::new(gx, gy, gz),
+            hessian: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
+        }
+    }
+
+    fn value(&self, p: &Vector3<f64>) -> f64 {
+        let mut o = [0.0; 1];
+        self.value_tape.run(p, &mut o);
+        o[0]
+    }
+}
+
+impl SurfaceParams for InterpretedSurface {
+    fn surface_name(&self) -> &str {
+        &self.name
+    }
+    fn param_count(&self) -> usize {
+        self.params.len()
+    }
+    fn param_name(&self, index: usize) -> &str {
+        &self.params[index].name
+    }
+    fn param_value(&self, index: usize) -> f64 {
+        self.eval_tape.init[FIRST_PARAM + index]
+    }
+    fn set_param_value(&mut self, index: usize, value: f64) {
+        assert!(
+            index < self.params.len(),
+            "{} has {} parameter(s)",
+            self.name,
+            self.params.len()
+        );
+        self.eval_tape.init[FIRST_PARAM + index] = value;
+        self.value_tape.init[FIRST_PARAM + index] = value;
+    }
+}
+
+/// Register of the first parameter (x, y, z come first).
+const FIRST_PARAM: usize = 3;
+
+/// What an instruction computes; operands are registers `a` and `b`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Op {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Neg,
+    /// `a · a`.
+    Square,
+    /// `a · a · a`.
+    Cube,
+    /// `1 / a`.
+    Recip,
+    /// `1 / (a · a)`.
+    RecipSquare,
+    Powi(i32),
+    Powf,
+    Call(Func),
+    /// `dst = sin a`, `b = cos a` (b is a destination here).
+    SinCos,
+    /// `dst = sinh a`, `b = cosh a` (b is a destination here).
+    SinhCosh,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Instr {
+    op: Op,
+    dst: u16,
+    a: u16,
+    b: u16,
+}
+
+#[derive(Clone, Debug)]
+struct Tape {
+    /// Initial register image: x, y, z (overwritten), parameters, constants.
+    init: Vec<f64>,
+    code: Vec<Instr>,
+    registers: usize,
+    outputs: Vec<u16>,
+}
+
+impl Tape {
+    fn compile(g: &Graph, outputs: &[Id], params: &[f64]) -> Tape {
+        let plan = Plan::new(g, outputs);
+        // Registers of leaves: coordinates, parameters (as many as any Param node needs),
+        // then constants.
+        let n_params = plan
+            .order
+            .iter()
+            .filter_map(|&id| match g.node(id) {
+                Node::Param(i) => Some(i as usize + 1),
+                _ => None,
+            })
+            .max()
+            .unwrap_or(0)
+            .max(params.len());
+        let mut init = vec![0.0; FIRST_PARAM];
+        init.extend((0..n_params).map(|i| params.get(i).copied().unwrap_or(f64::NAN)));
+        let mut reg: HashMap<Id, u16> = HashMap::new();
+        let mut const_reg: HashMap<u64, u16> = HashMap::new();
+        // Position of the last use of each node in `plan.order` (outputs: never dead).
+        let mut last_use: HashMap<Id, usize> = HashMap::new();
+        for (pos, &id) in plan.order.iter().enumerate() {
+            for c in g.node(id).children() {
+                last_use.insert(c, pos);
+            }
+        }
+        for &o in outputs {
+            last_use.insert(o, usize::MAX);
+        }
+        for &id in &plan.order {
+            let r = match g.node(id) {
+                Node::Var(v) => v as usize,
+                Node::Param(i) => FIRST_PARAM + i as usize,
+                Node::Const(c) => *const_reg.entry(c.0.to_bits()).or_insert_with(|| {
+                    init.push(c.0);
+                    to_reg(init.len() - 1)
+                }) as usize,
+                _ => continue,
+            };
+            reg.insert(id, to_reg(r));
+        }
+        let first_temp = init.len();
+        let mut free: Vec<u16> = Vec::new();
+        let mut next = first_temp;
+        let mut alloc = |free: &mut Vec<u16>| {
+            free.pop().unwrap_or_else(|| {
+                next += 1;
+                to_reg(next - 1)
+            })
+        };
+        let mut code = Vec::new();
+        for (pos, &id) in plan.order.iter().enumerate() {
+            let node = g.node(id);
+            if reg.contains_key(&id) {
+                // A leaf, or the partner of an earlier sin_cos / sinh_cosh.
+                continue;
+            }
+            let r = |x: Id| reg[&x];
+            let (op, a, b) = match node {
+                Node::Add(a, b) => (Op::Add, r(a), r(b)),
+                Node::Sub(a, b) => (Op::Sub, r(a), r(b)),
+                Node::Mul(a, b) => (Op::Mul, r(a), r(b)),
+                Node::Div(a, b) => (Op::Div, r(a), r(b)),
+                Node::Powf(a, b) => (Op::Powf, r(a), r(b)),
+                Node::Neg(a) => (Op::Neg, r(a), 0),
+                Node::Powi(a, n) => {
+                    let op = match n {
+                        2 => Op::Square,
+                        3 => Op::Cube,
+                        -1 => Op::Recip,
+                        -2 => Op::RecipSquare,
+                        n => Op::Powi(n),
+                    };
+                    (op, r(a), 0)
+                }
+                Node::Call(f, a) => (Op::Call(f), r(a), 0),
+                Node::Const(_) | Node::Var(_) | Node::Param(_) => continue,
+            };
+            // Operands dead after this node free their registers first, so the destination
+            // may reuse one of them (every instruction reads its operands before writing).
+            let mut kids: Vec<Id> = node.children().collect();
+            kids.dedup();
+            for c in kids {
+                if last_use.get(&c) == Some(&pos) && usize::from(reg[&c]) >= first_temp {
+                    free.push(reg[&c]);
+                }
+            }
+            let dst = alloc(&mut free);
+            reg.insert(id, dst);
+            let mut ins = Instr { op, dst, a, b };
+            if let (Op::Call(f), Some(&other)) = (op, plan.partner.get(&id)) {
+                let other_reg = alloc(&mut free);
+                reg.insert(other, other_reg);
+                let (first_is_sin, pair) = match f {
+                    Func::Sin => (true, Op::SinCos),
+                    Func::Cos => (false, Op::SinCos),
+                    Func::Sinh => (true, Op::SinhCosh),
+                    _ => (false, Op::SinhCosh),
+                };
+                let (s, c) = if first_is_sin {
+                    (dst, other_reg)
+                } else {
+                    (other_reg, dst)
+                };
+                ins = Instr {
+                    op: pair,
+                    dst: s,
+                    a,
+                    b: c,
+                };
+            }
+            code.push(ins);
+        }
+        Tape {
+            init,
+            code,
+            registers: next,
+            outputs: outputs.iter().map(|o| reg[o]).collect(),
+        }
+    }
+
+    /// Runs the tape at `p` and writes the outputs into `out`.
+    #[inline]
+    fn run(&self, p: &Vector3<f64>, out: &mut [f64]) {
+        match self.registers {
+            0..=32 => self.run_in(&mut [0.0; 32], p, out),
+            33..=64 => self.run_in(&mut [0.0; 64], p, out),
+            65..=128 => self.run_in(&mut [0.0; 128], p, out),
+            129..=256 => self.run_in(&mut [0.0; 256], p, out),
+            257..=1024 => self.run_in(&mut [0.0; 1024], p, out),
+            n => self.run_in(&mut vec![0.0; n], p, out),
+        }
+    }
+
+    #[inline]
+    fn run_in(&self, r: &mut [f64], p: &Vector3<f64>, out: &mut [f64]) {
+        r[..self.init.len()].copy_from_slice(&self.init);
+        r[0] = p.x;
+        r[1] = p.y;
+        r[2] = p.z;
+        for ins in &self.code {
+            let a = r[usize::from(ins.a)];
+            let b = r[usize::from(ins.b)];
+            let v = match ins.op {
+                Op::Add => a + b,
+                Op::Sub => a - b,
+                Op::Mul => a * b,
+                Op::Div => a / b,
+                Op::Neg => -a,
+                Op::Square => a * a,
+                Op::Cube => a * a * a,
+                Op::Recip => 1.0 / a,
+                Op::RecipSquare => 1.0 / (a * a),
+                Op::Powi(n) => a.powi(n),
+                Op::Powf => a.powf(b),
+                Op::Call(f) => call(f, a),
+                Op::SinCos => {
+                    let (s, c) = a.sin_cos();
+                    r[usize::from(ins.b)] = c;
+                    s
+                }
+                Op::SinhCosh => {
+                    let (s, c) = formulas::sinh_cosh(a);
+                    r[usize::from(ins.b)] = c;
+                    s
+                }
+            };
+            r[usize::from(ins.dst)] = v;
+        }
+        for (o, &reg) in out.iter_mut().zip(&self.outputs) {
+            *o = r[usize::from(reg)];
+        }
+    }
+}
+
+/// `func(a)` as the emitted code computes it.
+#[inline]
+fn call(func: Func, a: f64) -> f64 {
+    match func {
+        Func::Tanh => formulas::tanh(a),
+        Func::Exp => a.exp(),
+        Func::Ln => a.ln(),
+        Func::Sqrt => a.sqrt(),
+        Func::Sin => a.sin(),
+        Func::Cos => a.cos(),
+        Func::Tan => a.tan(),
+        Func::Sinh => formulas::sinh_cosh(a).0,
+        Func::Cosh => formulas::sinh_cosh(a).1,
+        Func::Atan => a.atan(),
+        Func::Asin => a.asin(),
+        Func::Acos => a.acos(),
+    }
+}
+
+/// A register index; tapes beyond `u16::MAX` registers are not supported (a surface that large
+/// has millions of nodes).
+fn to_reg(i: usize) -> u16 {
+    u16::try_from(i).expect("interpreter tape exceeds 65535 registers")
+}
