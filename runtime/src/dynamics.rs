@@ -14,7 +14,7 @@
 //! - `tau_ext[ω] = r n_s × (C_si F) − b_s n_s (n_s·ω_s)` (`F = −b_r ṙ_s + f_w`; the generator
 //!   torques `±b_p θ̇ e2` on sphere and pendulum cancel here), `tau_ext[θ] = −b_p θ̇`.
 //!
-//! The 4×4 system is solved by a fixed-size Cholesky factorisation. Everything lives on the
+//! The 4×4 system is solved by a fixed-size Cholesky factorisation (square-root-free, `L D Lᵀ`). Everything lives on the
 //! stack; one surface evaluation per call.
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
 
@@ -234,7 +234,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         // Kinematics (SPEC 3): ṙ_s = −r n× C_siᵀ ω_s, ṙ_w = (1 + Q)⁻¹ ṙ_s, ṅ = dn ṙ_w.
         let omega_i = c_si.tr_mul(&omega);
         let r_s_dot = omega_i.cross(&n) * r;
-        let r_w_dot = geom.one_plus_q(r).try_inverse().ok_or(too_curved)? * r_s_dot;
+        let r_w_dot = geom.contact_point_rate(r, &r_s_dot).ok_or(too_curved)?;
         let n_dot = geom.dn * r_w_dot;
         let omega_p = c_ps * omega + e2 * theta_dot;
 
@@ -346,44 +346,50 @@ pub fn mass_matrix<T: RealField + Copy>(
     mm
 }
 
-/// Solves `a x = b` for symmetric positive definite `a` by Cholesky `a = L Lᵀ`; `None` when a
-/// pivot is not positive (or NaN).
+/// Solves `a x = b` for symmetric positive definite `a` by Cholesky factorisation in its
+/// square-root-free form `a = L D Lᵀ` (`L` unit lower triangular); `None` when a pivot `D_jj`
+/// is not positive (or NaN), i.e. `a` is not positive definite. Only the lower triangle of `a`
+/// is read. Four reciprocals, no square roots.
 #[inline(always)]
 pub fn cholesky_solve4<T: RealField + Copy>(a: &Matrix4<T>, b: &Vector4<T>) -> Option<Vector4<T>> {
-    let mut l = Matrix4::<T>::zeros();
+    // Column j: D_j = a_jj − Σ_k L_jk² D_k, L_ij = (a_ij − Σ_k L_ik L_jk D_k) / D_j.
+    let mut l = Matrix4::<T>::identity();
+    let mut d = Vector4::<T>::zeros();
+    let mut d_inv = Vector4::<T>::zeros();
     for j in 0..4 {
-        let mut d = a[(j, j)];
+        let mut dj = a[(j, j)];
         for k in 0..j {
-            d -= l[(j, k)] * l[(j, k)];
+            dj -= l[(j, k)] * l[(j, k)] * d[k];
         }
-        if !(d > T::zero()) {
+        if !(dj > T::zero()) {
             return None;
         }
-        let ljj = d.sqrt();
-        l[(j, j)] = ljj;
-        let inv = T::one() / ljj;
+        d[j] = dj;
+        d_inv[j] = T::one() / dj;
         for i in (j + 1)..4 {
             let mut s = a[(i, j)];
             for k in 0..j {
-                s -= l[(i, k)] * l[(j, k)];
+                s -= l[(i, k)] * l[(j, k)] * d[k];
             }
-            l[(i, j)] = s * inv;
+            l[(i, j)] = s * d_inv[j];
         }
     }
+    // L z = b, then Lᵀ x = D⁻¹ z.
     let mut z = *b;
-    for i in 0..4 {
-        let mut s = z[i];
+    for i in 1..4 {
         for k in 0..i {
-            s -= l[(i, k)] * z[k];
+            let zk = z[k];
+            z[i] -= l[(i, k)] * zk;
         }
-        z[i] = s / l[(i, i)];
     }
-    for i in (0..4).rev() {
-        let mut s = z[i];
+    for i in 0..4 {
+        z[i] *= d_inv[i];
+    }
+    for i in (0..3).rev() {
         for k in (i + 1)..4 {
-            s -= l[(k, i)] * z[k];
+            let zk = z[k];
+            z[i] -= l[(k, i)] * zk;
         }
-        z[i] = s / l[(i, i)];
     }
     Some(z)
 }

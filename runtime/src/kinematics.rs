@@ -95,7 +95,7 @@ pub enum GeometryFailure {
 
 impl<T: RealField + Copy> ContactGeometry<T> {
     /// Normal, `dn` and the curvature margin from one surface evaluation.
-    #[inline]
+    #[inline(always)]
     pub fn new(eval: &SurfaceEval<T>, r: T) -> Result<Self, GeometryFailure> {
         let grad_norm = eval.grad.norm();
         // `!(x > tiny)` also catches NaN.
@@ -120,6 +120,25 @@ impl<T: RealField + Copy> ContactGeometry<T> {
     #[inline]
     pub fn one_plus_q(&self, r: T) -> Matrix3<T> {
         Matrix3::identity() + self.dn * r
+    }
+
+    /// `ṙ_w = (1 + Q)⁻¹ ṙ_s`, by Cramer's rule on the rows `a_i` of `1 + Q`:
+    /// `(1 + Q)⁻¹ b = ((a2×a3) b1 + (a3×a1) b2 + (a1×a2) b3) / (a1·(a2×a3))`.
+    /// `None` if the determinant is not positive (it is `(1 + rκ1)(1 + rκ2) > 0` on a
+    /// surface that passes the curvature check).
+    #[inline(always)]
+    pub fn contact_point_rate(&self, r: T, r_s_dot: &Vector3<T>) -> Option<Vector3<T>> {
+        let a = self.one_plus_q(r);
+        let a1 = a.row(0).transpose();
+        let a2 = a.row(1).transpose();
+        let a3 = a.row(2).transpose();
+        let c23 = a2.cross(&a3);
+        let det = a1.dot(&c23);
+        if !(det > T::zero()) {
+            return None;
+        }
+        let x = c23 * r_s_dot.x + a3.cross(&a1) * r_s_dot.y + a1.cross(&a2) * r_s_dot.z;
+        Some(x * (T::one() / det))
     }
 }
 
