@@ -4,6 +4,7 @@
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::Crater;
@@ -13,11 +14,23 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Counting is on only in the thread under test: the test harness's own threads may
+    /// allocate meanwhile (output capture, timers).
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.with(Cell::get) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 // SAFETY: forwards to the system allocator unchanged and only counts.
 #[allow(unsafe_code)] // reason: a global allocator cannot be written without `unsafe`
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -26,7 +39,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -53,7 +66,13 @@ fn ten_thousand_steps_allocate_nothing() {
         y_max: 100.0,
     });
     let mut sim = Simulation::new(dynamics, y0, &options).unwrap();
+    // The counter itself works: a Vec in the counted region is seen.
+    COUNTING.with(|c| c.set(true));
+    let probe = std::hint::black_box(vec![1u8; 16]);
+    COUNTING.with(|c| c.set(false));
+    assert!(ALLOCATIONS.load(Ordering::SeqCst) >= 1 && probe.len() == 16);
     let before = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
     let mut energy = 0.0;
     for _ in 0..10_000 {
         match sim.step().unwrap() {
@@ -62,6 +81,7 @@ fn ten_thousand_steps_allocate_nothing() {
         }
         energy += sim.dynamics().diagnostics(&sim.state().0).unwrap().energy;
     }
+    COUNTING.with(|c| c.set(false));
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(energy.is_finite());
     assert_eq!(sim.stats().n_accepted, 10_000);
