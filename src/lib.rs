@@ -1,4 +1,10 @@
-//! The tumbleweed program as a library: scenarios, the compiled terrains, outputs and plots.
-//! `src/main.rs` is the command-line shell over it.
+//! The tumbleweed program as a library: scenarios, the compiled terrains, runs, outputs and
+//! plots. `src/main.rs` is the command-line shell over [`commands`].
+pub mod commands;
 pub mod output;
+pub mod plot;
+pub mod run;
 pub mod scenario;
+#[path = "surfaces_standin.rs"]
+pub mod surfaces;
+pub mod terrain;
