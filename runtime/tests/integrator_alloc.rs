@@ -1,0 +1,151 @@
+//! A counting global allocator proves that stepping allocates nothing: 10 000 Dopri5 steps
+//! with events, dense output and sampling, and 10 000 RK4 steps.
+//!
+//! Only allocations made by the test's own thread while counting is switched on are counted,
+//! so the test harness's threads do not interfere.
+
+mod integrator_common;
+
+use core::convert::Infallible;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use integrator_common::*;
+use tumbleweed_runtime::integrate::{
+    Direction, Dopri5, EventSet, EventSpec, Options, Rk4, Sampler, StopReason,
+};
+use tumbleweed_runtime::nalgebra::{Vector2, Vector4};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn note() {
+    if COUNTING.with(Cell::get) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+#[allow(unsafe_code)] // reason: a global allocator is an unsafe trait; this one only counts
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    COUNTING.with(|c| c.set(true));
+    let r = f();
+    COUNTING.with(|c| c.set(false));
+    (r, ALLOCATIONS.load(Ordering::Relaxed) - before)
+}
+
+/// Crossings of the x axis by the Arenstorf orbit (reported) — events on a real problem.
+#[derive(Debug)]
+struct AxisCrossings(usize);
+
+impl EventSet<f64, Arenstorf, 4, 1> for AxisCrossings {
+    fn spec(&self, _: usize) -> EventSpec {
+        EventSpec::report(Direction::Either)
+    }
+    fn value(
+        &mut self,
+        _: &Arenstorf,
+        _: usize,
+        _: f64,
+        y: &Vector4<f64>,
+    ) -> Result<f64, Infallible> {
+        Ok(y[1])
+    }
+}
+
+#[test]
+fn stepping_does_not_allocate() {
+    // The counter works: a Vec allocates.
+    let (_, n) = counted(|| std::hint::black_box(vec![1u8; 16]));
+    assert!(n >= 1);
+
+    // One Arenstorf orbit with events and sampling; h_max forces more than 10 000 steps.
+    let t_end = ARENSTORF_T_END;
+    let mut s = Dopri5::with_events(
+        Arenstorf,
+        AxisCrossings(0),
+        0.0,
+        ARENSTORF_Y0.into(),
+        t_end,
+        Options::new(1e-9, 1e-9).with_h_max(1.5e-3),
+    )
+    .unwrap();
+    let mut sampler = Sampler::new(0.0, 0.01).unwrap();
+    // Sign changes of y between samples, as an independent count of the axis crossings.
+    let mut sign_changes = 0;
+    let mut last_y: Option<f64> = None;
+    let ((), allocations) = counted(|| {
+        let mut on_sample = |_t: f64, y: &Vector4<f64>| {
+            if let Some(prev) = last_y {
+                if (prev < 0.0) != (y[1] < 0.0) && prev != 0.0 {
+                    sign_changes += 1;
+                }
+            }
+            last_y = Some(y[1]);
+        };
+        loop {
+            let r = s.step().unwrap();
+            if let StopReason::Event(_) = r {
+                s.events_mut().0 += 1;
+                continue;
+            }
+            let (t, y) = (s.t(), *s.y());
+            let dense = s.dense_output().copied();
+            sampler.emit(dense.as_ref(), t, &y, r.is_finished(), &mut on_sample);
+            if r.is_finished() {
+                break;
+            }
+        }
+    });
+    let st = *s.stats();
+    println!("{st:?}, {} axis crossings", s.events().0);
+    assert!(st.n_accepted >= 10_000, "{st:?}");
+    assert!(s.events().0 > 0);
+    assert_eq!(
+        s.events().0,
+        sign_changes,
+        "events vs sign changes of the samples"
+    );
+    assert_eq!(allocations, 0, "allocations during {} steps", st.n_accepted);
+
+    // RK4, 10 000 steps.
+    let mut r = Rk4::new(Oscillator, 0.0f64, Vector2::new(0.0, 1.0), 1e-3).unwrap();
+    let ((), allocations) = counted(|| {
+        for _ in 0..10_000 {
+            r.step().unwrap();
+        }
+    });
+    assert_eq!(allocations, 0);
+    assert!((r.t() - 10.0).abs() < 1e-12);
+}
