@@ -138,7 +138,13 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
     /// The normal force `N = F_c·n` at `y` (the event function of "lost contact").
     pub fn normal_force(&self, y: &SVector<T, STATE_LEN>) -> Result<T, DynamicsError<T>> {
         let k = self.terms(y)?;
-        Ok(contact_force(self.rover(), self.environment().g, &k).dot(&k.n))
+        Ok(self.normal_force_from(&k))
+    }
+
+    /// The normal force from the [`Terms`] of a right-hand side already evaluated.
+    #[inline]
+    pub fn normal_force_from(&self, k: &Terms<T>) -> T {
+        contact_force(self.rover(), self.environment().g, k).dot(&k.n)
     }
 }
 

@@ -182,6 +182,16 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), DynamicsError<T>> {
+        self.rhs_terms(y, dydt).map(|_| ())
+    }
+
+    /// As [`Dynamics::rhs`], also returning the intermediate [`Terms`].
+    #[inline(always)]
+    pub fn rhs_terms(
+        &self,
+        y: &SVector<T, STATE_LEN>,
+        dydt: &mut SVector<T, STATE_LEN>,
+    ) -> Result<Terms<T>, DynamicsError<T>> {
         let k = self.terms(y)?;
         let s = State(*y);
         dydt.fixed_rows_mut::<3>(0).copy_from(&k.r_s_dot);
@@ -191,7 +201,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         dydt.fixed_rows_mut::<2>(10)
             .copy_from(&hinge_quaternion_rate(&s.q_ps(), s.theta_dot()));
         dydt.fixed_rows_mut::<4>(12).copy_from(&k.omega_hat_dot);
-        Ok(())
+        Ok(k)
     }
 
     /// Everything one right-hand side computes, from one surface evaluation.

@@ -19,7 +19,7 @@
 use nalgebra::{RealField, SVector, Vector3};
 
 use crate::diagnostics::Residuals;
-use crate::dynamics::{Dynamics, DynamicsError};
+use crate::dynamics::{Dynamics, DynamicsError, Terms};
 use crate::integrate::{
     Crossing, Direction, Dopri5, EventHit, EventSet, EventSpec, IntegrationError, OdeSystem,
     Options, Stats, StopReason,
@@ -239,6 +239,11 @@ pub struct RoverSystem<T: RealField + Copy, S> {
     projection_tolerance: T,
     max_residuals: Residuals<T>,
     projections: usize,
+    /// The terms of the last right-hand side and its state, kept when the lost-contact event
+    /// is on: the event is evaluated at the end of each accepted step, where the last stage
+    /// (FSAL) was just evaluated, so the normal force costs no second right-hand side there.
+    cache: Option<(SVector<T, STATE_LEN>, Terms<T>)>,
+    keep_terms: bool,
 }
 
 impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
@@ -254,6 +259,16 @@ impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
                 offset: T::zero(),
             },
             projections: 0,
+            cache: None,
+            keep_terms: false,
+        }
+    }
+
+    /// The normal force at `y`, from the last right-hand side if it was evaluated at `y`.
+    pub fn normal_force(&self, y: &SVector<T, STATE_LEN>) -> Result<T, DynamicsError<T>> {
+        match &self.cache {
+            Some((cy, k)) if cy == y => Ok(self.dynamics.normal_force_from(k)),
+            _ => self.dynamics.normal_force(y),
         }
     }
     /// The model.
@@ -280,7 +295,13 @@ impl<T: RealField + Copy, S: Surface<T>> OdeSystem<T, STATE_LEN> for RoverSystem
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), Self::Error> {
-        self.dynamics.rhs(y, dydt)
+        if self.keep_terms {
+            let k = self.dynamics.rhs_terms(y, dydt)?;
+            self.cache = Some((*y, k));
+            Ok(())
+        } else {
+            self.dynamics.rhs(y, dydt)
+        }
     }
 
     fn after_step(&mut self, _t: T, y: &mut SVector<T, STATE_LEN>) -> Result<(), Self::Error> {
@@ -331,7 +352,7 @@ impl<T: RealField + Copy, S: Surface<T>> EventSet<T, RoverSystem<T, S>, STATE_LE
     ) -> Result<T, DynamicsError<T>> {
         let one = T::one();
         match index {
-            LOST_CONTACT if self.lost_contact => system.dynamics.normal_force(y),
+            LOST_CONTACT if self.lost_contact => system.normal_force(y),
             SPEED => match self.rest {
                 Some(rest) => Ok(speed(&system.dynamics, y)? - rest.speed),
                 None => Ok(one),
@@ -416,7 +437,9 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
                 });
             }
         }
-        let system = RoverSystem::new(dynamics, options.projection, options.projection_tolerance);
+        let mut system =
+            RoverSystem::new(dynamics, options.projection, options.projection_tolerance);
+        system.keep_terms = options.lost_contact;
         let events = RoverEvents {
             lost_contact: options.lost_contact,
             rest: options.rest,
