@@ -181,12 +181,26 @@ impl Diagnostics {
             .count()
     }
 
-    /// `error: could not compile `file` due to 2 previous errors`.
+    /// `error: could not compile `file` due to 2 previous errors`, or for warnings alone
+    /// `warning: `file` generated 1 warning`; nothing for an empty list.
     fn summary(&self) -> String {
-        let errors = self.error_count();
         let file = self.0.first().map(|d| d.file.as_str()).unwrap_or("<input>");
-        let s = if errors == 1 { "" } else { "s" };
-        format!("error: could not compile `{file}` due to {errors} previous error{s}\n")
+        let errors = self.error_count();
+        let warnings = self.0.len() - errors;
+        let s = |n: usize| if n == 1 { "" } else { "s" };
+        if errors > 0 {
+            format!(
+                "error: could not compile `{file}` due to {errors} previous error{}\n",
+                s(errors)
+            )
+        } else if warnings > 0 {
+            format!(
+                "warning: `{file}` generated {warnings} warning{}\n",
+                s(warnings)
+            )
+        } else {
+            String::new()
+        }
     }
 }
 
