@@ -73,8 +73,11 @@ pub struct SimulationOptions<T: RealField + Copy> {
     pub max_steps: usize,
     /// Project onto the constraints after accepted steps (SPEC 5); on by default.
     pub projection: bool,
-    /// Project only when a residual exceeds this (default `atol / 10`): below it the state
-    /// is left bit-for-bit unchanged and the integrator keeps its FSAL stage.
+    /// Project only when a residual exceeds this (default `atol`): below it the state is
+    /// left bit-for-bit unchanged and the integrator keeps its FSAL stage. A residual below
+    /// the absolute tolerance is below what the run was asked to resolve. (Crater, 60 s at
+    /// 1e-6: 10 projections in 614 steps; the centre ends 7.4e-5 m from a 1e-11 reference,
+    /// against 3.7e-4 m without projection and 8.7e-5 m projecting at `atol / 10`.)
     pub projection_tolerance: T,
     /// Stop when the rover has come to rest.
     pub rest: Option<RestCriterion<T>>,
@@ -96,7 +99,7 @@ impl<T: RealField + Copy> SimulationOptions<T> {
             max_step: None,
             max_steps: 1_000_000,
             projection: true,
-            projection_tolerance: atol * lit(0.1),
+            projection_tolerance: atol,
             rest: None,
             region: None,
             lost_contact: true,
