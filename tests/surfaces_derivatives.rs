@@ -1,0 +1,153 @@
+//! Derivatives of every shipped surface (`surfaces/*.surf`), through the terrain compiler's
+//! interpreter (the same differentiated graph the generated code is emitted from), against
+//! num-dual's second-order dual numbers over f's graph and against central finite
+//! differences, at seeded random points; and the Hessian's symmetry.
+
+use nalgebra::{SVector, Vector3};
+use num_dual::{hessian, Dual2SVec64, DualNum};
+use tumbleweed_codegen::graph::{Func, Graph, Id, Node};
+use tumbleweed_codegen::interp::InterpretedSurface;
+use tumbleweed_codegen::ir::SurfaceIr;
+use tumbleweed_runtime::{Surface, SurfaceParams};
+
+fn shipped() -> Vec<(String, SurfaceIr)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("surfaces");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .expect("surfaces/ exists")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "surf"))
+        .collect();
+    files.sort();
+    let mut out = Vec::new();
+    for path in files {
+        let name = path.file_name().unwrap_or_default().to_string_lossy().into_owned();
+        let src = std::fs::read_to_string(&path).expect("readable .surf");
+        let compiled = tumbleweed_codegen::compile(&src, &name)
+            .unwrap_or_else(|d| panic!("{name} does not compile: {d:?}"));
+        for ir in compiled.surfaces {
+            out.push((name.clone(), ir));
+        }
+    }
+    assert!(out.len() >= 7, "the shipped terrains: crater, wavefield, plane, incline, bowl, 2 more");
+    out
+}
+
+/// f's graph over num-dual's second-order dual numbers.
+fn eval_dual(g: &Graph, f: Id, p: [Dual2SVec64<3>; 3], params: &[f64]) -> Dual2SVec64<3> {
+    let mut v: Vec<Dual2SVec64<3>> = Vec::with_capacity(f.index() + 1);
+    for &node in &g.nodes()[..=f.index()] {
+        let val = |id: Id| v[id.index()];
+        let x = match node {
+            Node::Const(c) => Dual2SVec64::from(c.0),
+            Node::Var(var) => p[var as usize],
+            Node::Param(i) => Dual2SVec64::from(params[i as usize]),
+            Node::Add(a, b) => val(a) + val(b),
+            Node::Sub(a, b) => val(a) - val(b),
+            Node::Mul(a, b) => val(a) * val(b),
+            Node::Div(a, b) => val(a) / val(b),
+            Node::Neg(a) => -val(a),
+            Node::Powi(a, n) => val(a).powi(n),
+            Node::Powf(a, b) => match g.as_const(b) {
+                Some(c) => val(a).powf(c),
+                None => (val(a).ln() * val(b)).exp(),
+            },
+            Node::Call(func, a) => {
+                let a = val(a);
+                match func {
+                    Func::Exp => a.exp(),
+                    Func::Ln => a.ln(),
+                    Func::Sqrt => a.sqrt(),
+                    Func::Sin => a.sin(),
+                    Func::Cos => a.cos(),
+                    Func::Tan => a.tan(),
+                    Func::Tanh => a.tanh(),
+                    Func::Sinh => a.sinh(),
+                    Func::Cosh => a.cosh(),
+                    Func::Atan => a.atan(),
+                    Func::Asin => a.asin(),
+                    Func::Acos => a.acos(),
+                }
+            }
+        };
+        v.push(x);
+    }
+    v[f.index()]
+}
+
+/// A deterministic uniform generator (splitmix64).
+struct Rng(u64);
+impl Rng {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        lo + (hi - lo) * ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+#[test]
+fn every_shipped_surface_has_exact_derivatives() {
+    for (file, ir) in shipped() {
+        let s = InterpretedSurface::new(&ir);
+        let params: Vec<f64> = (0..s.param_count()).map(|i| s.param_value(i)).collect();
+        let mut rng = Rng(0xd1ff);
+        let mut checked = 0;
+        for _ in 0..300 {
+            // The scenarios roam over about ±100 m; heights within a few metres.
+            let p = Vector3::new(
+                rng.uniform(-100.0, 140.0),
+                rng.uniform(-100.0, 100.0),
+                rng.uniform(-5.0, 5.0),
+            );
+            let e = s.eval(&p);
+            let mut out: Vec<f64> = vec![e.f];
+            out.extend(e.grad.iter());
+            out.extend(e.hessian.iter());
+            if out.iter().any(|v| !v.is_finite()) {
+                // Outside the surface's domain (e.g. a sqrt of a negative): nothing to compare.
+                continue;
+            }
+            checked += 1;
+            let scale = out.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            assert_eq!(e.hessian, e.hessian.transpose(), "{file} {} at {p:?}", ir.name);
+            assert_eq!(s.value(&p).to_bits(), e.f.to_bits(), "{file} value");
+
+            // num-dual: exact too, another evaluation order; a few hundred ulps of the largest
+            // output.
+            let (f, g, h) = hessian(
+                |v: SVector<Dual2SVec64<3>, 3>| eval_dual(&ir.graph, ir.f, [v[0], v[1], v[2]], &params),
+                &p,
+            );
+            assert!((f - e.f).abs() <= 1e-13 * scale, "{file} f at {p:?}: {} vs {f}", e.f);
+            assert!((g - e.grad).amax() <= 1e-13 * scale, "{file} grad at {p:?}: {} vs {g}", e.grad);
+            assert!(
+                (h - e.hessian).amax() <= 1e-13 * scale,
+                "{file} H at {p:?}: {} vs {h}",
+                e.hessian
+            );
+
+            // Central differences (step 1e-5 relative): truncation ≈ 1e-10·f''', rounding
+            // ≈ 1e-11·|f|, so 1e-6 of the largest output is safe and still catches any wrong
+            // derivative.
+            for j in 0..3 {
+                let step = 1e-5 * p[j].abs().max(1.0);
+                let (mut hi, mut lo) = (p, p);
+                hi[j] += step;
+                lo[j] -= step;
+                let fd = (s.value(&hi) - s.value(&lo)) / (2.0 * step);
+                assert!((fd - e.grad[j]).abs() <= 1e-6 * scale, "{file} grad[{j}] at {p:?}");
+                let fd_h = (s.eval(&hi).grad - s.eval(&lo).grad) / (2.0 * step);
+                for i in 0..3 {
+                    assert!(
+                        (fd_h[i] - e.hessian[(i, j)]).abs() <= 1e-6 * scale,
+                        "{file} H[{i},{j}] at {p:?}: {} vs {}",
+                        e.hessian[(i, j)],
+                        fd_h[i]
+                    );
+                }
+            }
+        }
+        assert!(checked >= 100, "{file}: only {checked} points in the domain");
+    }
+}
