@@ -5,6 +5,5 @@ pub mod output;
 pub mod plot;
 pub mod run;
 pub mod scenario;
-#[path = "surfaces_standin.rs"]
 pub mod surfaces;
 pub mod terrain;

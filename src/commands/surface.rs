@@ -1,0 +1,116 @@
+//! `tumbleweed surface check | eval | emit`.
+
+use super::{Error, SurfaceCommand};
+use crate::terrain;
+use tumbleweed_codegen::interp::InterpretedSurface;
+use tumbleweed_runtime::nalgebra::Vector3;
+use tumbleweed_runtime::Surface;
+
+pub fn run(command: SurfaceCommand) -> Result<(), Error> {
+    match command {
+        SurfaceCommand::Check { file } => {
+            let compiled = terrain::compile_file(&file)?;
+            eprint!("{}", compiled.warnings);
+            let names: Vec<&str> = compiled.surfaces.iter().map(|s| s.name.as_str()).collect();
+            println!("{}: ok ({})", file.display(), names.join(", "));
+            Ok(())
+        }
+        SurfaceCommand::Eval {
+            file,
+            name,
+            at,
+            set,
+            json,
+        } => {
+            let point = parse_point(&at)?;
+            let params = set
+                .iter()
+                .map(|s| parse_param(s))
+                .collect::<Result<Vec<_>, _>>()?;
+            let path = file.display().to_string();
+            let compiled = terrain::compile_file(&file)?;
+            eprint!("{}", compiled.warnings);
+            let ir = terrain::select(&path, &compiled.surfaces, name.as_deref())?;
+            let mut surface = InterpretedSurface::new(ir);
+            terrain::set_params(&mut surface, params.iter().map(|(k, v)| (k.as_str(), *v)))?;
+            let e = surface.eval(&Vector3::from(point));
+            let hessian: Vec<[f64; 3]> = (0..3)
+                .map(|i| [e.hessian[(i, 0)], e.hessian[(i, 1)], e.hessian[(i, 2)]])
+                .collect();
+            if json {
+                let value = serde_json::json!({
+                    "surface": ir.name, "at": point, "f": e.f,
+                    "grad": [e.grad.x, e.grad.y, e.grad.z], "hessian": hessian,
+                });
+                println!("{}", serde_json::to_string_pretty(&value)?);
+            } else {
+                println!(
+                    "surface {} at ({}, {}, {})",
+                    ir.name, point[0], point[1], point[2]
+                );
+                println!("f       = {:.17e}", e.f);
+                println!(
+                    "grad    = [{:.17e}, {:.17e}, {:.17e}]",
+                    e.grad.x, e.grad.y, e.grad.z
+                );
+                for (i, row) in hessian.iter().enumerate() {
+                    let label = if i == 0 { "hessian = " } else { "          " };
+                    println!("{label}[{:.17e}, {:.17e}, {:.17e}]", row[0], row[1], row[2]);
+                }
+            }
+            Ok(())
+        }
+        SurfaceCommand::Emit { file } => {
+            let compiled = terrain::compile_file(&file)?;
+            eprint!("{}", compiled.warnings);
+            let options = tumbleweed_codegen::emit::EmitOptions::default();
+            print!(
+                "{}",
+                tumbleweed_codegen::emit::emit_to_string(&compiled.surfaces, &options)
+            );
+            Ok(())
+        }
+    }
+}
+
+/// A command-line value that is not what the option expects.
+#[derive(Debug, thiserror::Error)]
+#[error("{option}: {message}")]
+pub struct BadValue {
+    pub option: String,
+    pub message: String,
+}
+
+fn parse_point(text: &str) -> Result<[f64; 3], BadValue> {
+    let bad = |message: &str| BadValue {
+        option: format!("--at {text}"),
+        message: message.into(),
+    };
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [x, y, z] = parts.as_slice() else {
+        return Err(bad("expected three numbers X,Y,Z"));
+    };
+    let number = |s: &str| s.parse::<f64>().ok().filter(|v| v.is_finite());
+    match (number(x), number(y), number(z)) {
+        (Some(x), Some(y), Some(z)) => Ok([x, y, z]),
+        _ => Err(bad("expected three finite numbers X,Y,Z")),
+    }
+}
+
+fn parse_param(text: &str) -> Result<(String, f64), BadValue> {
+    let bad = |message: &str| BadValue {
+        option: format!("--set {text}"),
+        message: message.into(),
+    };
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| bad("expected PARAM=VALUE"))?;
+    let value: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| bad("the value is not a number"))?;
+    if !value.is_finite() {
+        return Err(bad("the value must be finite"));
+    }
+    Ok((name.trim().to_owned(), value))
+}

@@ -1,0 +1,147 @@
+//! Terrains for a run: the compiled built-ins (`surfaces/*.surf`, compiled by `build.rs`) and
+//! `.surf` files read at run time, which the interpreter evaluates without recompiling.
+
+use std::path::Path;
+use tumbleweed_codegen::interp::InterpretedSurface;
+use tumbleweed_codegen::ir::SurfaceIr;
+use tumbleweed_runtime::SurfaceParams;
+
+/// A `.surf` file that could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum TerrainError {
+    #[error("cannot read {path}: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    /// The compiler's diagnostics, rendered (file, line, column, what was expected).
+    #[error("{0}")]
+    Compile(String),
+    #[error("{path} defines no surface")]
+    Empty { path: String },
+    #[error("{path} defines several surfaces ({names}); choose one with `{path}:NAME`")]
+    Ambiguous { path: String, names: String },
+    #[error("{path} has no surface `{name}` (it has: {names})")]
+    NoSuchSurface {
+        path: String,
+        name: String,
+        names: String,
+    },
+    #[error("surface {surface} has no parameter `{param}` (it has: {names})")]
+    NoSuchParam {
+        surface: String,
+        param: String,
+        names: String,
+    },
+}
+
+/// A `.surf` file compiled to the expression graph, with its warnings rendered.
+#[derive(Debug)]
+pub struct SurfFile {
+    pub surfaces: Vec<SurfaceIr>,
+    pub warnings: String,
+}
+
+/// Reads and compiles a `.surf` file.
+pub fn compile_file(path: &Path) -> Result<SurfFile, TerrainError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| TerrainError::Read {
+        path: name.clone(),
+        source,
+    })?;
+    match tumbleweed_codegen::compile(&text, &name) {
+        Ok(compiled) => {
+            let warnings = if compiled.warnings.is_empty() {
+                String::new()
+            } else {
+                tumbleweed_codegen::Diagnostics(compiled.warnings).to_string()
+            };
+            Ok(SurfFile {
+                surfaces: compiled.surfaces,
+                warnings,
+            })
+        }
+        Err(diagnostics) => Err(TerrainError::Compile(diagnostics.to_string())),
+    }
+}
+
+/// Splits `FILE.surf:NAME` into the path and the surface's name.
+pub fn split_spec(spec: &str) -> (&str, Option<&str>) {
+    match spec.rsplit_once(':') {
+        Some((path, name)) if path.ends_with(".surf") && !name.is_empty() => (path, Some(name)),
+        _ => (spec, None),
+    }
+}
+
+/// Picks the surface `name` of a file, or its only one.
+pub fn select<'a>(
+    path: &str,
+    surfaces: &'a [SurfaceIr],
+    name: Option<&str>,
+) -> Result<&'a SurfaceIr, TerrainError> {
+    let names = || {
+        surfaces
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match name {
+        Some(name) => {
+            surfaces
+                .iter()
+                .find(|s| s.name == name)
+                .ok_or_else(|| TerrainError::NoSuchSurface {
+                    path: path.into(),
+                    name: name.into(),
+                    names: names(),
+                })
+        }
+        None => match surfaces {
+            [] => Err(TerrainError::Empty { path: path.into() }),
+            [only] => Ok(only),
+            _ => Err(TerrainError::Ambiguous {
+                path: path.into(),
+                names: names(),
+            }),
+        },
+    }
+}
+
+/// Sets named parameters on any surface, checking the names.
+pub fn set_params<'a>(
+    surface: &mut dyn SurfaceParams,
+    params: impl IntoIterator<Item = (&'a str, f64)>,
+) -> Result<(), TerrainError> {
+    for (param, value) in params {
+        let index = surface.param_index(param).ok_or_else(|| {
+            let names: Vec<&str> = (0..surface.param_count())
+                .map(|i| surface.param_name(i))
+                .collect();
+            TerrainError::NoSuchParam {
+                surface: surface.surface_name().to_owned(),
+                param: param.to_owned(),
+                names: if names.is_empty() {
+                    "none".into()
+                } else {
+                    names.join(", ")
+                },
+            }
+        })?;
+        surface.set_param_value(index, value);
+    }
+    Ok(())
+}
+
+/// The interpreted surface `spec` (`FILE.surf` or `FILE.surf:NAME`) with `params` set.
+pub fn interpreted<'a>(
+    spec: &str,
+    params: impl IntoIterator<Item = (&'a str, f64)>,
+) -> Result<(InterpretedSurface, String), TerrainError> {
+    let (path, name) = split_spec(spec);
+    let file = compile_file(Path::new(path))?;
+    let ir = select(path, &file.surfaces, name)?;
+    let mut surface = InterpretedSurface::new(ir);
+    set_params(&mut surface, params)?;
+    Ok((surface, file.warnings))
+}
