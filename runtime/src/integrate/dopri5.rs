@@ -460,31 +460,38 @@ where
 
     /// The six new stages of a step of size `h` from `(t, y)`; returns the 5th-order `y₁`.
     fn stages(&mut self, h: T, t_new: T) -> Result<SVector<T, N>, ErrorFor<T, S, N>> {
-        let a = &self.coef.a;
-        let c = &self.coef.c;
         let (t, y) = (self.t, self.y);
-        let k = &mut self.k;
-        k[0] = self.f;
-        let mut yt = SVector::<T, N>::zeros();
-        for s in 1..7 {
-            for i in 0..N {
-                let mut acc = T::zero();
-                for j in 0..s {
-                    acc += a[s][j] * k[j][i];
+        self.k[0] = self.f;
+        // Stage s (0-based) uses the first s stages; the count is a constant in each call so
+        // that the sums unroll and vectorise over the components.
+        macro_rules! stage {
+            ($s:literal) => {{
+                // A trial state built from finite stages can only overflow, which the next
+                // derivative then shows; the 5th-order result is checked on its own below.
+                let yt = trial_state::<T, N, $s>(&y, h, &self.coef.a[$s], &self.k);
+                let ts = if $s >= 5 {
+                    t_new
+                } else {
+                    t + self.coef.c[$s] * h
+                };
+                eval(&mut self.system, &mut self.stats, ts, &yt, &mut self.k[$s])?;
+                if !is_finite(&self.k[$s]) {
+                    return Err(IntegrationError::NonFinite { t, h, y });
                 }
-                yt[i] = y[i] + h * acc;
-            }
-            if !is_finite(&yt) {
-                return Err(IntegrationError::NonFinite { t, h, y });
-            }
-            let ts = if s >= 5 { t_new } else { t + c[s] * h };
-            eval(&mut self.system, &mut self.stats, ts, &yt, &mut k[s])?;
-            if !is_finite(&k[s]) {
-                return Err(IntegrationError::NonFinite { t, h, y });
-            }
+                yt
+            }};
         }
+        stage!(1);
+        stage!(2);
+        stage!(3);
+        stage!(4);
+        stage!(5);
         // Row 7 of `a` is `b`, so the last trial state is the 5th-order solution.
-        Ok(yt)
+        let y_new = stage!(6);
+        if !is_finite(&y_new) {
+            return Err(IntegrationError::NonFinite { t, h, y });
+        }
+        Ok(y_new)
     }
 
     /// `sqrt(1/N Σ (h Σ e_j k_j,i / sk_i)²)`, `sk_i = atol_i + rtol_i max(|y_i|, |y₁_i|)`.
@@ -543,6 +550,25 @@ where
     }
 }
 
+/// `y + h Σ_{j<S} a_j k_j`, summed in the order of `dopri5.f`.
+#[inline(always)]
+fn trial_state<T: RealField + Copy, const N: usize, const S: usize>(
+    y: &SVector<T, N>,
+    h: T,
+    a: &[T; 6],
+    k: &[SVector<T, N>; 7],
+) -> SVector<T, N> {
+    let mut out = *y;
+    for i in 0..N {
+        let mut acc = a[0] * k[0][i];
+        for j in 1..S {
+            acc += a[j] * k[j][i];
+        }
+        out[i] = y[i] + h * acc;
+    }
+    out
+}
+
 /// `x` is NaN (`RealField` has no `is_nan`).
 #[inline]
 #[allow(clippy::eq_op)] // reason: NaN is the only value that differs from itself
@@ -550,10 +576,15 @@ pub(crate) fn is_nan<T: PartialEq>(x: T) -> bool {
     x != x
 }
 
-/// Whether every component is finite.
+/// Whether every component is finite. Branch-free (an `&` of the per-component tests, which
+/// vectorises; an early-exit `iter().all` took a sixth of a step's instructions).
 #[inline]
 pub(crate) fn is_finite<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> bool {
-    v.iter().all(|x| x.is_finite())
+    let mut ok = true;
+    for i in 0..N {
+        ok &= v[i].is_finite();
+    }
+    ok
 }
 
 /// One counted right-hand-side evaluation, with the system's error wrapped.

@@ -95,3 +95,30 @@ pub fn max_abs_diff<T: RealField + Copy, const N: usize>(
 ) -> T {
     (a - b).abs().max()
 }
+
+/// Eight uncoupled oscillators `x_i'' = −(i+1) x_i`: 16 states (the rover's dimension) with
+/// a right-hand side of ~30 flops, so that timing it measures the integrator's own overhead.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Oscillators16;
+
+impl OdeSystem<f64, 16> for Oscillators16 {
+    type Error = Infallible;
+    fn rhs(
+        &mut self,
+        _t: f64,
+        y: &SVector<f64, 16>,
+        dy: &mut SVector<f64, 16>,
+    ) -> Result<(), Infallible> {
+        for i in 0..8 {
+            let w2 = (1 + i) as f64;
+            dy[2 * i] = y[2 * i + 1];
+            dy[2 * i + 1] = -w2 * y[2 * i];
+        }
+        Ok(())
+    }
+}
+
+/// The initial state of [`Oscillators16`]: every `x_i = 0`, `x_i' = 1`.
+pub fn oscillators16_y0() -> SVector<f64, 16> {
+    SVector::from_fn(|i, _| if i % 2 == 0 { 0.0 } else { 1.0 })
+}
