@@ -171,3 +171,47 @@ fn oscillator_and_decay_statistics_snapshot() {
     assert_eq!((a.n_eval, a.n_accepted, a.n_rejected), (2 + 6 * 41, 41, 0));
     assert_eq!((b.n_eval, b.n_accepted, b.n_rejected), (2 + 6 * 39, 39, 0));
 }
+
+/// Two independent decays `y_i' = −y_i`: loosening one component's tolerance lets the steps
+/// grow while the other component still meets its own tolerance.
+#[test]
+fn per_component_tolerances() {
+    use tumbleweed_runtime::integrate::FnSystem;
+    use tumbleweed_runtime::nalgebra::Vector2;
+    let run = |atol: Vector2<f64>, rtol: Vector2<f64>| {
+        let sys = FnSystem(|_t: f64, y: &Vector2<f64>, dy: &mut Vector2<f64>| *dy = -y);
+        let opts = Options::new(1e-10, 1e-10).with_atol(atol).with_rtol(rtol);
+        let mut s = Dopri5::new(sys, 0.0, Vector2::new(1.0, 1.0), 5.0, opts).unwrap();
+        s.solve().unwrap();
+        let exact = (-5.0f64).exp();
+        let errs = (s.y()[0] - exact).abs();
+        (s.stats().n_accepted, errs)
+    };
+    let tight = Vector2::new(1e-10, 1e-10);
+    let loose = Vector2::new(1e-3, 1e-3);
+    let mixed = Vector2::new(1e-10, 1e-3);
+    let (n_tight, e_tight) = run(tight, tight);
+    let (n_loose, e_loose) = run(loose, loose);
+    let (n_mixed, e_mixed) = run(mixed, mixed);
+    println!("steps / error of y0: tight {n_tight} {e_tight:e}, loose {n_loose} {e_loose:e}, mixed {n_mixed} {e_mixed:e}");
+    // The tight component controls the steps of the mixed run: y0 is as accurate as in the
+    // tight run, far more than in the loose one.
+    assert!(e_mixed < 1e-9 && e_tight < 1e-9, "{e_mixed:e} {e_tight:e}");
+    assert!(e_loose > 1e-7, "{e_loose:e}");
+    assert!(
+        n_loose < n_mixed && n_mixed <= n_tight,
+        "{n_loose} {n_mixed} {n_tight}"
+    );
+}
+
+/// `h_max` bounds every step, and the number of steps follows from it.
+#[test]
+fn h_max_bounds_the_steps() {
+    let opts = Options::new(1e-6, 1e-6).with_h_max(0.05).with_h_init(0.05);
+    let mut s = Dopri5::new(Decay { k: 0.1f64 }, 0.0, Vector1::new(1.0), 1.0, opts).unwrap();
+    while !s.step().unwrap().is_finished() {
+        let h = s.dense_output().unwrap().h();
+        assert!(h <= 0.05, "{h}");
+    }
+    assert_eq!(s.stats().n_accepted, 20);
+}
