@@ -21,8 +21,10 @@ use super::{draw_err, Figure, PlotInput, PlotSample};
 
 /// Grid cells per side of the mesh.
 const MESH_N: usize = 60;
-/// Canvas and the legend column at its right.
-const SIZE: (u32, u32) = (1400, 900);
+/// Canvas width, its height range, and the legend column at its right.
+const WIDTH: u32 = 1400;
+const MIN_H: u32 = 720;
+const MAX_H: u32 = 1100;
 const LEGEND_W: u32 = 270;
 /// Target of displayed height span over horizontal span: flat terrains are exaggerated up to
 /// this, which keeps a crater bowl legible yet shallow enough for the view to see its bottom.
@@ -32,6 +34,7 @@ const MIN_SCREEN_STEP: f64 = 2.5;
 
 pub(crate) struct Scene {
     title: String,
+    size: (u32, u32),
     quads: Vec<Quad>,
     tracks: Vec<Track>,
     axes: Vec<AxisGeom>,
@@ -171,11 +174,19 @@ impl Scene {
                 )
             })
             .collect();
-        // Room for tick labels and axis titles around the box.
-        let plot_w = (SIZE.0 - LEGEND_W) as f64;
+        // Room for tick labels and axis titles around the box; the canvas is as tall as the
+        // box needs at full width, within [MIN_H, MAX_H].
+        let plot_w = (WIDTH - LEGEND_W) as f64;
+        let (top, bottom) = (100.0, 130.0);
         cam.fit(
             &corners,
-            (110.0, 110.0, plot_w - 200.0, SIZE.1 as f64 - 230.0),
+            (110.0, top, plot_w - 200.0, MAX_H as f64 - top - bottom),
+        );
+        let used = Range::of(corners.iter().map(|c| cam.screen(c).1)).map_or(0.0, |r| r.span());
+        let height = ((used + top + bottom).ceil() as u32).clamp(MIN_H, MAX_H);
+        cam.fit(
+            &corners,
+            (110.0, top, plot_w - 200.0, height as f64 - top - bottom),
         );
 
         let grid = HeightGrid {
@@ -224,6 +235,7 @@ impl Scene {
         };
         Scene {
             title: format!("{} — trajectories", input.title),
+            size: (WIDTH, height),
             quads,
             tracks,
             axes,
@@ -282,14 +294,14 @@ fn exaggeration(ratio: f64) -> f64 {
 fn light_dir(cam: &Camera) -> Vector3<f64> {
     let e = cam.eye_dir;
     let left = Vector3::z().cross(&e).normalize();
-    (e * 0.6 + left * 0.5 + Vector3::z() * 0.8).normalize()
+    (e * 0.5 + left * 0.7 + Vector3::z() * 0.6).normalize()
 }
 
 /// Height colour map: taupe in the lows through sand to pale ivory on the highs, so the
 /// blue, red, green and purple tracks all stand out on it.
 fn height_colour(t: f64) -> RGBColor {
     let stops = [
-        RGBColor(135, 120, 105),
+        RGBColor(150, 132, 112),
         RGBColor(190, 170, 140),
         RGBColor(225, 210, 180),
         RGBColor(245, 240, 228),
@@ -329,7 +341,7 @@ fn mesh_quads(
             let lambert = normal.dot(&light).max(0.0);
             let z_mean = 0.25 * (p00.z + p10.z + p11.z + p01.z) / td.k * td.l + td.c[2];
             let base = height_colour((z_mean - z_range.lo) / z_range.span());
-            let shade = 0.45 + 0.65 * lambert;
+            let shade = 0.35 + 0.75 * lambert;
             let lit = RGBColor(
                 (base.0 as f64 * shade).min(255.0) as u8,
                 (base.1 as f64 * shade).min(255.0) as u8,
@@ -339,7 +351,7 @@ fn mesh_quads(
             quads.push(Quad {
                 pts: [p00, p10, p11, p01].map(|p| cam.screen(&p)),
                 fill: lit,
-                edge: mix(lit, RGBColor(60, 50, 40), 0.35),
+                edge: mix(lit, RGBColor(60, 50, 40), 0.25),
                 depth: cam.depth(&centre),
             });
         }
@@ -528,14 +540,14 @@ fn px(p: (f64, f64)) -> (i32, i32) {
 
 impl Figure for Scene {
     fn size(&self) -> (u32, u32) {
-        SIZE
+        self.size
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let e = draw_err;
         root.draw(&Text::new(
             self.title.clone(),
-            ((SIZE.0 - LEGEND_W) as i32 / 2, 22),
+            ((WIDTH - LEGEND_W) as i32 / 2, 22),
             (FONT, style::TITLE_SIZE)
                 .into_font()
                 .color(&BLACK)
@@ -617,7 +629,7 @@ impl Figure for Scene {
         if let Some(note) = &self.note {
             root.draw(&Text::new(
                 note.clone(),
-                ((SIZE.0 - LEGEND_W) as i32 / 2, 60),
+                ((WIDTH - LEGEND_W) as i32 / 2, 60),
                 (FONT, style::LABEL_SIZE)
                     .into_font()
                     .color(&style::MUTED_TEXT)
@@ -683,8 +695,10 @@ impl Scene {
         root: &DrawingArea<DB, Shift>,
     ) -> Result<(), String> {
         let e = draw_err;
-        let x0 = (SIZE.0 - LEGEND_W) as i32;
-        let area = root.clone().shrink((x0, 90), (LEGEND_W, SIZE.1 - 90));
+        let x0 = (WIDTH - LEGEND_W) as i32;
+        let area = root
+            .clone()
+            .shrink((x0, 90), (LEGEND_W, self.size.1.saturating_sub(90)));
         // Tracks are painted A, B, contact, centre (the centre on top); listed centre first.
         let lines: Vec<Line> = [3, 2, 0, 1]
             .iter()

@@ -96,11 +96,11 @@ pub(crate) fn attitude(input: &PlotInput) -> Stacked {
                 ],
             },
             Panel {
-                y_label: "hinge rate θ̇ (rad/s)".into(),
+                y_label: "hinge rate dθ/dt (rad/s)".into(),
                 x_label: time,
                 robust: false,
                 wrapped_deg: false,
-                lines: vec![line("θ̇", c[3], false, t(&|p| p.theta_dot))],
+                lines: vec![line("dθ/dt", c[3], false, t(&|p| p.theta_dot))],
             },
         ],
     }

@@ -101,6 +101,28 @@ fn helix_run() -> Vec<PlotSample> {
         .collect()
 }
 
+/// The hill and wave field of SPEC section 7.
+fn wavefield(x: f64, y: f64) -> Option<f64> {
+    let g1 = (40.0 - x) / 3.0;
+    let g2 = 0.25 * ((x / 2.0).sin() + (2.0 * y).sin());
+    let h1 = 0.5 * (1.0 + ((x - 40.0) / 8.0).tanh());
+    let h2 = 0.5 * (1.0 + ((x - 80.0) / 8.0).tanh());
+    Some((1.0 - h1) * g1 + (h1 - h2) * g2)
+}
+
+/// Rolling down the hill along x, weaving a little in the wave field (normal taken as up).
+fn wavefield_run() -> Vec<PlotSample> {
+    (0..3000)
+        .map(|k| {
+            let t = k as f64 * 0.02;
+            let x = 110.0 * (1.0 - (-t / 20.0).exp());
+            let y = -1.0 + 1.5 * (0.5 * t).sin() * (-(t - 20.0).powi(2) / 200.0).exp();
+            let z = wavefield(x, y).unwrap_or(0.0);
+            sample(t, x, y, z, [0.0, 0.0, 1.0], 0.05 * (0.5 * t).cos(), 1.0)
+        })
+        .collect()
+}
+
 struct TempDir(PathBuf);
 
 impl TempDir {
@@ -252,6 +274,20 @@ fn helix_over_paraboloid_with_default_extent() {
 }
 
 #[test]
+fn straight_run_over_wavefield_with_default_extent() {
+    let dir = TempDir::new("wavefield");
+    let samples = wavefield_run();
+    let input = PlotInput {
+        title: "wavefield",
+        samples: &samples,
+        height: &wavefield,
+        extent: None,
+    };
+    let written = write_plots(&dir.0, &input).unwrap();
+    check_all(&dir.0, &written);
+}
+
+#[test]
 fn odd_input_never_panics() {
     let base = crater_run();
     let single = vec![base[0]];
@@ -369,4 +405,12 @@ fn write_samples_for_inspection() {
         extent: None,
     };
     write_plots(&dir.join("helix"), &input).unwrap();
+    let samples = wavefield_run();
+    let input = PlotInput {
+        title: "wavefield (synthetic)",
+        samples: &samples,
+        height: &wavefield,
+        extent: None,
+    };
+    write_plots(&dir.join("wavefield"), &input).unwrap();
 }
