@@ -139,6 +139,22 @@ fn stepping_does_not_allocate() {
     );
     assert_eq!(allocations, 0, "allocations during {} steps", st.n_accepted);
 
+    // The convenience driver with a sampling closure: 10 000+ steps again.
+    let mut s = Dopri5::with_events(
+        Arenstorf,
+        AxisCrossings(0),
+        0.0,
+        ARENSTORF_Y0.into(),
+        t_end,
+        Options::new(1e-9, 1e-9).with_h_max(1.5e-3),
+    )
+    .unwrap();
+    let mut samples = 0usize;
+    let (end, allocations) = counted(|| s.solve_sampled(0.01, |_, _| samples += 1).unwrap());
+    assert_eq!(end, StopReason::ReachedEnd { t: t_end });
+    assert_eq!(samples, (t_end / 0.01) as usize + 1);
+    assert_eq!(allocations, 0, "allocations in solve_sampled");
+
     // RK4, 10 000 steps.
     let mut r = Rk4::new(Oscillator, 0.0f64, Vector2::new(0.0, 1.0), 1e-3).unwrap();
     let ((), allocations) = counted(|| {

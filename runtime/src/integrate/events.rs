@@ -23,11 +23,25 @@
 //! at a step end is reported once, in the step that reaches it; a function that is zero at the
 //! initial time is not reported there.
 //!
-//! Each event function reports at most one crossing per step (a double root, or two
-//! crossings inside one step, shows no sign change and is missed, as in every
-//! sign-change detector); `max_step` bounds the step if that matters. The events found in a
-//! step are reported in time order. Changes of an event set's own state in
-//! [`EventSet::on_event`] take effect from the next step.
+//! Two crossings of one function inside one step show no sign change and are missed, as in
+//! every sign-change detector (`h_max` bounds the step if that matters). The events found in
+//! a step are reported in time order, ties by index.
+//!
+//! [`EventSet::on_event`] may change the event set's own state (arm a timer, switch a
+//! threshold). The change takes effect at once: after a non-terminal event, every function
+//! without a pending crossing in the step, the one just reported included, is evaluated
+//! again at the event and at the step end and searched for a crossing in the rest of the
+//! step. This is how "below a speed for a hold time" is found in the step where the hold
+//! ends, even if that is the step where the speed dropped.
+//!
+//! The values at a step's start are taken at the state after `after_step`, those at its end
+//! on the unprojected solution (the dense output's end). A projection that moves `g` across
+//! zero at a step end can therefore create or hide a crossing there; projections of the size
+//! of the integration tolerance only matter for `|g|` of that size.
+//!
+//! Cost: `M` evaluations per step at the step end, `M` more when `after_step` changed the
+//! state or an event happened, and the root finder's evaluations (about 5–10 per event in
+//! `f64`), all counted in [`Stats::n_event_eval`](super::Stats::n_event_eval).
 
 use nalgebra::{RealField, SVector};
 

@@ -21,7 +21,8 @@ pub struct Options<T, const N: usize> {
     /// last step, shortened to land on `t_end`, is exempt. With 0 only the round-off limit
     /// `0.1 |h| ≤ ε |t|` applies.
     pub h_min: T,
-    /// Largest number of step attempts (accepted + rejected).
+    /// Largest number of step attempts (accepted + rejected), counted over the integrator's
+    /// whole life (`restart` and `resume` do not reset it). Default 100 000.
     pub max_steps: usize,
     /// Relative tolerance on event times (see the `events` module); clamped below at `8ε`.
     pub event_rtol: T,
