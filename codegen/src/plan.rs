@@ -60,9 +60,10 @@ impl Plan {
 /// How `tanh`, and `sinh` with `cosh`, are computed from one `exp_m1` (shared by the emitted
 /// code and the interpreter, which must agree to rounding).
 ///
-/// `tanh u = sign(u) · (−m) / (2 + m)` with `m = expm1(−2|u|)`: exact identity
-/// (`(1 − e^{−2|u|}) / (1 + e^{−2|u|})`), no overflow for any `u` (`m ∈ (−1, 0]`), ±1 for large
-/// `|u|`, and accurate near 0 because `expm1` is.
+/// `tanh u = sign(u) · (1 − e) / (1 + e)` with `e = exp(−2|u|)`: an exact identity, no
+/// overflow for any `u` (`e ∈ [0, 1]`), ±1 for large `|u|`; one `exp` (libm's `tanh` costs
+/// about two). Near 0 the numerator cancels, so for `|u| < ½` it is computed as
+/// `−m / (2 + m)` with `m = expm1(−2|u|)` instead, accurate to a few ulps there too.
 ///
 /// `sinh u = sign(u) · ½ m (1 + r)`, `cosh u = ½ (e + r)` with `m = expm1(|u|)`, `e = m + 1`,
 /// `r = 1/e`: no cancellation for small `|u|` (unlike `½(e − 1/e)`), and none for large
@@ -71,9 +72,20 @@ pub mod formulas {
     /// `tanh u` through one `expm1`.
     #[inline]
     pub fn tanh(u: f64) -> f64 {
-        let m = (-2.0 * u.abs()).exp_m1();
-        (-m / (m + 2.0)).copysign(u)
+        let a = u.abs();
+        let t = if a < TANH_SWITCH {
+            let m = (-2.0 * a).exp_m1();
+            -m / (m + 2.0)
+        } else {
+            let e = (-2.0 * a).exp();
+            (1.0 - e) / (1.0 + e)
+        };
+        t.copysign(u)
     }
+
+    /// Below this `|u|`, `tanh` uses `expm1` (accurate near 0); above, the cheaper `exp`
+    /// (there `1 − e^{−2|u|} ≥ 0.63`, no cancellation).
+    pub const TANH_SWITCH: f64 = 0.5;
 
     /// `(sinh u, cosh u)` through one `expm1` and one division.
     #[inline]

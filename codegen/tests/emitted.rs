@@ -267,8 +267,8 @@ fn operation_counts_are_reported() {
         assert!(c.value.total() <= c.eval.total(), "{}", ir.name);
     }
     let w = op_counts(&sample("WaveField"));
-    // Two tanh through one exp_m1 each, two sin_cos, nothing else transcendental.
-    assert_eq!(w.eval.calls.get("exp_m1"), Some(&2));
+    // Two tanh through one exp each, two sin_cos, nothing else transcendental.
+    assert_eq!(w.eval.calls.get("exp"), Some(&2));
     assert_eq!(w.eval.calls.get("sin_cos"), Some(&2));
     assert_eq!(w.eval.transcendental(), 4);
     assert_eq!(op_counts(&sample("Crater")).eval.transcendental(), 1);

@@ -347,18 +347,28 @@ impl Lowerer<'_> {
                 self.stmts.push(ts);
             }
             (Func::Tanh, _) => {
-                let m = format_ident!("m{}", id.0);
-                let (minus_two, two) = (self.lit(-2.0), self.lit(2.0));
+                // See `plan::formulas::tanh`.
+                let (a, t) = (format_ident!("a{}", id.0), format_ident!("t{}", id.0));
+                let (m, e) = (format_ident!("m{}", id.0), format_ident!("e{}", id.0));
+                let switch = self.lit(crate::plan::formulas::TANH_SWITCH);
+                let (minus_two, one, two) = (self.lit(-2.0), self.lit(1.0), self.lit(2.0));
                 let name = self.name(id);
-                self.count.call("exp_m1");
+                // The common (exp) branch.
+                self.count.call("exp");
                 self.count.muls += 1;
                 self.count.signs += 2;
-                self.count.negs += 1;
                 self.count.divs += 1;
-                self.count.adds += 1;
+                self.count.adds += 2;
                 self.stmts.push(quote! {
-                    let #m = #cf::exp_m1(#minus_two * #cf::abs(#arg));
-                    let #name = #rt::nalgebra::RealField::copysign(-#m / (#m + #two), #arg);
+                    let #a = #cf::abs(#arg);
+                    let #t = if #a < #switch {
+                        let #m = #cf::exp_m1(#minus_two * #a);
+                        -#m / (#m + #two)
+                    } else {
+                        let #e = #cf::exp(#minus_two * #a);
+                        (#one - #e) / (#one + #e)
+                    };
+                    let #name = #rt::nalgebra::RealField::copysign(#t, #arg);
                 });
             }
             _ => {

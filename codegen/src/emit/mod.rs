@@ -7,9 +7,11 @@
 //! the code builds for `f32` and `f64` and under `#![no_std]`; literals are hoisted once per
 //! function as `let kN: T = convert(…f64);`.
 //!
-//! Transcendental functions are emitted for speed: `tanh` through one `exp_m1` (exact for every
-//! `u`, see [`crate::plan`]), `sin`/`cos` of one argument by one `sin_cos`, `sinh`/`cosh` of one
-//! argument by one `exp_m1`, and derivatives reuse the function's value (see [`crate::diff`]).
+//! Transcendental functions are emitted for speed: `tanh` through one `exp` (`exp_m1` for
+//! `|u| < ½`; exact and finite for every `u`, see `plan::formulas`), `sin`/`cos` of one argument
+//! by one `sin_cos`, `sinh`/`cosh` of one argument by one `exp_m1`, and derivatives reuse the
+//! function's value (see [`crate::diff`]). Operation counts (in the doc comment, and from
+//! [`op_counts`]) count the `exp` branch of `tanh`.
 
 mod kernel;
 

@@ -133,9 +133,9 @@ impl<
 /// f = z - (1 - h1) * g1 - (h1 - h2) * g2;
 /// ```
 ///
-/// Operations of `eval` (f, ∇f, H): 27 adds, 43 muls, 2 divs, 2 negs, 4 sign ops, 4 calls (2 exp_m1, 2 sin_cos).
+/// Operations of `eval` (f, ∇f, H): 29 adds, 43 muls, 2 divs, 0 negs, 4 sign ops, 4 calls (2 exp, 2 sin_cos).
 ///
-/// Operations of `value` (f): 12 adds, 12 muls, 2 divs, 2 negs, 4 sign ops, 4 calls (2 exp_m1, 2 sin).
+/// Operations of `value` (f): 14 adds, 12 muls, 2 divs, 0 negs, 4 sign ops, 4 calls (2 exp, 2 sin).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WaveField<T> {
     _scalar: ::core::marker::PhantomData<T>,
@@ -158,10 +158,10 @@ impl<
     ) -> ::tumbleweed_runtime::SurfaceEval<T> {
         let k0: T = ::tumbleweed_runtime::nalgebra::convert(0.125f64);
         let k1: T = ::tumbleweed_runtime::nalgebra::convert(-40f64);
-        let k2: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
-        let k3: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
-        let k4: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
-        let k5: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k2: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k3: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
+        let k4: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k5: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
         let k6: T = ::tumbleweed_runtime::nalgebra::convert(40f64);
         let k7: T = ::tumbleweed_runtime::nalgebra::convert(-80f64);
         let k8: T = ::tumbleweed_runtime::nalgebra::convert(0.0625f64);
@@ -177,51 +177,55 @@ impl<
         let z = p.z;
         let x = p.x;
         let v9 = k0 * (k1 + x);
-        let m10 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(
-            k2 * ::tumbleweed_runtime::nalgebra::ComplexField::abs(v9),
-        );
-        let v10 = ::tumbleweed_runtime::nalgebra::RealField::copysign(
-            -m10 / (m10 + k3),
-            v9,
-        );
-        let v12 = k4 * (k5 + v10);
+        let a10 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v9);
+        let t10 = if a10 < k2 {
+            let m10 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k3 * a10);
+            -m10 / (m10 + k5)
+        } else {
+            let e10 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k3 * a10);
+            (k4 - e10) / (k4 + e10)
+        };
+        let v10 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t10, v9);
+        let v12 = k2 * (k4 + v10);
         let v14 = k6 - x;
         let v24 = k0 * (k7 + x);
-        let m25 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(
-            k2 * ::tumbleweed_runtime::nalgebra::ComplexField::abs(v24),
-        );
-        let v25 = ::tumbleweed_runtime::nalgebra::RealField::copysign(
-            -m25 / (m25 + k3),
-            v24,
-        );
-        let v28 = v12 - k4 * (k5 + v25);
-        let v30 = k4 * x;
+        let a25 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v24);
+        let t25 = if a25 < k2 {
+            let m25 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k3 * a25);
+            -m25 / (m25 + k5)
+        } else {
+            let e25 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k3 * a25);
+            (k4 - e25) / (k4 + e25)
+        };
+        let v25 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t25, v24);
+        let v28 = v12 - k2 * (k4 + v25);
+        let v30 = k2 * x;
         let (v31, v63) = ::tumbleweed_runtime::nalgebra::ComplexField::sin_cos(v30);
         let y = p.y;
-        let v33 = k3 * y;
+        let v33 = k5 * y;
         let (v34, v71) = ::tumbleweed_runtime::nalgebra::ComplexField::sin_cos(v33);
         let v35 = v31 + v34;
         let v43 = v10 * v10;
-        let v44 = k5 - v43;
+        let v44 = k4 - v43;
         let v47 = k8 * v44;
-        let v59 = k5 - v25 * v25;
+        let v59 = k4 - v25 * v25;
         let v62 = v47 - k8 * v59;
         let v79 = v44 * v10;
         let v101 = v63 * v62;
         let v115 = k9 * (v62 * v71);
         ::tumbleweed_runtime::SurfaceEval {
-            f: z - k10 * (v14 * (k5 - v12)) - k11 * (v28 * v35),
+            f: z - k10 * (v14 * (k4 - v12)) - k11 * (v28 * v35),
             grad: ::tumbleweed_runtime::nalgebra::Vector3::new(
                 k12 * (k13 + v12 + k14 * (v44 * v14))
-                    - k11 * (v35 * v62 + k4 * (v28 * v63)),
+                    - k11 * (v35 * v62 + k2 * (v28 * v63)),
                 k9 * (v28 * v71),
-                k5,
+                k4,
             ),
             hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
                 k12 * (v47 + k14 * (k15 * (v14 * v79) + (k13 + v43)))
                     - k11
-                        * (k4 * (v101 + k9 * (v31 * v28))
-                            + (k4 * v101 + (k16 * v79 - k16 * (v59 * v25)) * v35)),
+                        * (k2 * (v101 + k9 * (v31 * v28))
+                            + (k2 * v101 + (k16 * v79 - k16 * (v59 * v25)) * v35)),
                 v115,
                 k17,
                 v115,
@@ -237,10 +241,10 @@ impl<
     fn value(&self, p: &::tumbleweed_runtime::nalgebra::Vector3<T>) -> T {
         let k0: T = ::tumbleweed_runtime::nalgebra::convert(0.125f64);
         let k1: T = ::tumbleweed_runtime::nalgebra::convert(-40f64);
-        let k2: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
-        let k3: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
-        let k4: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
-        let k5: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k2: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k3: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
+        let k4: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k5: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
         let k6: T = ::tumbleweed_runtime::nalgebra::convert(-80f64);
         let k7: T = ::tumbleweed_runtime::nalgebra::convert(0.3333333333333333f64);
         let k8: T = ::tumbleweed_runtime::nalgebra::convert(40f64);
@@ -248,26 +252,30 @@ impl<
         let z = p.z;
         let x = p.x;
         let v9 = k0 * (k1 + x);
-        let m10 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(
-            k2 * ::tumbleweed_runtime::nalgebra::ComplexField::abs(v9),
-        );
-        let v10 = ::tumbleweed_runtime::nalgebra::RealField::copysign(
-            -m10 / (m10 + k3),
-            v9,
-        );
-        let v12 = k4 * (k5 + v10);
+        let a10 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v9);
+        let t10 = if a10 < k2 {
+            let m10 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k3 * a10);
+            -m10 / (m10 + k5)
+        } else {
+            let e10 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k3 * a10);
+            (k4 - e10) / (k4 + e10)
+        };
+        let v10 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t10, v9);
+        let v12 = k2 * (k4 + v10);
         let v24 = k0 * (k6 + x);
-        let m25 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(
-            k2 * ::tumbleweed_runtime::nalgebra::ComplexField::abs(v24),
-        );
-        let v25 = ::tumbleweed_runtime::nalgebra::RealField::copysign(
-            -m25 / (m25 + k3),
-            v24,
-        );
-        let v31 = ::tumbleweed_runtime::nalgebra::ComplexField::sin(k4 * x);
+        let a25 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v24);
+        let t25 = if a25 < k2 {
+            let m25 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k3 * a25);
+            -m25 / (m25 + k5)
+        } else {
+            let e25 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k3 * a25);
+            (k4 - e25) / (k4 + e25)
+        };
+        let v25 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t25, v24);
+        let v31 = ::tumbleweed_runtime::nalgebra::ComplexField::sin(k2 * x);
         let y = p.y;
-        let v34 = ::tumbleweed_runtime::nalgebra::ComplexField::sin(k3 * y);
-        z - k7 * ((k8 - x) * (k5 - v12)) - k9 * ((v12 - k4 * (k5 + v25)) * (v31 + v34))
+        let v34 = ::tumbleweed_runtime::nalgebra::ComplexField::sin(k5 * y);
+        z - k7 * ((k8 - x) * (k4 - v12)) - k9 * ((v12 - k2 * (k4 + v25)) * (v31 + v34))
     }
 }
 impl<
@@ -388,9 +396,9 @@ impl<
 ///     + (2 + y^2)^1.5 + 1 / (1 + x^2)^2 + x^5 y / 100 + exp(-y^2) + (1 + x^2)^b;
 /// ```
 ///
-/// Operations of `eval` (f, ∇f, H): 65 adds, 90 muls, 18 divs, 2 negs, 4 sign ops, 19 calls (1 acos, 1 asin, 1 atan, 1 exp, 2 exp_m1, 1 ln, 4 powf, 2 powi, 1 sin_cos, 4 sqrt, 1 tan).
+/// Operations of `eval` (f, ∇f, H): 66 adds, 90 muls, 18 divs, 1 neg, 4 sign ops, 19 calls (1 acos, 1 asin, 1 atan, 2 exp, 1 exp_m1, 1 ln, 4 powf, 2 powi, 1 sin_cos, 4 sqrt, 1 tan).
 ///
-/// Operations of `value` (f): 23 adds, 16 muls, 3 divs, 2 negs, 4 sign ops, 13 calls (1 acos, 1 asin, 1 atan, 1 exp, 2 exp_m1, 1 ln, 2 powf, 1 powi, 1 sin_cos, 1 sqrt, 1 tan).
+/// Operations of `value` (f): 24 adds, 16 muls, 3 divs, 1 neg, 4 sign ops, 13 calls (1 acos, 1 asin, 1 atan, 2 exp, 1 exp_m1, 1 ln, 2 powf, 1 powi, 1 sin_cos, 1 sqrt, 1 tan).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sampler<T> {
     /// Parameter `a` (default 0.5).
@@ -418,10 +426,10 @@ impl<
         let k0: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
         let k1: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
         let k2: T = ::tumbleweed_runtime::nalgebra::convert(0.2f64);
-        let k3: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
-        let k4: T = ::tumbleweed_runtime::nalgebra::convert(0.1f64);
-        let k5: T = ::tumbleweed_runtime::nalgebra::convert(0.25f64);
-        let k6: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k3: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k4: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
+        let k5: T = ::tumbleweed_runtime::nalgebra::convert(0.1f64);
+        let k6: T = ::tumbleweed_runtime::nalgebra::convert(0.25f64);
         let k7: T = ::tumbleweed_runtime::nalgebra::convert(-1f64);
         let k8: T = ::tumbleweed_runtime::nalgebra::convert(-0.1f64);
         let k9: T = ::tumbleweed_runtime::nalgebra::convert(0.05f64);
@@ -447,19 +455,21 @@ impl<
         let v17 = v16 * v15;
         let v21 = ::tumbleweed_runtime::nalgebra::ComplexField::tan(k2 * x);
         let v25 = self.b * x;
-        let m26 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(
-            k3 * ::tumbleweed_runtime::nalgebra::ComplexField::abs(v25),
-        );
-        let v26 = ::tumbleweed_runtime::nalgebra::RealField::copysign(
-            -m26 / (m26 + k0),
-            v25,
-        );
+        let a26 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v25);
+        let t26 = if a26 < k3 {
+            let m26 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k4 * a26);
+            -m26 / (m26 + k0)
+        } else {
+            let e26 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k4 * a26);
+            (k1 - e26) / (k1 + e26)
+        };
+        let v26 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t26, v25);
         let v27 = ::tumbleweed_runtime::nalgebra::ComplexField::atan(y);
-        let v32 = k4 * x;
+        let v32 = k5 * x;
         let v33 = ::tumbleweed_runtime::nalgebra::ComplexField::asin(v32);
-        let v34 = k4 * y;
+        let v34 = k5 * y;
         let v35 = ::tumbleweed_runtime::nalgebra::ComplexField::acos(v34);
-        let v39 = k5 * x;
+        let v39 = k6 * x;
         let a40 = v39;
         let m40 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(
             ::tumbleweed_runtime::nalgebra::ComplexField::abs(a40),
@@ -467,10 +477,10 @@ impl<
         let e40 = m40 + k1;
         let r40 = k1 / e40;
         let v40 = ::tumbleweed_runtime::nalgebra::RealField::copysign(
-            k6 * (m40 * (k1 + r40)),
+            k3 * (m40 * (k1 + r40)),
             a40,
         );
-        let v41 = k6 * (e40 + r40);
+        let v41 = k3 * (e40 + r40);
         let v45 = k0 + v11;
         let v48 = k1 + v4;
         let v49 = v48 * v48;
@@ -481,7 +491,7 @@ impl<
         let v76 = k1 + v21 * v21;
         let v82 = self.b * (k1 - v26 * v26);
         let v86 = ::tumbleweed_runtime::nalgebra::ComplexField::sqrt(k1 - v32 * v32);
-        let v87 = k4 / v86;
+        let v87 = k5 / v86;
         let v94 = v48 * x;
         let v100 = v50 * v94 / v49;
         let v103 = ::tumbleweed_runtime::nalgebra::ComplexField::powi(x, 4i32);
@@ -506,9 +516,9 @@ impl<
                         + v50)),
             grad: ::tumbleweed_runtime::nalgebra::Vector3::new(
                 v16 * v16 - v15 * v15 + k2 * v76 + k0 * (self.a * v66) + v82
-                    + (v87 + (k5 * v41 + k5 * v40)) + k12 * v100
+                    + (v87 + (k6 * v41 + k6 * v40)) + k12 * v100
                     + (k0 * (x * v112) + k9 * (y * v103)),
-                k3 * v141 + k10 * v53 + (v121 + k0 * v119 + v129 + k13 * (v132 * y)),
+                k4 * v141 + k10 * v53 + (v121 + k0 * v119 + v129 + k13 * (v132 * y)),
                 k1,
             ),
             hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
@@ -516,7 +526,7 @@ impl<
                     + (k15 * v41 + k15 * v40 + k16 * (v87 * (x / (k0 * v86)) / v86)
                         + (k0 * (self.a * ((k1 - k0 * (x * v66)) / v5))
                             + (k17 * (v76 * v21) + k12 * v17)
-                            + k3 * (self.b * (v26 * v82))))
+                            + k4 * (self.b * (v26 * v82))))
                     + (k0
                         * (k0
                             * (x
@@ -525,15 +535,15 @@ impl<
                                         * (v110
                                             * ::tumbleweed_runtime::nalgebra::ComplexField::powf(
                                                 v48,
-                                                k3 + self.b,
+                                                k4 + self.b,
                                             ))))) + v112) + k2 * (x * x * x * y)),
                 v218,
                 k18,
                 v218,
                 k16 * (v129 * (y / (k0 * v125)) / v125)
-                    + (k3 * (v121 * y / v12) + k0 * ((k1 - k14 * (v119 * v119)) / v118))
+                    + (k4 * (v121 * y / v12) + k0 * ((k1 - k14 * (v119 * v119)) / v118))
                     + k13 * (k0 * (y / (k0 * v132) * y) + v132)
-                    + k3 * (v59 + k3 * (v141 * y)),
+                    + k4 * (v59 + k4 * (v141 * y)),
                 k18,
                 k18,
                 k18,
@@ -546,10 +556,10 @@ impl<
         let k0: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
         let k1: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
         let k2: T = ::tumbleweed_runtime::nalgebra::convert(0.2f64);
-        let k3: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
-        let k4: T = ::tumbleweed_runtime::nalgebra::convert(0.1f64);
-        let k5: T = ::tumbleweed_runtime::nalgebra::convert(0.25f64);
-        let k6: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k3: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k4: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
+        let k5: T = ::tumbleweed_runtime::nalgebra::convert(0.1f64);
+        let k6: T = ::tumbleweed_runtime::nalgebra::convert(0.25f64);
         let k7: T = ::tumbleweed_runtime::nalgebra::convert(0.01f64);
         let k8: T = ::tumbleweed_runtime::nalgebra::convert(1.5f64);
         let z = p.z;
@@ -562,17 +572,19 @@ impl<
         let (v15, v16) = ::tumbleweed_runtime::nalgebra::ComplexField::sin_cos(x);
         let v21 = ::tumbleweed_runtime::nalgebra::ComplexField::tan(k2 * x);
         let v25 = self.b * x;
-        let m26 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(
-            k3 * ::tumbleweed_runtime::nalgebra::ComplexField::abs(v25),
-        );
-        let v26 = ::tumbleweed_runtime::nalgebra::RealField::copysign(
-            -m26 / (m26 + k0),
-            v25,
-        );
+        let a26 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v25);
+        let t26 = if a26 < k3 {
+            let m26 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k4 * a26);
+            -m26 / (m26 + k0)
+        } else {
+            let e26 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k4 * a26);
+            (k1 - e26) / (k1 + e26)
+        };
+        let v26 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t26, v25);
         let v27 = ::tumbleweed_runtime::nalgebra::ComplexField::atan(y);
-        let v33 = ::tumbleweed_runtime::nalgebra::ComplexField::asin(k4 * x);
-        let v35 = ::tumbleweed_runtime::nalgebra::ComplexField::acos(k4 * y);
-        let v39 = k5 * x;
+        let v33 = ::tumbleweed_runtime::nalgebra::ComplexField::asin(k5 * x);
+        let v35 = ::tumbleweed_runtime::nalgebra::ComplexField::acos(k5 * y);
+        let v39 = k6 * x;
         let a40 = v39;
         let m40 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(
             ::tumbleweed_runtime::nalgebra::ComplexField::abs(a40),
@@ -580,10 +592,10 @@ impl<
         let e40 = m40 + k1;
         let r40 = k1 / e40;
         let v40 = ::tumbleweed_runtime::nalgebra::RealField::copysign(
-            k6 * (m40 * (k1 + r40)),
+            k3 * (m40 * (k1 + r40)),
             a40,
         );
-        let v41 = k6 * (e40 + r40);
+        let v41 = k3 * (e40 + r40);
         let v48 = k1 + v4;
         let v59 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(-v11);
         ::tumbleweed_runtime::nalgebra::ComplexField::powf(v48, self.b)
