@@ -165,3 +165,18 @@ fn rk4_f32() {
     assert!((r.t() - 1.0).abs() < 1e-6);
     assert!((r.y()[0] - (-1.0f32).exp()).abs() < 1e-6, "{}", r.y()[0]);
 }
+
+/// A negative step integrates backwards and `integrate_to` lands on the earlier end.
+#[test]
+fn rk4_backwards() {
+    let k = 0.7f64;
+    let mut r = Rk4::new(Decay { k }, 2.0, Vector1::new((-k * 2.0).exp()), -0.01).unwrap();
+    r.integrate_to(0.0, |_, _| {}).unwrap();
+    assert_eq!(r.t(), 0.0);
+    assert!((r.y()[0] - 1.0).abs() < 1e-10, "{}", r.y()[0]);
+    assert_eq!(r.stats().n_steps, 200);
+    assert!(
+        r.integrate_to(1.0, |_, _| {}).is_err(),
+        "t_end behind the direction of h"
+    );
+}

@@ -21,7 +21,7 @@
 //! that `g` at the reported point already has its new sign and the same crossing is never
 //! found twice. A value of exactly zero counts as the far side: a function that touches zero
 //! at a step end is reported once, in the step that reaches it; a function that is zero at the
-//! initial time is not reported there.
+//! initial time is not reported there. A NaN value never counts as a crossing.
 //!
 //! Two crossings of one function inside one step show no sign change and are missed, as in
 //! every sign-change detector (`h_max` bounds the step if that matters). The events found in

@@ -135,7 +135,8 @@ pub struct Stats {
     /// Rejected steps, including any before the first accepted one (`dopri5.f` does not count
     /// those).
     pub n_rejected: usize,
-    /// Evaluations spent re-computing `f` at a state changed by `after_step` (part of `n_eval`).
+    /// Evaluations spent re-computing `f` at a state changed by `after_step`, or at the state
+    /// of a terminal event (part of `n_eval`).
     pub n_refresh: usize,
     /// Event-function evaluations.
     pub n_event_eval: usize,
