@@ -46,7 +46,8 @@ fn crater_dual(v: SVector<Dual2SVec64<3>, 3>) -> Dual2SVec64<3> {
 
 fn wavefield_dual(v: SVector<Dual2SVec64<3>, 3>) -> Dual2SVec64<3> {
     let (x, y, z) = (v[0], v[1], v[2]);
-    let blend = |s: Dual2SVec64<3>, centre: f64, width: f64| (((s - centre) / width).tanh() + 1.0) * 0.5;
+    let blend =
+        |s: Dual2SVec64<3>, centre: f64, width: f64| (((s - centre) / width).tanh() + 1.0) * 0.5;
     let g1 = (-x + 40.0) / 3.0;
     let g2 = ((x / 2.0).sin() + (y * 2.0).sin()) / 4.0;
     let h1 = blend(x, 40.0, 8.0);
@@ -56,7 +57,11 @@ fn wavefield_dual(v: SVector<Dual2SVec64<3>, 3>) -> Dual2SVec64<3> {
 
 fn interpreted(file: &str, src: &str) -> (InterpretedSurface, tumbleweed_codegen::ir::SurfaceIr) {
     let compiled = tumbleweed_codegen::compile(src, file).expect("shipped surfaces compile");
-    let ir = compiled.surfaces.into_iter().next().expect("one surface per file");
+    let ir = compiled
+        .surfaces
+        .into_iter()
+        .next()
+        .expect("one surface per file");
     (InterpretedSurface::new(&ir), ir)
 }
 
@@ -78,6 +83,31 @@ fn bench_surface<S: Surface<f64>>(
         counts.value,
         interp.eval_tape_len(),
         interp.eval_registers()
+    );
+    // Criterion reports means, which on a shared machine include time stolen by other
+    // processes; the best of many short batches is the figure closest to an idle core.
+    let best = |f: &dyn Fn(&Vector3<f64>)| {
+        let mut best = f64::INFINITY;
+        for _ in 0..2000 {
+            let t = std::time::Instant::now();
+            for p in pts {
+                f(black_box(p));
+            }
+            best = best.min(t.elapsed().as_secs_f64() * 1e9 / N as f64);
+        }
+        best
+    };
+    println!(
+        "{name}: best-of-2000 batches, ns per call: generated {:.1}, interpreter {:.1}, num-dual {:.1}",
+        best(&|p| {
+            black_box(generated.eval(p));
+        }),
+        best(&|p| {
+            black_box(interp.eval(p));
+        }),
+        best(&|p| {
+            black_box(hessian(dual, p));
+        }),
     );
     let mut group = c.benchmark_group(name);
     group.throughput(Throughput::Elements(N as u64));

@@ -284,19 +284,25 @@ impl Tape {
             65..=128 => self.run_in(&mut [0.0; 128], p, out),
             129..=256 => self.run_in(&mut [0.0; 256], p, out),
             257..=1024 => self.run_in(&mut [0.0; 1024], p, out),
-            n => self.run_in(&mut vec![0.0; n], p, out),
+            n => self.run_in(&mut vec![0.0; n.next_power_of_two()], p, out),
         }
     }
 
-    #[inline]
+    /// Runs the tape in the register file `r`, whose length is a power of two at least
+    /// `self.registers`. Register indices are masked with `len − 1` — a no-op for valid
+    /// indices — which lets the compiler drop the bounds checks of the fixed-size files.
+    #[inline(always)]
     fn run_in(&self, r: &mut [f64], p: &Vector3<f64>, out: &mut [f64]) {
+        debug_assert!(r.len().is_power_of_two() && r.len() >= self.registers);
+        let mask = r.len() - 1;
+        let at = |i: u16| usize::from(i) & mask;
         r[..self.init.len()].copy_from_slice(&self.init);
         r[0] = p.x;
         r[1] = p.y;
         r[2] = p.z;
         for ins in &self.code {
-            let a = r[usize::from(ins.a)];
-            let b = r[usize::from(ins.b)];
+            let a = r[at(ins.a)];
+            let b = r[at(ins.b)];
             let v = match ins.op {
                 Op::Add => a + b,
                 Op::Sub => a - b,
@@ -312,19 +318,19 @@ impl Tape {
                 Op::Call(f) => call(f, a),
                 Op::SinCos => {
                     let (s, c) = a.sin_cos();
-                    r[usize::from(ins.b)] = c;
+                    r[at(ins.b)] = c;
                     s
                 }
                 Op::SinhCosh => {
                     let (s, c) = formulas::sinh_cosh(a);
-                    r[usize::from(ins.b)] = c;
+                    r[at(ins.b)] = c;
                     s
                 }
             };
-            r[usize::from(ins.dst)] = v;
+            r[at(ins.dst)] = v;
         }
         for (o, &reg) in out.iter_mut().zip(&self.outputs) {
-            *o = r[usize::from(reg)];
+            *o = r[at(reg)];
         }
     }
 }
