@@ -2,6 +2,7 @@
 //! the right, so a legend never hides data: `attitude` (Fig. 7/10), `energy`, `contact`; the
 //! side view reuses the layout.
 
+use plotters::coord::ranged1d::{KeyPointHint, NoDefaultFormatting, Ranged, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -280,8 +281,8 @@ fn draw_panel<DB: DrawingBackend>(
     let (w, _) = area.dim_in_pixel();
     let (plot_area, legend_area) = area.split_horizontally(w.saturating_sub(LEGEND_W));
     let (yr, clipped) = y_range(panel);
-    let x_step = step_of(&nice_ticks(xr, 10));
-    let y_step = step_of(&nice_ticks(yr, 6));
+    // Our own ticks, so each label's decimals match the spacing actually drawn.
+    let (xt, yt) = (nice_ticks(xr, 10), nice_ticks(yr, 6));
     let y_label = if clipped {
         format!("{} — spikes off scale", panel.y_label)
     } else {
@@ -293,10 +294,8 @@ fn draw_panel<DB: DrawingBackend>(
         .margin_left(8)
         .x_label_area_size(if show_x { 55 } else { 6 })
         .y_label_area_size(100)
-        .build_cartesian_2d(xr.lo..xr.hi, yr.lo..yr.hi)
+        .build_cartesian_2d(TickedAxis::new(xr, xt), TickedAxis::new(yr, yt))
         .map_err(draw_err)?;
-    let x_fmt = move |v: &f64| tick_label(*v, x_step);
-    let y_fmt = move |v: &f64| tick_label(*v, y_step);
     let no_label = |_: &f64| String::new();
     let mut mesh = chart.configure_mesh();
     mesh.bold_line_style(style::GRID)
@@ -304,12 +303,9 @@ fn draw_panel<DB: DrawingBackend>(
         .axis_style(style::AXIS)
         .label_style((FONT, style::TICK_SIZE))
         .axis_desc_style((FONT, style::LABEL_SIZE))
-        .x_labels(10)
-        .y_labels(6)
-        .y_desc(y_label)
-        .y_label_formatter(&y_fmt);
+        .y_desc(y_label);
     if show_x {
-        mesh.x_desc(panel.x_label.clone()).x_label_formatter(&x_fmt);
+        mesh.x_desc(panel.x_label.clone());
     } else {
         mesh.x_label_formatter(&no_label);
     }
@@ -395,6 +391,54 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
         .map_err(draw_err)?;
     }
     Ok(())
+}
+
+/// A linear axis over `[lo, hi]` with the given ticks: plotters draws grid lines and labels
+/// exactly there, each label with the decimals the tick spacing needs.
+#[derive(Debug, Clone)]
+pub(crate) struct TickedAxis {
+    range: Range,
+    ticks: Vec<f64>,
+}
+
+impl TickedAxis {
+    fn new(range: Range, ticks: Vec<f64>) -> TickedAxis {
+        TickedAxis { range, ticks }
+    }
+}
+
+impl Ranged for TickedAxis {
+    type FormatOption = NoDefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
+        let t = (v - self.range.lo) / self.range.span();
+        // Far-off values map far off the panel, but stay within i32.
+        let t = if t.is_finite() {
+            t.clamp(-100.0, 100.0)
+        } else {
+            0.5
+        };
+        limit.0 + (t * f64::from(limit.1 - limit.0)).round() as i32
+    }
+
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.range.lo..self.range.hi
+    }
+}
+
+impl ValueFormatter<f64> for TickedAxis {
+    fn format_ext(&self, v: &f64) -> String {
+        tick_label(*v, step_of(&self.ticks))
+    }
 }
 
 fn step_of(ticks: &[f64]) -> f64 {
