@@ -39,6 +39,42 @@ pub fn parse_only(src: &str, file_name: &str) -> Result<crate::ast::File, Diagno
     Ok(file.unwrap_or_default())
 }
 
+/// What the `surface!` macro needs to emit stand-ins when compilation fails: each surface's
+/// name and parameter names, as far as the input parses.
+#[derive(Clone, Debug)]
+pub struct Outline {
+    /// The surface's name.
+    pub name: String,
+    /// Where the name is written.
+    pub span: proc_macro2::Span,
+    /// Its `param`s, in order.
+    pub params: Vec<String>,
+}
+
+/// The [`Outline`]s of the surfaces in `tokens`, ignoring every error.
+pub fn outline_tokens(tokens: TokenStream) -> Vec<Outline> {
+    let mut sink = Sink::new("", None);
+    parse::parse_file(tokens, &mut sink)
+        .items
+        .into_iter()
+        .filter_map(|item| match item {
+            crate::ast::Item::Surface(s) => Some(Outline {
+                name: s.name.text,
+                span: s.name.span,
+                params: s
+                    .stmts
+                    .into_iter()
+                    .filter_map(|stmt| match stmt {
+                        crate::ast::Stmt::Param { name, .. } => Some(name.text),
+                        _ => None,
+                    })
+                    .collect(),
+            }),
+            crate::ast::Item::Fn(_) => None,
+        })
+        .collect()
+}
+
 fn pipeline(tokens: TokenStream, mut sink: Sink) -> Result<Compiled, Diagnostics> {
     let file = parse::parse_file(tokens, &mut sink);
     let program = sema::check(&file, &mut sink);

@@ -56,7 +56,7 @@ mod sema;
 pub mod graph;
 pub mod ir;
 
-pub use compile::{compile, compile_tokens, parse_only, Compiled};
+pub use compile::{compile, compile_tokens, outline_tokens, parse_only, Compiled, Outline};
 pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 
 // Back end.

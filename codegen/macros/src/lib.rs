@@ -1,1 +1,32 @@
-//! `surface! { … }`: inline terrains, compiled by `tumbleweed-codegen`.
+//! `surface! { … }`: terrains written inline in Rust, in the language of `.surf` files (see
+//! `tumbleweed-codegen`), compiled at build time into the same generated code as `build.rs`
+//! makes from `surfaces/`:
+//!
+//! ```ignore
+//! tumbleweed_macros::surface! {
+//!     /// A Gaussian hill.
+//!     surface Hill {
+//!         param height = 2;
+//!         f = z - height * exp(-(x^2 + y^2) / 50);
+//!     }
+//! }
+//! let hill = Hill::<f64>::default();
+//! ```
+//!
+//! The input is parsed as Rust tokens, so errors point at the exact token that is wrong. On
+//! error the macro emits one `compile_error!` per mistake at its span, plus a stand-in for
+//! each surface it could name (see [`stub`]), so that one mistake gives one error and not a
+//! cascade of "cannot find type" errors in the code that uses the surface. Warnings (such as
+//! an `f` that does not depend on `z`) cannot be emitted by a proc-macro on stable Rust and
+//! are dropped; `tumbleweed surface check` shows them.
+//!
+//! The generated code names `::tumbleweed_runtime`, which the calling crate must depend on.
+
+mod expand;
+mod stub;
+
+/// Compiles the surfaces (and helper `fn`s) written inside; see the crate documentation.
+#[proc_macro]
+pub fn surface(input: proc_macro::TokenStream) -> proc_macro::TokenStream {
+    expand::expand(input.into()).into()
+}

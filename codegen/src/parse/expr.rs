@@ -157,6 +157,11 @@ fn atom(sink: &mut Sink, s: &Stream<'_>, depth: usize) -> PResult<Tall> {
             s.next();
             number(sink, &lit).map(|e| (e, 1))
         }
+        Some(TokenTree::Ident(ident)) if ident.to_string().starts_with("r#") => {
+            sink.error(ident.span(), format!("unknown name `{ident}`"))
+                .add_help("raw identifiers are not supported");
+            Err(Fail)
+        }
         Some(TokenTree::Ident(ident)) => {
             s.next();
             let name = Name {

@@ -140,6 +140,15 @@ fn doc_text(tokens: TokenStream) -> Option<String> {
 /// A name after `what` (`surface`, `fn`, `let`, `param`).
 fn name(sink: &mut Sink, s: &Stream<'_>, what: &str) -> PResult<Name> {
     match s.peek() {
+        Some(TokenTree::Ident(i)) if i.to_string().starts_with("r#") => {
+            s.next();
+            sink.error(
+                i.span(),
+                format!("expected a name after `{what}`, found raw identifier `{i}`"),
+            )
+            .add_help("raw identifiers are not supported; choose a name that is not a keyword");
+            Err(stream::Fail)
+        }
         Some(TokenTree::Ident(i)) => {
             s.next();
             Ok(Name {
