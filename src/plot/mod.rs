@@ -163,13 +163,15 @@ fn write_figure<F: Figure>(
 
 fn render_png<F: Figure>(fig: &F) -> Result<Vec<u8>, String> {
     let (w, h) = fig.size();
-    let mut rgb = vec![0u8; w as usize * h as usize * 3];
+    let ss = raster::SS as usize;
+    let mut big = vec![0u8; w as usize * h as usize * 3 * ss * ss];
     {
-        let root = raster::Raster::new(&mut rgb, (w, h)).into_drawing_area();
+        let root = raster::Raster::new(&mut big, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         fig.draw(&root)?;
         root.present().map_err(draw_err)?;
     }
+    let rgb = raster::downsample(&big, (w, h));
     let mut out = Vec::new();
     let mut enc = png::Encoder::new(&mut out, w, h);
     enc.set_color(png::ColorType::Rgb);

@@ -1,5 +1,9 @@
-//! The PNG backend: plotters' RGB bitmap backend with two of its drawing routines replaced.
+//! The PNG backend: plotters' RGB bitmap backend, supersampled, with two of its drawing
+//! routines replaced.
 //!
+//! - Supersampling: figures draw on a canvas of the logical size; everything lands on a
+//!   buffer `SS` times larger in each direction (coordinates, stroke widths, radii and text
+//!   scaled), which [`downsample`] averages back, so edges come out anti-aliased.
 //! - Text: plotters' `ab_glyph` path places each glyph at its ink box and drops the side
 //!   bearing, so "centre" reads "centr e". Here glyphs are laid out on the font's advances
 //!   and kerning with their true bounds, anchored and rotated as plotters asks.
@@ -20,17 +24,75 @@ use plotters_backend::{
 
 use super::style::FONT_BYTES;
 
+/// Supersampling factor per direction.
+pub(crate) const SS: u32 = 2;
+
 pub(crate) struct Raster<'a> {
+    /// Draws on the `SS`× buffer.
     inner: BitMapBackend<'a>,
+    /// Logical size, what the figures see.
+    size: (u32, u32),
     font: Option<FontRef<'static>>,
 }
 
 impl<'a> Raster<'a> {
+    /// `buf` holds `(SS·w) × (SS·h)` RGB pixels for a logical canvas of `size = (w, h)`.
     pub fn new(buf: &'a mut [u8], size: (u32, u32)) -> Raster<'a> {
         Raster {
-            inner: BitMapBackend::with_buffer(buf, size),
+            inner: BitMapBackend::with_buffer(buf, (size.0 * SS, size.1 * SS)),
+            size,
             font: FontRef::try_from_slice(FONT_BYTES).ok(),
         }
+    }
+}
+
+/// The RGB buffer of logical size `(w, h)` averaged from the `SS`× buffer `big`.
+pub(crate) fn downsample(big: &[u8], (w, h): (u32, u32)) -> Vec<u8> {
+    let (w, h, ss) = (w as usize, h as usize, SS as usize);
+    let big_w = w * ss;
+    let mut out = vec![0u8; w * h * 3];
+    for y in 0..h {
+        for x in 0..w {
+            for c in 0..3 {
+                let mut sum = 0u32;
+                for dy in 0..ss {
+                    let row = (y * ss + dy) * big_w;
+                    for dx in 0..ss {
+                        sum += u32::from(big[(row + x * ss + dx) * 3 + c]);
+                    }
+                }
+                out[(y * w + x) * 3 + c] = ((sum + (ss * ss / 2) as u32) / (ss * ss) as u32) as u8;
+            }
+        }
+    }
+    out
+}
+
+/// A logical coordinate on the `SS`× buffer.
+fn up(p: BackendCoord) -> BackendCoord {
+    let s = SS as i32;
+    (p.0.saturating_mul(s), p.1.saturating_mul(s))
+}
+
+/// A style with the stroke width scaled to the `SS`× buffer.
+struct Scaled {
+    color: BackendColor,
+    width: u32,
+}
+
+impl BackendStyle for Scaled {
+    fn color(&self) -> BackendColor {
+        self.color
+    }
+    fn stroke_width(&self) -> u32 {
+        self.width
+    }
+}
+
+fn scaled<S: BackendStyle>(style: &S) -> Scaled {
+    Scaled {
+        color: style.color(),
+        width: style.stroke_width().max(1) * SS,
     }
 }
 
@@ -68,7 +130,7 @@ impl DrawingBackend for Raster<'_> {
     type ErrorType = <BitMapBackend<'static> as DrawingBackend>::ErrorType;
 
     fn get_size(&self) -> (u32, u32) {
-        self.inner.get_size()
+        self.size
     }
 
     fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
@@ -84,7 +146,13 @@ impl DrawingBackend for Raster<'_> {
         point: BackendCoord,
         color: BackendColor,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.draw_pixel(point, color)
+        let p = up(point);
+        for dy in 0..SS as i32 {
+            for dx in 0..SS as i32 {
+                self.inner.draw_pixel((p.0 + dx, p.1 + dy), color)?;
+            }
+        }
+        Ok(())
     }
 
     fn draw_line<S: BackendStyle>(
@@ -93,7 +161,23 @@ impl DrawingBackend for Raster<'_> {
         to: BackendCoord,
         style: &S,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.draw_line(from, to, style)
+        if style.stroke_width() > 1 {
+            return self.draw_path([from, to], style);
+        }
+        // A one-pixel line is `SS` parallel hairlines on the big buffer, offset across the
+        // line's main direction: exact coverage, no polygon rounding.
+        let (a, b) = (up(from), up(to));
+        let horizontal = (b.0 - a.0).abs() >= (b.1 - a.1).abs();
+        let hair = Scaled {
+            color: style.color(),
+            width: 1,
+        };
+        for k in 0..SS as i32 {
+            let d = if horizontal { (0, k) } else { (k, 0) };
+            self.inner
+                .draw_line((a.0 + d.0, a.1 + d.1), (b.0 + d.0, b.1 + d.1), &hair)?;
+        }
+        Ok(())
     }
 
     fn draw_rect<S: BackendStyle>(
@@ -103,7 +187,16 @@ impl DrawingBackend for Raster<'_> {
         style: &S,
         fill: bool,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.draw_rect(upper_left, bottom_right, style, fill)
+        if fill {
+            let (a, b) = (up(upper_left), up(bottom_right));
+            let s = SS as i32 - 1;
+            return self.inner.draw_rect(a, (b.0 + s, b.1 + s), style, true);
+        }
+        let (x0, y0, x1, y1) = (upper_left.0, upper_left.1, bottom_right.0, bottom_right.1);
+        self.draw_line((x0, y0), (x1, y0), style)?;
+        self.draw_line((x1, y0), (x1, y1), style)?;
+        self.draw_line((x1, y1), (x0, y1), style)?;
+        self.draw_line((x0, y1), (x0, y0), style)
     }
 
     fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
@@ -111,13 +204,23 @@ impl DrawingBackend for Raster<'_> {
         path: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        let width = style.stroke_width();
-        if width <= 1 || style.color().alpha == 0.0 {
-            return self.inner.draw_path(path, style);
+        if style.color().alpha == 0.0 {
+            return Ok(());
         }
+        if style.stroke_width() <= 1 {
+            let mut prev: Option<BackendCoord> = None;
+            for p in path {
+                if let Some(q) = prev {
+                    self.draw_line(q, p, style)?;
+                }
+                prev = Some(p);
+            }
+            return Ok(());
+        }
+        let width = style.stroke_width() * SS;
         // Drop repeated points: a zero-length segment has no direction.
         let mut pts: Vec<BackendCoord> = Vec::new();
-        for p in path {
+        for p in path.into_iter().map(up) {
             if pts.last() != Some(&p) {
                 pts.push(p);
             }
@@ -157,7 +260,8 @@ impl DrawingBackend for Raster<'_> {
         style: &S,
         fill: bool,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.draw_circle(center, radius, style, fill)
+        self.inner
+            .draw_circle(up(center), radius * SS, &scaled(style), fill)
     }
 
     fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
@@ -165,7 +269,7 @@ impl DrawingBackend for Raster<'_> {
         vert: I,
         style: &S,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.fill_polygon(vert, style)
+        self.inner.fill_polygon(vert.into_iter().map(up), style)
     }
 
     fn draw_text<TStyle: BackendTextStyle>(
@@ -175,13 +279,14 @@ impl DrawingBackend for Raster<'_> {
         pos: BackendCoord,
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
         let Some(font) = self.font.clone() else {
-            return self.inner.draw_text(text, style, pos);
+            return Ok(());
         };
         let color = style.color();
         if color.alpha == 0.0 {
             return Ok(());
         }
-        let lay = layout(&font, style.size(), text);
+        let lay = layout(&font, style.size() * f64::from(SS), text);
+        let pos = up(pos);
         let dx = match style.anchor().h_pos {
             HPos::Left => 0.0,
             HPos::Center => -lay.width / 2.0,
@@ -193,7 +298,7 @@ impl DrawingBackend for Raster<'_> {
             VPos::Bottom => -lay.height,
         };
         let trans = style.transform();
-        let (w, h) = self.get_size();
+        let (w, h) = self.inner.get_size();
         for g in lay.glyphs {
             let Some(outline) = font.outline_glyph(g) else {
                 continue;
@@ -235,7 +340,7 @@ impl DrawingBackend for Raster<'_> {
                 let lay = layout(font, style.size(), text);
                 Ok((lay.width.ceil() as u32, lay.height.ceil() as u32))
             }
-            None => self.inner.estimate_text_size(text, style),
+            None => Ok((0, 0)),
         }
     }
 
@@ -245,6 +350,15 @@ impl DrawingBackend for Raster<'_> {
         (iw, ih): (u32, u32),
         src: &[u8],
     ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
-        self.inner.blit_bitmap(pos, (iw, ih), src)
+        // Nearest-neighbour upscale of the source (plotters' own figures never blit).
+        let mut big = Vec::with_capacity(src.len() * (SS * SS) as usize);
+        for y in 0..ih as usize * SS as usize {
+            let row = y / SS as usize;
+            for x in 0..iw as usize * SS as usize {
+                let i = (row * iw as usize + x / SS as usize) * 3;
+                big.extend_from_slice(src.get(i..i + 3).unwrap_or(&[0, 0, 0]));
+            }
+        }
+        self.inner.blit_bitmap(up(pos), (iw * SS, ih * SS), &big)
     }
 }
