@@ -1,7 +1,7 @@
-//! Derivatives of every shipped surface (`surfaces/*.surf`), through the terrain compiler's
-//! interpreter (the same differentiated graph the generated code is emitted from), against
+//! Derivatives of every shipped surface (`surfaces/*.surf`): the generated code compiled into
+//! `tumbleweed::surfaces` (by `build.rs`) and the interpreter, against each other, against
 //! num-dual's second-order dual numbers over f's graph and against central finite
-//! differences, at seeded random points; and the Hessian's symmetry.
+//! differences, at seeded random points; the Hessian's symmetry; f32 against f64.
 
 use nalgebra::{SVector, Vector3};
 use num_dual::{hessian, Dual2SVec64, DualNum};
@@ -20,7 +20,11 @@ fn shipped() -> Vec<(String, SurfaceIr)> {
     files.sort();
     let mut out = Vec::new();
     for path in files {
-        let name = path.file_name().unwrap_or_default().to_string_lossy().into_owned();
+        let name = path
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
         let src = std::fs::read_to_string(&path).expect("readable .surf");
         let compiled = tumbleweed_codegen::compile(&src, &name)
             .unwrap_or_else(|d| panic!("{name} does not compile: {d:?}"));
@@ -28,7 +32,10 @@ fn shipped() -> Vec<(String, SurfaceIr)> {
             out.push((name.clone(), ir));
         }
     }
-    assert!(out.len() >= 7, "the shipped terrains: crater, wavefield, plane, incline, bowl, 2 more");
+    assert!(
+        out.len() >= 7,
+        "the shipped terrains: crater, wavefield, plane, incline, bowl, 2 more"
+    );
     out
 }
 
@@ -110,17 +117,32 @@ fn every_shipped_surface_has_exact_derivatives() {
             }
             checked += 1;
             let scale = out.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-            assert_eq!(e.hessian, e.hessian.transpose(), "{file} {} at {p:?}", ir.name);
+            assert_eq!(
+                e.hessian,
+                e.hessian.transpose(),
+                "{file} {} at {p:?}",
+                ir.name
+            );
             assert_eq!(s.value(&p).to_bits(), e.f.to_bits(), "{file} value");
 
             // num-dual: exact too, another evaluation order; a few hundred ulps of the largest
             // output.
             let (f, g, h) = hessian(
-                |v: SVector<Dual2SVec64<3>, 3>| eval_dual(&ir.graph, ir.f, [v[0], v[1], v[2]], &params),
+                |v: SVector<Dual2SVec64<3>, 3>| {
+                    eval_dual(&ir.graph, ir.f, [v[0], v[1], v[2]], &params)
+                },
                 &p,
             );
-            assert!((f - e.f).abs() <= 1e-13 * scale, "{file} f at {p:?}: {} vs {f}", e.f);
-            assert!((g - e.grad).amax() <= 1e-13 * scale, "{file} grad at {p:?}: {} vs {g}", e.grad);
+            assert!(
+                (f - e.f).abs() <= 1e-13 * scale,
+                "{file} f at {p:?}: {} vs {f}",
+                e.f
+            );
+            assert!(
+                (g - e.grad).amax() <= 1e-13 * scale,
+                "{file} grad at {p:?}: {} vs {g}",
+                e.grad
+            );
             assert!(
                 (h - e.hessian).amax() <= 1e-13 * scale,
                 "{file} H at {p:?}: {} vs {h}",
@@ -136,7 +158,10 @@ fn every_shipped_surface_has_exact_derivatives() {
                 hi[j] += step;
                 lo[j] -= step;
                 let fd = (s.value(&hi) - s.value(&lo)) / (2.0 * step);
-                assert!((fd - e.grad[j]).abs() <= 1e-6 * scale, "{file} grad[{j}] at {p:?}");
+                assert!(
+                    (fd - e.grad[j]).abs() <= 1e-6 * scale,
+                    "{file} grad[{j}] at {p:?}"
+                );
                 let fd_h = (s.eval(&hi).grad - s.eval(&lo).grad) / (2.0 * step);
                 for i in 0..3 {
                     assert!(
@@ -148,6 +173,123 @@ fn every_shipped_surface_has_exact_derivatives() {
                 }
             }
         }
-        assert!(checked >= 100, "{file}: only {checked} points in the domain");
+        assert!(
+            checked >= 100,
+            "{file}: only {checked} points in the domain"
+        );
     }
 }
+
+/// f, ∇f and the full Hessian as one list.
+fn outputs<T: nalgebra::RealField + Copy>(e: &tumbleweed_runtime::SurfaceEval<T>) -> Vec<T> {
+    let mut v = vec![e.f];
+    v.extend(e.grad.iter().copied());
+    v.extend(e.hessian.iter().copied());
+    v
+}
+
+/// The generated `S` (f64) and `S32` (f32) of the surface `ir` against the interpreter of the
+/// same IR (1e-14 relative: the same operations in the same order), num-dual (a few hundred
+/// ulps of the largest output) and f32 (f32 rounding, 1e-4 of the largest output).
+fn check_generated<S, S32>(ir: &SurfaceIr)
+where
+    S: Surface<f64> + SurfaceParams + Default,
+    S32: Surface<f32> + Default,
+{
+    let (s, s32) = (S::default(), S32::default());
+    assert_eq!(s.surface_name(), ir.name);
+    let interp = InterpretedSurface::new(ir);
+    let params: Vec<f64> = (0..s.param_count()).map(|i| s.param_value(i)).collect();
+    let mut rng = Rng(0x9e4);
+    let mut checked = 0;
+    for _ in 0..300 {
+        let p = Vector3::new(
+            rng.uniform(-100.0, 140.0),
+            rng.uniform(-100.0, 100.0),
+            rng.uniform(-5.0, 5.0),
+        );
+        let e = s.eval(&p);
+        let got = outputs(&e);
+        if got.iter().any(|v| !v.is_finite()) {
+            continue;
+        }
+        checked += 1;
+        let scale = got.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        assert_eq!(e.hessian, e.hessian.transpose(), "{} at {p:?}", ir.name);
+        assert_eq!(
+            s.value(&p).to_bits(),
+            e.f.to_bits(),
+            "{} value at {p:?}",
+            ir.name
+        );
+        for (k, (a, b)) in got.iter().zip(outputs(&interp.eval(&p))).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-14 * a.abs().max(b.abs()),
+                "{} output {k} at {p:?}: generated {a} vs interpreter {b}",
+                ir.name
+            );
+        }
+        let (f, g, h) = hessian(
+            |v: SVector<Dual2SVec64<3>, 3>| eval_dual(&ir.graph, ir.f, [v[0], v[1], v[2]], &params),
+            &p,
+        );
+        let mut dual = vec![f];
+        dual.extend(g.iter());
+        dual.extend(h.iter());
+        for (k, (a, b)) in got.iter().zip(&dual).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-13 * scale,
+                "{} output {k} at {p:?}: generated {a} vs num-dual {b}",
+                ir.name
+            );
+        }
+        let e32 = outputs(&s32.eval(&p.cast::<f32>()));
+        for (k, (a, b)) in e32.iter().zip(&got).enumerate() {
+            assert!(
+                (f64::from(*a) - b).abs() <= 1e-4 * scale,
+                "{} f32 output {k} at {p:?}: {a} vs f64 {b}",
+                ir.name
+            );
+        }
+    }
+    assert!(
+        checked >= 100,
+        "{}: only {checked} points in the domain",
+        ir.name
+    );
+}
+
+macro_rules! generated_surfaces {
+    ($($ty:ident),* $(,)?) => {
+        #[test]
+        fn generated_code_of_every_shipped_surface() {
+            let irs = shipped();
+            let listed = [$(stringify!($ty)),*];
+            let mut built: Vec<&str> =
+                tumbleweed::surfaces::BUILTIN_SURFACES.iter().map(|s| s.type_name).collect();
+            built.sort_unstable();
+            let mut sorted = listed.to_vec();
+            sorted.sort_unstable();
+            assert_eq!(sorted, built, "list every built-in surface here");
+            $(
+                let ir = irs
+                    .iter()
+                    .map(|(_, ir)| ir)
+                    .find(|ir| ir.name == stringify!($ty))
+                    .expect("a shipped surface of that name");
+                check_generated::<tumbleweed::surfaces::$ty<f64>, tumbleweed::surfaces::$ty<f32>>(ir);
+            )*
+        }
+    };
+}
+
+generated_surfaces!(
+    Bowl,
+    Crater,
+    CraterField,
+    Dunes,
+    Incline,
+    Mesa,
+    Plane,
+    WaveField
+);
