@@ -16,7 +16,7 @@ use tumbleweed_runtime::Surface;
 
 /// The emitter's output for SPEC section 7's crater and wavefield (the committed snapshot of
 /// `tumbleweed-codegen`'s tests, built from the same expressions as `surfaces/*.surf`).
-#[allow(dead_code, clippy::all)] // reason: the snapshot holds more samples than are timed
+#[allow(dead_code)] // reason: the snapshot holds more samples than are timed
 mod generated {
     include!("../codegen/tests/generated/samples.rs");
 }

@@ -7,8 +7,8 @@ mod common;
 #[path = "common/samples.rs"]
 mod samples;
 
-/// The wrapper module owns the lint allowances, as the build-script wrapper does.
-#[allow(clippy::all)]
+/// The generated code needs no lint allowance (checked by `cargo clippy --all-targets`); a
+/// wrapper module like this one is where any would go.
 mod generated {
     include!("generated/samples.rs");
 }

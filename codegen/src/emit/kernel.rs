@@ -79,6 +79,7 @@ pub(crate) fn lower(g: &Graph, outputs: &[Id], rt: &TokenStream, params: &[Ident
         consts: Vec::new(),
         const_names: HashMap::new(),
         stmts: Vec::new(),
+        last_simple: None,
         count: OpCount::default(),
     };
     let mut uses_point = false;
@@ -89,14 +90,21 @@ pub(crate) fn lower(g: &Graph, outputs: &[Id], rt: &TokenStream, params: &[Ident
                 uses_point = true;
                 let (name, k) = (format_ident!("{}", v.name()), v as usize);
                 let field = format_ident!("{}", ["x", "y", "z"][k]);
-                l.stmts.push(quote!(let #name = p.#field;));
+                l.simple(name, quote!(p.#field));
             }
             Node::Const(_) | Node::Param(_) => {}
             _ if l.bound(id) && !l.names.contains_key(&id) => l.statement(id),
             _ => {}
         }
     }
-    let outputs = outputs.iter().map(|&o| l.expr(o).ts).collect();
+    let mut outputs: Vec<TokenStream> = outputs.iter().map(|&o| l.expr(o).ts).collect();
+    // `let v = e; v` is `e` (clippy's `let_and_return`).
+    if let ([out], Some((name, expr))) = (outputs.as_mut_slice(), &l.last_simple) {
+        if *name == out.to_string() {
+            *out = expr.clone();
+            l.stmts.pop();
+        }
+    }
     let mut stmts = std::mem::take(&mut l.consts);
     stmts.append(&mut l.stmts);
     Kernel {
@@ -118,10 +126,23 @@ struct Lowerer<'a> {
     consts: Vec<TokenStream>,
     const_names: HashMap<u64, Ident>,
     stmts: Vec<TokenStream>,
+    /// The last statement, if it is `let name = expr;`.
+    last_simple: Option<(Ident, TokenStream)>,
     count: OpCount,
 }
 
 impl Lowerer<'_> {
+    /// Pushes `let name = expr;`.
+    fn simple(&mut self, name: Ident, expr: TokenStream) {
+        self.stmts.push(quote!(let #name = #expr;));
+        self.last_simple = Some((name, expr));
+    }
+
+    fn push(&mut self, stmt: TokenStream) {
+        self.stmts.push(stmt);
+        self.last_simple = None;
+    }
+
     fn bound(&self, id: Id) -> bool {
         matches!(self.g.node(id), Node::Call(..))
             || self.plan.uses[id.index()] > 1
@@ -289,7 +310,7 @@ impl Lowerer<'_> {
         let Node::Call(func, u) = self.g.node(id) else {
             let ts = self.inline(id).ts;
             let name = self.name(id);
-            self.stmts.push(quote!(let #name = #ts;));
+            self.simple(name, ts);
             return;
         };
         let arg = self.expr(u).ts;
@@ -303,7 +324,7 @@ impl Lowerer<'_> {
                 };
                 let (s, c) = (self.name(s), self.name(c));
                 self.count.call("sin_cos");
-                self.stmts.push(quote!(let (#s, #c) = #cf::sin_cos(#arg);));
+                self.push(quote!(let (#s, #c) = #cf::sin_cos(#arg);));
             }
             (Func::Sinh | Func::Cosh, _) => {
                 // Always through the one formula (alone too), so that `value` and `eval`, and
@@ -344,7 +365,7 @@ impl Lowerer<'_> {
                     self.count.muls += 1;
                     ts.extend(quote!(let #c = #half * (#e + #r);));
                 }
-                self.stmts.push(ts);
+                self.push(ts);
             }
             (Func::Tanh, _) => {
                 // See `plan::formulas::tanh`.
@@ -359,7 +380,7 @@ impl Lowerer<'_> {
                 self.count.signs += 2;
                 self.count.divs += 1;
                 self.count.adds += 2;
-                self.stmts.push(quote! {
+                self.push(quote! {
                     let #a = #cf::abs(#arg);
                     let #t = if #a < #switch {
                         let #m = #cf::exp_m1(#minus_two * #a);
@@ -389,7 +410,7 @@ impl Lowerer<'_> {
                 };
                 self.count.call(count_as);
                 let name = self.name(id);
-                self.stmts.push(quote!(let #name = #cf::#method(#arg);));
+                self.simple(name, quote!(#cf::#method(#arg)));
             }
         }
     }

@@ -135,10 +135,46 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
     let surface_name = &ir.name;
     let count = fields.len();
     let indices: Vec<usize> = (0..count).collect();
-    let param_names = ir.params.iter().map(|p| p.name.as_str());
+    let param_names: Vec<&str> = ir.params.iter().map(|p| p.name.as_str()).collect();
     let out_of_range =
         format!("{surface_name} has {count} parameter(s); index {{}} is out of range");
-    let unused_value = fields.is_empty().then(|| quote!(let _ = value;));
+    // The accessors: a `match` over the indices, or (no parameters) the out-of-range panic
+    // alone, which a one-armed `match` would only obscure.
+    let accessor = |arms: Vec<TokenStream>| {
+        if arms.is_empty() {
+            quote!(panic!(#out_of_range, index))
+        } else {
+            quote!(match index { #(#arms)* _ => panic!(#out_of_range, index), })
+        }
+    };
+    let name_body = accessor(
+        indices
+            .iter()
+            .zip(param_names)
+            .map(|(i, n)| quote!(#i => #n,))
+            .collect(),
+    );
+    let value_body = accessor(
+        indices
+            .iter()
+            .zip(&fields)
+            .map(|(i, f)| {
+                quote!(#i => #rt::nalgebra::try_convert::<T, f64>(self.#f).unwrap_or(f64::NAN),)
+            })
+            .collect(),
+    );
+    let set_body = accessor(
+        indices
+            .iter()
+            .zip(&fields)
+            .map(|(i, f)| quote!(#i => self.#f = #rt::nalgebra::convert(value),))
+            .collect(),
+    );
+    let value_arg = if fields.is_empty() {
+        format_ident!("_value")
+    } else {
+        format_ident!("value")
+    };
 
     let tokens = quote! {
         #struct_def
@@ -177,23 +213,13 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
                 #count
             }
             fn param_name(&self, index: usize) -> &str {
-                match index {
-                    #( #indices => #param_names, )*
-                    _ => panic!(#out_of_range, index),
-                }
+                #name_body
             }
             fn param_value(&self, index: usize) -> f64 {
-                match index {
-                    #( #indices => #rt::nalgebra::try_convert::<T, f64>(self.#fields).unwrap_or(f64::NAN), )*
-                    _ => panic!(#out_of_range, index),
-                }
+                #value_body
             }
-            fn set_param_value(&mut self, index: usize, value: f64) {
-                #unused_value
-                match index {
-                    #( #indices => self.#fields = #rt::nalgebra::convert(value), )*
-                    _ => panic!(#out_of_range, index),
-                }
+            fn set_param_value(&mut self, index: usize, #value_arg: f64) {
+                #set_body
             }
         }
     };

@@ -288,20 +288,13 @@ impl<
         0usize
     }
     fn param_name(&self, index: usize) -> &str {
-        match index {
-            _ => panic!("WaveField has 0 parameter(s); index {} is out of range", index),
-        }
+        panic!("WaveField has 0 parameter(s); index {} is out of range", index)
     }
     fn param_value(&self, index: usize) -> f64 {
-        match index {
-            _ => panic!("WaveField has 0 parameter(s); index {} is out of range", index),
-        }
+        panic!("WaveField has 0 parameter(s); index {} is out of range", index)
     }
-    fn set_param_value(&mut self, index: usize, value: f64) {
-        let _ = value;
-        match index {
-            _ => panic!("WaveField has 0 parameter(s); index {} is out of range", index),
-        }
+    fn set_param_value(&mut self, index: usize, _value: f64) {
+        panic!("WaveField has 0 parameter(s); index {} is out of range", index)
     }
 }
 /// The plane z = 0.
@@ -356,8 +349,7 @@ impl<
     }
     #[inline]
     fn value(&self, p: &::tumbleweed_runtime::nalgebra::Vector3<T>) -> T {
-        let z = p.z;
-        z
+        p.z
     }
 }
 impl<
@@ -370,20 +362,13 @@ impl<
         0usize
     }
     fn param_name(&self, index: usize) -> &str {
-        match index {
-            _ => panic!("Plane has 0 parameter(s); index {} is out of range", index),
-        }
+        panic!("Plane has 0 parameter(s); index {} is out of range", index)
     }
     fn param_value(&self, index: usize) -> f64 {
-        match index {
-            _ => panic!("Plane has 0 parameter(s); index {} is out of range", index),
-        }
+        panic!("Plane has 0 parameter(s); index {} is out of range", index)
     }
-    fn set_param_value(&mut self, index: usize, value: f64) {
-        let _ = value;
-        match index {
-            _ => panic!("Plane has 0 parameter(s); index {} is out of range", index),
-        }
+    fn set_param_value(&mut self, index: usize, _value: f64) {
+        panic!("Plane has 0 parameter(s); index {} is out of range", index)
     }
 }
 /// Every function of the language, for the back end's tests.
