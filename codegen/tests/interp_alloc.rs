@@ -1,0 +1,52 @@
+//! The interpreter's `eval` and `value` do not allocate: a counting global allocator sees no
+//! allocation across many calls (the register file lives on the stack).
+#![allow(unsafe_code)] // reason: a `GlobalAlloc` impl is `unsafe`; it only counts and forwards
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call unchanged to the system allocator.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[path = "common/samples.rs"]
+mod samples;
+
+use nalgebra::Vector3;
+use tumbleweed_codegen::interp::InterpretedSurface;
+use tumbleweed_runtime::Surface;
+
+#[test]
+fn eval_and_value_do_not_allocate() {
+    let surfaces: Vec<InterpretedSurface> =
+        samples::samples().iter().map(InterpretedSurface::new).collect();
+    let p = Vector3::new(1.3, -0.7, 0.2); // inside every sample's domain
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let mut sum = 0.0;
+    for s in &surfaces {
+        for _ in 0..100 {
+            let e = s.eval(&p);
+            sum += e.f + e.grad.x + e.hessian[(0, 0)] + s.value(&p);
+        }
+    }
+    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    assert!(sum.is_finite());
+    // This test binary runs one test, so no other thread allocates meanwhile.
+    assert_eq!(after - before, 0, "allocations during eval/value");
+}
