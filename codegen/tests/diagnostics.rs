@@ -172,7 +172,7 @@ mod fail {
         unknown_name, unknown_function, log_is_ln, arity_builtin, arity_fn, duplicate_param,
         duplicate_fn, duplicate_surface, missing_f, repeated_f, let_cycle, let_self,
         fn_recursion, fn_mutual_recursion, non_c2_abs, non_c2_others, division_by_zero,
-        constant_f, lex_bad_char, lex_unclosed, lex_stray_close, lex_block_comment,
+        constant_f, lex_bad_char, lex_lookalikes, lex_unclosed, lex_stray_close, lex_block_comment,
         missing_semicolon, unexpected_token, juxtaposition, power_star, param_not_constant,
         reserved_names, fn_sees_only_args, invalid_number, many_errors, keyword_param,
         domain, value_called, function_as_value, bad_item, unknown_statement, empty_parens,

@@ -8,20 +8,28 @@ use proc_macro2::{Span, TokenStream};
 
 use crate::diagnostic::{Diagnostic, NoteExt, Sink};
 
+/// How many look-alike characters are replaced before the lexer gives up.
+const MAX_REPAIRS: usize = 64;
+
 /// Splits `src` into Rust tokens (comments dropped, `///` turned into `#[doc = "…"]`), or
-/// reports the one lexer error there is (proc-macro2 stops at the first).
+/// reports why it cannot. proc-macro2 stops at the first lexer error; where that error is a
+/// look-alike of an ASCII operator (`−`, `×`, `÷` pasted from typeset mathematics), it is
+/// reported, replaced by the operator in place (columns stay the same) and lexing goes on, so
+/// that the rest of the file is still checked. Other lexer errors end the compilation.
 pub(crate) fn lex(src: &str, sink: &mut Sink) -> Option<TokenStream> {
-    match TokenStream::from_str(src) {
-        Ok(tokens) => Some(tokens),
-        Err(err) => {
-            report(src, err.span(), sink);
-            None
+    let mut text = src.to_owned();
+    for _ in 0..MAX_REPAIRS {
+        match TokenStream::from_str(&text) {
+            Ok(tokens) => return Some(tokens),
+            Err(err) => text = report(&text, err.span(), sink)?,
         }
     }
+    None
 }
 
-/// Explains the lexer error at `span` from the character found there.
-fn report(src: &str, span: Span, sink: &mut Sink) {
+/// Explains the lexer error at `span` from the character found there; returns the text with
+/// that character replaced when it is a look-alike of an ASCII operator.
+fn report(src: &str, span: Span, sink: &mut Sink) -> Option<String> {
     let start = span.start();
     let rest = src
         .lines()
@@ -68,6 +76,14 @@ fn report(src: &str, span: Span, sink: &mut Sink) {
             let d = sink.error(span, format!("unexpected character `{c}`"));
             if let Some(ascii) = ascii_for(c) {
                 d.add_help(format!("write `{ascii}`"));
+                if let (1, Some(at)) = (
+                    ascii.chars().count(),
+                    byte_at(src, start.line, start.column),
+                ) {
+                    let mut repaired = src.to_owned();
+                    repaired.replace_range(at..at + c.len_utf8(), ascii);
+                    return Some(repaired);
+                }
             } else {
                 d.add_help(
                     "the language uses ASCII names, numbers, `+ - * / ^`, `( )`, `=`, `,` and `;`",
@@ -75,6 +91,19 @@ fn report(src: &str, span: Span, sink: &mut Sink) {
             }
         }
     }
+    None
+}
+
+/// The byte offset of the character at 1-based `line`, 0-based character `column`.
+fn byte_at(src: &str, line: usize, column: usize) -> Option<usize> {
+    let mut offset = 0;
+    for (i, text) in src.split_inclusive('\n').enumerate() {
+        if i + 1 == line {
+            return text.char_indices().nth(column).map(|(b, _)| offset + b);
+        }
+        offset += text.len();
+    }
+    None
 }
 
 /// The ASCII spelling of a few look-alike characters pasted from typeset mathematics.
