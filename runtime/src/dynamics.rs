@@ -251,23 +251,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         // Quantities in F_s.
         let n_s = c_si * n;
         let c_p = p.c_p;
-        let c_s = c_ps.tr_mul(&c_p);
-        let j_ps = c_ps.tr_mul(&(p.j_p * c_ps));
-
-        // m_hat = Πᵀ M Π, blockwise (module docs).
-        let ns_cs = n_s.dot(&c_s);
-        let sym =
-            c_s * n_s.transpose() + n_s * c_s.transpose() - Matrix3::identity() * (ns_cs + ns_cs);
-        let m11 =
-            (Matrix3::identity() - n_s * n_s.transpose()) * (m * r * r) + p.j_s + j_ps - sym * r;
-        let m12 = j_ps.column(1).into_owned() - n_s.cross(&c_s.cross(&e2)) * r;
-        let mut m_hat = Matrix4::zeros();
-        m_hat.fixed_view_mut::<3, 3>(0, 0).copy_from(&m11);
-        m_hat.fixed_view_mut::<3, 1>(0, 3).copy_from(&m12);
-        m_hat
-            .fixed_view_mut::<1, 3>(3, 0)
-            .copy_from(&m12.transpose());
-        m_hat[(3, 3)] = p.j_p[(1, 1)];
+        let m_hat = m_hat_blockwise(p, m, &n_s, &c_ps);
 
         // Π̇ ω̂ = [a₁; 0; a₃].
         let a1 = -n_dot.cross(&omega_i) * r;
@@ -317,7 +301,8 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         })
     }
 
-    /// `M̂` alone (for tests and diagnostics), formed the same way as in [`Dynamics::terms`].
+    /// `M̂` alone (for tests and diagnostics), by the same blockwise formula the right-hand
+    /// side uses (module documentation).
     pub fn m_hat(&self, y: &SVector<T, STATE_LEN>) -> Result<Matrix4<T>, DynamicsError<T>> {
         let p = self.rover.params();
         let s = State(*y);
@@ -329,10 +314,41 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
                 y: r_w.y,
                 z: r_w.z,
             })?;
-        let pi = crate::kinematics::pi(p.r, &geom.n, &dcm(&s.q_si()), &hinge_dcm(&s.q_ps()));
-        let mm = mass_matrix(self.rover(), &dcm(&s.q_si()), &hinge_dcm(&s.q_ps()));
-        Ok(pi.transpose() * mm * pi)
+        let n_s = dcm(&s.q_si()) * geom.n;
+        Ok(m_hat_blockwise(
+            p,
+            p.m_s + p.m_p,
+            &n_s,
+            &hinge_dcm(&s.q_ps()),
+        ))
     }
+}
+
+/// `m_hat = Πᵀ M Π` without the 9×9 matrices (module documentation), from `n_s = C_si n` and
+/// `C_ps`; `m` is the total mass.
+#[inline(always)]
+fn m_hat_blockwise<T: RealField + Copy>(
+    p: &crate::rover::RoverParams<T>,
+    m: T,
+    n_s: &Vector3<T>,
+    c_ps: &Matrix3<T>,
+) -> Matrix4<T> {
+    let r = p.r;
+    let e2 = Vector3::y();
+    let c_s = c_ps.tr_mul(&p.c_p);
+    let j_ps = c_ps.tr_mul(&(p.j_p * c_ps));
+    let ns_cs = n_s.dot(&c_s);
+    let sym = c_s * n_s.transpose() + n_s * c_s.transpose() - Matrix3::identity() * (ns_cs + ns_cs);
+    let m11 = (Matrix3::identity() - n_s * n_s.transpose()) * (m * r * r) + p.j_s + j_ps - sym * r;
+    let m12 = j_ps.column(1).into_owned() - n_s.cross(&c_s.cross(&e2)) * r;
+    let mut m_hat = Matrix4::zeros();
+    m_hat.fixed_view_mut::<3, 3>(0, 0).copy_from(&m11);
+    m_hat.fixed_view_mut::<3, 1>(0, 3).copy_from(&m12);
+    m_hat
+        .fixed_view_mut::<1, 3>(3, 0)
+        .copy_from(&m12.transpose());
+    m_hat[(3, 3)] = p.j_p[(1, 1)];
+    m_hat
 }
 
 /// The 9×9 mass matrix `M = [[m 1, 0, −C_piᵀ c_p×], [0, J_s, 0], [c_p× C_pi, 0, J_p]]`

@@ -88,8 +88,8 @@ fn at_rest_after_the_hold_time() {
     // Just before the hold began the speed was above the threshold.
     let before = speeds
         .iter()
-        .filter(|(ts, _)| *ts < t - rest.hold - 1e-9)
-        .last()
+        .rev()
+        .find(|(ts, _)| *ts < t - rest.hold - 1e-9)
         .unwrap();
     assert!(before.1 > rest.speed * 0.9, "{before:?}");
 }
