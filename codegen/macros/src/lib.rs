@@ -17,8 +17,10 @@
 //! error the macro emits one `compile_error!` per mistake at its span, plus a stand-in for
 //! each surface it could name (see [`stub`]), so that one mistake gives one error and not a
 //! cascade of "cannot find type" errors in the code that uses the surface. Warnings (such as
-//! an `f` that does not depend on `z`) cannot be emitted by a proc-macro on stable Rust and
-//! are dropped; `tumbleweed surface check` shows them.
+//! an `f` that does not depend on `z`) cannot be emitted by a proc-macro on stable Rust as
+//! such; each becomes the use of a deprecated item at the warning's span, whose note is the
+//! message (`warning: use of deprecated unit struct `…`: `f` of surface … does not depend on
+//! z`).
 //!
 //! The generated code names `::tumbleweed_runtime`, which the calling crate must depend on.
 
