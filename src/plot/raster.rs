@@ -362,3 +362,61 @@ impl DrawingBackend for Raster<'_> {
         self.inner.blit_bitmap(up(pos), (iw * SS, ih * SS), &big)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plotters::style::text_anchor::Pos;
+
+    #[test]
+    fn downsample_averages_blocks() {
+        // 2×1 logical: left block black, right block half white.
+        let mut big = vec![0u8; 4 * 2 * 3];
+        for (i, px) in big.chunks_exact_mut(3).enumerate() {
+            let (x, y) = (i % 4, i / 4);
+            if x >= 2 && y == 0 {
+                px.copy_from_slice(&[255, 255, 255]);
+            }
+        }
+        assert_eq!(downsample(&big, (2, 1)), vec![0, 0, 0, 128, 128, 128]);
+    }
+
+    /// Text anchored at its centre: every row of an "H" between its top and bottom has ink,
+    /// at many sizes (rounding each pixel's position on its own once skipped the row where
+    /// the coordinate crossed zero), and the ink lies within the estimated size.
+    #[test]
+    fn centred_text_has_no_gaps_and_fits_its_estimate() {
+        super::super::style::ensure_font().unwrap();
+        let (w, h) = (120u32, 120u32);
+        for tenth in 100..300 {
+            let size = f64::from(tenth) / 10.0;
+            let mut big = vec![255u8; (w * h * SS * SS * 3) as usize];
+            let font = ("sans-serif", size)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, VPos::Center));
+            let est = {
+                let mut r = Raster::new(&mut big, (w, h));
+                r.draw_text("H", &font, (60, 60)).unwrap();
+                r.estimate_text_size("H", &font).unwrap()
+            };
+            // On the supersampled buffer, where a skipped row would show.
+            let bw = w * SS;
+            let ink = |x: u32, y: u32| big[((y * bw + x) * 3) as usize] < 128;
+            let rows: Vec<u32> = (0..h * SS)
+                .filter(|&y| (0..bw).any(|x| ink(x, y)))
+                .collect();
+            let (top, bottom) = (rows[0], rows[rows.len() - 1]);
+            assert_eq!(
+                rows.len() as u32,
+                bottom - top + 1,
+                "a row without ink at {size}"
+            );
+            assert!(top < 60 * SS && bottom > 60 * SS, "{size}");
+            assert!(
+                (bottom - top) / SS <= est.1,
+                "{size}: {top}..{bottom} vs {est:?}"
+            );
+        }
+    }
+}
