@@ -5,7 +5,7 @@
 //! registers `0..3` hold x, y, z, then come the parameters and the constants (an image copied
 //! in at each call, so [`SurfaceParams::set_param_value`] only writes the image), then the
 //! temporaries. Temporaries are reused once their value is dead (last-use allocation), which
-//! keeps the file small: the wavefield's f, ∇f and H need about 30 registers.
+//! keeps the file small: the wavefield's f, ∇f and H need 40 registers for 70 instructions.
 //!
 //! # No allocation on the hot path
 //! [`Surface::eval`] takes `&self`, so scratch space cannot live in `self` without a `RefCell`

@@ -316,3 +316,51 @@ fn ident(name: &str) -> Ident {
     }
     Ident::new(&s, Span::call_site())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::graph::{Graph, Var};
+    use crate::ir::ParamDef;
+
+    #[test]
+    fn identifiers_are_always_valid() {
+        assert_eq!(ident("depth").to_string(), "depth");
+        assert_eq!(ident("type").to_string(), "r#type");
+        assert_eq!(ident("self").to_string(), "self_");
+        assert_eq!(ident("1a").to_string(), "_1a");
+        assert_eq!(ident("a-b").to_string(), "a_b");
+        assert_eq!(ident("").to_string(), "__");
+        assert_eq!(ident("_").to_string(), "__");
+    }
+
+    /// Odd names and non-finite defaults still give code that parses as a Rust file.
+    #[test]
+    fn odd_input_still_emits_valid_rust() {
+        let mut graph = Graph::new();
+        let z = graph.var(Var::Z);
+        let p = graph.param(0);
+        let q = graph.param(7); // a parameter the surface does not declare
+        let zp = graph.mul(z, p);
+        let f = graph.add(zp, q);
+        let ir = SurfaceIr {
+            name: "match".into(),
+            doc: "Line one.\n\nLine \"three\".".into(),
+            params: vec![ParamDef {
+                name: "type".into(),
+                default: f64::INFINITY,
+            }],
+            source: "f = z * type + ?;".into(),
+            graph,
+            f,
+        };
+        let tokens = emit_surface(&ir, &EmitOptions::default());
+        assert!(syn::parse2::<syn::File>(tokens).is_ok());
+        let text = emit_to_string(std::slice::from_ref(&ir), &EmitOptions::default());
+        assert!(text.contains("pub struct r#match<T>"), "{text}");
+        assert!(
+            text.contains("f64::INFINITY") && text.contains("f64::NAN"),
+            "{text}"
+        );
+    }
+}
