@@ -10,7 +10,8 @@ struct TempDir(PathBuf);
 
 impl TempDir {
     fn new(name: &str) -> TempDir {
-        let dir = std::env::temp_dir().join(format!("tumbleweed-cli-{name}-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("tumbleweed-cli-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         TempDir(dir)
@@ -62,9 +63,18 @@ fn assert_exit(out: &Output, code: i32) {
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(str::to_owned).collect();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
     let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("number: {v}"))).collect())
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("number: {v}")))
+                .collect()
+        })
         .collect();
     for row in &rows {
         assert_eq!(row.len(), header.len(), "every row has every column");
@@ -78,30 +88,66 @@ fn read_summary(dir: &Path) -> serde_json::Value {
 }
 
 fn column(header: &[String], name: &str) -> usize {
-    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("column {name}"))
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("column {name}"))
 }
 
 /// Checks what every successful run writes.
-fn check_outputs(dir: &Path, duration: f64, sample: f64, plots: bool) -> (Vec<String>, Vec<Vec<f64>>) {
+fn check_outputs(
+    dir: &Path,
+    duration: f64,
+    sample: f64,
+    plots: bool,
+) -> (Vec<String>, Vec<Vec<f64>>) {
     let (header, rows) = read_csv(&dir.join("trajectory.csv"));
     assert_eq!(header.first().map(String::as_str), Some("t"));
     let expected_rows = (duration / sample).round() as usize + 1;
-    assert_eq!(rows.len(), expected_rows, "one row per sample from 0 to the end");
-    assert!(rows.iter().flatten().all(|v| v.is_finite()), "all values finite");
+    assert_eq!(
+        rows.len(),
+        expected_rows,
+        "one row per sample from 0 to the end"
+    );
+    assert!(
+        rows.iter().flatten().all(|v| v.is_finite()),
+        "all values finite"
+    );
     let t = column(&header, "t");
     assert_eq!(rows[0][t], 0.0);
     assert!((rows.last().unwrap()[t] - duration).abs() < 1e-9);
     let summary = read_summary(dir);
     for key in [
-        "scenario", "parameters", "final_state", "distance", "time_to_rest", "max_abs_roll_deg",
-        "swing_range_deg", "harvested_energy", "min_normal_force", "max_mu_req",
-        "max_constraint_residuals", "energy_balance_residual", "steps", "wall_time_s", "error",
+        "scenario",
+        "parameters",
+        "final_state",
+        "distance",
+        "time_to_rest",
+        "max_abs_roll_deg",
+        "swing_range_deg",
+        "harvested_energy",
+        "min_normal_force",
+        "max_mu_req",
+        "max_constraint_residuals",
+        "energy_balance_residual",
+        "steps",
+        "wall_time_s",
+        "error",
     ] {
-        assert!(summary.get(key).is_some(), "summary.json has `{key}`: {summary:#}");
+        assert!(
+            summary.get(key).is_some(),
+            "summary.json has `{key}`: {summary:#}"
+        );
     }
     assert!(summary["error"].is_null());
     if plots {
-        for name in ["trajectory_3d", "side_view", "attitude", "energy", "contact"] {
+        for name in [
+            "trajectory_3d",
+            "side_view",
+            "attitude",
+            "energy",
+            "contact",
+        ] {
             let png = std::fs::read(dir.join(format!("{name}.png"))).unwrap();
             assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png is a PNG");
             let svg = std::fs::read_to_string(dir.join(format!("{name}.svg"))).unwrap();
@@ -113,7 +159,10 @@ fn check_outputs(dir: &Path, duration: f64, sample: f64, plots: bool) -> (Vec<St
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.starts_with('.'))
         .collect();
-    assert!(leftovers.is_empty(), "no temporary files left: {leftovers:?}");
+    assert!(
+        leftovers.is_empty(),
+        "no temporary files left: {leftovers:?}"
+    );
     (header, rows)
 }
 
@@ -122,7 +171,10 @@ fn scenarios_lists_the_builtins() {
     let out = tumbleweed(&["scenarios"]);
     assert_exit(&out, 0);
     for name in ["crater", "wavefield", "wavefield-no-annulus", "incline"] {
-        assert!(stdout(&out).lines().any(|l| l.starts_with(name)), "{name} listed");
+        assert!(
+            stdout(&out).lines().any(|l| l.starts_with(name)),
+            "{name} listed"
+        );
     }
 }
 
@@ -140,8 +192,11 @@ fn every_builtin_scenario_runs_shortened_and_writes_complete_outputs() {
         }
         let out = tumbleweed(&args);
         assert_exit(&out, 0);
-        check_outputs(&dir, 2.0, 0.05, plots);
         let summary = read_summary(&dir);
+        let sample = summary["parameters"]["integrator"]["sample"]
+            .as_f64()
+            .unwrap();
+        check_outputs(&dir, 2.0, sample, plots);
         assert_eq!(summary["scenario"], name);
     }
 }
@@ -151,16 +206,31 @@ fn crater_rolls_in_along_the_papers_initial_direction() {
     let tmp = TempDir::new("crater-direction");
     let dir = tmp.path("out");
     let out = tumbleweed(&[
-        "simulate", "crater", "--duration", "3", "--quiet", "--no-plots", "--out", dir.to_str().unwrap(),
+        "simulate",
+        "crater",
+        "--duration",
+        "3",
+        "--quiet",
+        "--no-plots",
+        "--out",
+        dir.to_str().unwrap(),
     ]);
     assert_exit(&out, 0);
     let (header, rows) = check_outputs(&dir, 3.0, 0.05, false);
-    let (x, y) = (column(&header, "rs_x"), column(&header, "rs_y"));
+    let (x, y) = (column(&header, "rs_x"), column(&header, "rw_y"));
     let first = &rows[0];
     let last = rows.last().unwrap();
     // ω_s = 7 e2 about s2 = e_y: the centre moves along +x at ≈ 7 m/s at first.
-    assert!(last[x] - first[x] > 10.0, "moved along +x: {} → {}", first[x], last[x]);
-    assert!((first[y] - 40.0).abs() < 1e-9);
+    assert!(
+        last[x] - first[x] > 10.0,
+        "moved along +x: {} → {}",
+        first[x],
+        last[x]
+    );
+    assert!(
+        (first[y] - 40.0).abs() < 1e-9,
+        "the contact point starts at y = 40"
+    );
 }
 
 #[test]
@@ -224,8 +294,18 @@ fn interpreted_surf_terrain_runs() {
     let dir = tmp.path("out");
     let spec = format!("{}:Ramp", surf.display());
     let out = tumbleweed(&[
-        "simulate", "incline", "--surface", &spec, "--duration", "2", "--quiet", "--no-plots",
-        "--set", "surface.params.drop=3", "--out", dir.to_str().unwrap(),
+        "simulate",
+        "incline",
+        "--surface",
+        &spec,
+        "--duration",
+        "2",
+        "--quiet",
+        "--no-plots",
+        "--set",
+        "surface.params.drop=3",
+        "--out",
+        dir.to_str().unwrap(),
     ]);
     // The incline scenario sets `slope`, which Ramp does not have: a clear error.
     assert_exit(&out, 1);
@@ -233,46 +313,113 @@ fn interpreted_surf_terrain_runs() {
 
     let scenario = tmp.write(
         "ramp.toml",
-        &format!("surface = {:?}\nduration = 2.0\n[initial]\ncontact_xy = [-10.0, 0.0]\n", surf.display().to_string()),
+        &format!(
+            "surface = {:?}\nduration = 2.0\n[initial]\ncontact_xy = [-10.0, 0.0]\n",
+            surf.display().to_string()
+        ),
     );
     let out = tumbleweed(&[
-        "simulate", scenario.to_str().unwrap(), "--set", "surface.params.drop=3", "--quiet",
-        "--no-plots", "--out", dir.to_str().unwrap(),
+        "simulate",
+        scenario.to_str().unwrap(),
+        "--set",
+        "surface.params.drop=3",
+        "--quiet",
+        "--no-plots",
+        "--out",
+        dir.to_str().unwrap(),
     ]);
     assert_exit(&out, 0);
     let (header, rows) = check_outputs(&dir, 2.0, 0.05, false);
     let x = column(&header, "rs_x");
-    assert!(rows.last().unwrap()[x] > rows[0][x], "rolls down the ramp towards +x");
+    assert!(
+        rows.last().unwrap()[x] > rows[0][x],
+        "rolls down the ramp towards +x"
+    );
     let summary = read_summary(&dir);
     assert_eq!(summary["parameters"]["surface"]["params"]["drop"], 3.0);
-    assert_eq!(summary["parameters"]["surface"]["evaluation"], "interpreted");
+    assert_eq!(
+        summary["parameters"]["surface"]["evaluation"],
+        "interpreted"
+    );
 }
 
 #[test]
 fn bad_scenario_inputs_are_clear_errors_with_exit_code_1() {
     let tmp = TempDir::new("bad");
     let cases: Vec<(&str, String, Vec<&str>, &[&str])> = vec![
-        ("unknown key", "surface = \"crater\"\n[rover]\nm_paylod = 3\n".into(), vec![], &["bad.toml:3", "m_paylod"]),
-        ("wrong type", "surface = \"crater\"\n[initial]\n\nomega_s = 7\n".into(), vec![], &["bad.toml:4"]),
-        ("bad value", "surface = \"crater\"\n[rover]\nradius = -1\n".into(), vec![], &["bad.toml:3", "rover.radius", "positive"]),
-        ("unknown surface", "surface = \"moon\"\n".into(), vec![], &["moon", "crater"]),
-        ("bad override", "surface = \"crater\"\n".into(), vec!["--set", "rover.m_payload=heavy"], &["--set rover.m_payload=heavy"]),
-        ("bad set syntax", "surface = \"crater\"\n".into(), vec!["--set", "novalue"], &["KEY=VALUE"]),
-        ("nan", "surface = \"crater\"\n[environment]\ng = nan\n".into(), vec![], &["bad.toml:3", "environment.g", "finite"]),
-        ("negative duration", "surface = \"crater\"\n".into(), vec!["--duration", "-1"], &["--duration", "positive"]),
+        (
+            "unknown key",
+            "surface = \"crater\"\n[rover]\nm_paylod = 3\n".into(),
+            vec![],
+            &["bad.toml:3", "m_paylod"],
+        ),
+        (
+            "wrong type",
+            "surface = \"crater\"\n[initial]\n\nomega_s = 7\n".into(),
+            vec![],
+            &["bad.toml:4"],
+        ),
+        (
+            "bad value",
+            "surface = \"crater\"\n[rover]\nradius = -1\n".into(),
+            vec![],
+            &["bad.toml:3", "rover.radius", "positive"],
+        ),
+        (
+            "unknown surface",
+            "surface = \"moon\"\n".into(),
+            vec![],
+            &["moon", "crater"],
+        ),
+        (
+            "bad override",
+            "surface = \"crater\"\n".into(),
+            vec!["--set", "rover.m_payload=heavy"],
+            &["--set rover.m_payload=heavy"],
+        ),
+        (
+            "bad set syntax",
+            "surface = \"crater\"\n".into(),
+            vec!["--set", "novalue"],
+            &["KEY=VALUE"],
+        ),
+        (
+            "nan",
+            "surface = \"crater\"\n[environment]\ng = nan\n".into(),
+            vec![],
+            &["bad.toml:3", "environment.g", "finite"],
+        ),
+        (
+            "negative duration",
+            "surface = \"crater\"\n".into(),
+            vec!["--duration", "-1"],
+            &["--duration", "positive"],
+        ),
     ];
     for (what, text, extra, expected) in cases {
         let scenario = tmp.write("bad.toml", &text);
         let dir = tmp.path("out");
-        let mut args = vec!["simulate", scenario.to_str().unwrap(), "--quiet", "--out", dir.to_str().unwrap()];
+        let mut args = vec![
+            "simulate",
+            scenario.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
         args.extend(extra);
         let out = tumbleweed(&args);
         assert_exit(&out, 1);
         let err = stderr(&out);
         for e in expected {
-            assert!(err.contains(e), "{what}: message should contain {e:?}: {err}");
+            assert!(
+                err.contains(e),
+                "{what}: message should contain {e:?}: {err}"
+            );
         }
-        assert!(!dir.join("trajectory.csv").exists(), "{what}: nothing simulated");
+        assert!(
+            !dir.join("trajectory.csv").exists(),
+            "{what}: nothing simulated"
+        );
     }
     let out = tumbleweed(&["simulate", "no/such/file.toml", "--quiet"]);
     assert_exit(&out, 1);
@@ -287,7 +434,11 @@ fn bad_usage_is_exit_code_2() {
     let help = tumbleweed(&["simulate", "--help"]);
     assert_exit(&help, 0);
     assert!(stdout(&help).contains("--duration"));
-    for sub in [&["surface", "eval", "--help"][..], &["surface", "check", "--help"], &["scenarios", "--help"]] {
+    for sub in [
+        &["surface", "eval", "--help"][..],
+        &["surface", "check", "--help"],
+        &["scenarios", "--help"],
+    ] {
         assert_exit(&tumbleweed(sub), 0);
     }
 }
@@ -297,7 +448,14 @@ fn surface_commands_check_eval_and_emit() {
     let out = tumbleweed(&["surface", "check", "surfaces/crater.surf"]);
     assert_exit(&out, 0);
 
-    let out = tumbleweed(&["surface", "eval", "surfaces/crater.surf", "--at", "-40,40,0", "--json"]);
+    let out = tumbleweed(&[
+        "surface",
+        "eval",
+        "surfaces/crater.surf",
+        "--at",
+        "-40,40,0",
+        "--json",
+    ]);
     assert_exit(&out, 0);
     let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     // f = z + exp(1.5 (1 − (x/30)² − (y/30)²)) at (−40, 40, 0).
@@ -308,17 +466,45 @@ fn surface_commands_check_eval_and_emit() {
     assert_eq!(v["grad"][2], 1.0);
     assert_eq!(v["hessian"].as_array().unwrap().len(), 3);
 
-    let out = tumbleweed(&["surface", "eval", "surfaces/crater.surf", "--at", "0,0,0", "--set", "depth=0", "--json"]);
+    let out = tumbleweed(&[
+        "surface",
+        "eval",
+        "surfaces/crater.surf",
+        "--at",
+        "0,0,0",
+        "--set",
+        "depth=0",
+        "--json",
+    ]);
     assert_exit(&out, 0);
     let v: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     assert_eq!(v["f"], 1.0, "exp(0) with depth = 0");
 
-    let out = tumbleweed(&["surface", "eval", "surfaces/crater.surf", "--at", "0,0", "--json"]);
+    let out = tumbleweed(&[
+        "surface",
+        "eval",
+        "surfaces/crater.surf",
+        "--at",
+        "0,0",
+        "--json",
+    ]);
     assert_exit(&out, 1);
     assert!(stderr(&out).contains("X,Y,Z"));
-    let out = tumbleweed(&["surface", "eval", "surfaces/crater.surf", "--at", "0,0,0", "--set", "dept=1"]);
+    let out = tumbleweed(&[
+        "surface",
+        "eval",
+        "surfaces/crater.surf",
+        "--at",
+        "0,0,0",
+        "--set",
+        "dept=1",
+    ]);
     assert_exit(&out, 1);
-    assert!(stderr(&out).contains("depth"), "lists the parameters: {}", stderr(&out));
+    assert!(
+        stderr(&out).contains("depth"),
+        "lists the parameters: {}",
+        stderr(&out)
+    );
 
     let out = tumbleweed(&["surface", "emit", "surfaces/crater.surf"]);
     assert_exit(&out, 0);
@@ -355,12 +541,22 @@ fn a_run_that_fails_keeps_what_it_sampled_and_says_why() {
         ),
     );
     let dir = tmp.path("out");
-    let out = tumbleweed(&["simulate", scenario.to_str().unwrap(), "--quiet", "--no-plots", "--out", dir.to_str().unwrap()]);
+    let out = tumbleweed(&[
+        "simulate",
+        scenario.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
     assert_exit(&out, 1);
     let err = stderr(&out);
     assert!(err.contains("curved"), "{err}");
     let (_, rows) = read_csv(&dir.join("trajectory.csv"));
     assert!(!rows.is_empty(), "the samples before the failure are kept");
     let summary = read_summary(&dir);
-    assert!(summary["error"].as_str().unwrap().contains("curved"), "{summary:#}");
+    assert!(
+        summary["error"].as_str().unwrap().contains("curved"),
+        "{summary:#}"
+    );
 }

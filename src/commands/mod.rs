@@ -34,16 +34,16 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Simulated time (s); overrides `duration`.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Relative tolerance; overrides `integrator.rtol`.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub rtol: Option<f64>,
     /// Absolute tolerance; overrides `integrator.atol`.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub atol: Option<f64>,
     /// Sampling interval of the outputs (s); overrides `integrator.sample`.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub sample: Option<f64>,
     /// Terrain: a built-in surface or a `.surf` file, interpreted (`FILE.surf[:NAME]`).
     #[arg(long)]
