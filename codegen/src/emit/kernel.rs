@@ -57,6 +57,9 @@ impl Ex {
     }
 }
 
+/// The deepest nesting of inlined operations in one emitted expression.
+const MAX_INLINE_DEPTH: u32 = 24;
+
 /// Lowers `outputs` of `g`. `rt` is the path of the runtime crate; `params[i]` the field of
 /// parameter `i`.
 pub(crate) fn lower(g: &Graph, outputs: &[Id], rt: &TokenStream, params: &[Ident]) -> Kernel {
@@ -67,6 +70,31 @@ pub(crate) fn lower(g: &Graph, outputs: &[Id], rt: &TokenStream, params: &[Ident
             Node::Powi(a, 2 | 3 | -2) => forced[a.index()] = true,
             Node::Call(Func::Tanh, a) => forced[a.index()] = true,
             _ => {}
+        }
+    }
+    // Inlined expressions nest at most `MAX_INLINE_DEPTH` deep: a long chain of single-use
+    // nodes (a sum of a thousand terms) gets a `let` every so often, which bounds both the
+    // emitter's recursion and the nesting rustc and prettyplease see.
+    let mut depth = vec![0u32; g.len()];
+    for &id in &plan.order {
+        let node = g.node(id);
+        if matches!(node, Node::Const(_) | Node::Var(_) | Node::Param(_)) {
+            continue;
+        }
+        let bound = |c: Id| {
+            matches!(g.node(c), Node::Call(..)) || plan.uses[c.index()] > 1 || forced[c.index()]
+        };
+        let d = 1 + node
+            .children()
+            .filter(|&c| !bound(c))
+            .map(|c| depth[c.index()])
+            .max()
+            .unwrap_or(0);
+        if d > MAX_INLINE_DEPTH {
+            forced[id.index()] = true;
+            depth[id.index()] = 0;
+        } else {
+            depth[id.index()] = d;
         }
     }
     let mut l = Lowerer {

@@ -364,3 +364,41 @@ mod tests {
         );
     }
 }
+
+#[cfg(test)]
+mod deep {
+    use super::*;
+    use crate::graph::{Graph, Var};
+
+    /// A sum of 5 000 single-use terms emits (without deep recursion) valid Rust.
+    #[test]
+    fn long_chains_are_broken_into_lets() {
+        let mut graph = Graph::new();
+        let x = graph.var(Var::X);
+        let mut f = graph.var(Var::Z);
+        for k in 1..5_000 {
+            let c = graph.constant(f64::from(k));
+            let t = graph.call(crate::graph::Func::Sin, x);
+            let ct = graph.mul(c, t);
+            let s = graph.add(ct, x);
+            let e = graph.call(crate::graph::Func::Exp, s);
+            f = graph.add(f, e);
+        }
+        let ir = SurfaceIr {
+            name: "Deep".into(),
+            doc: String::new(),
+            params: vec![],
+            source: String::new(),
+            graph,
+            f,
+        };
+        // Run on a thread with a small stack, as a build script or proc-macro might have.
+        let text = std::thread::Builder::new()
+            .stack_size(1 << 20)
+            .spawn(move || emit_surface(&ir, &EmitOptions::default()).to_string())
+            .expect("spawn")
+            .join()
+            .expect("no stack overflow");
+        assert!(text.contains("fn eval"));
+    }
+}
