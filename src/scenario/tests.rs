@@ -170,3 +170,24 @@ fn a_scenario_without_surface_is_an_error() {
     .unwrap_err();
     assert_eq!(err.key.as_deref(), Some("surface"));
 }
+
+#[test]
+fn the_readmes_complete_example_is_valid_and_sets_every_section() {
+    let readme = include_str!("../../README.md");
+    let start = readme.find("```toml\n").expect("README has a TOML example") + "```toml\n".len();
+    let text = &readme[start..start + readme[start..].find("```").unwrap()];
+    let (file, sources) = load::parse("README.md", text, &[]).unwrap_or_else(|e| panic!("{e}"));
+    for (section, present) in [
+        ("surface", file.surface.is_some()),
+        ("rover", file.rover.is_some()),
+        ("environment", file.environment.is_some()),
+        ("initial", file.initial.is_some()),
+        ("integrator", file.integrator.is_some()),
+        ("stop", file.stop.is_some()),
+    ] {
+        assert!(present, "the example sets [{section}]");
+    }
+    let resolved = resolve(&Loaded { name: "example".into(), file, sources }).unwrap();
+    assert_eq!(resolved.stop.region, Some([-100.0, 100.0, -100.0, 100.0]));
+    assert_eq!(resolved.rover.total_mass(), 26.0);
+}
