@@ -4,9 +4,12 @@
 //! lost-contact event, as the command line runs it).
 //!
 //! Run: `cargo bench --bench dynamics -- --warm-up-time 1 --measurement-time 3`
-//! (figures in BENCHMARKS.md, section "Dynamics").
+//! (figures in BENCHMARKS.md, section "Dynamics"). Besides criterion's statistics each case
+//! prints the best of many batches, which is what an idle core does when the machine is
+//! shared.
 
 use std::hint::black_box;
+use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use tumbleweed::surfaces::{Crater, WaveField};
@@ -47,6 +50,24 @@ fn rhs<S: Surface<f64> + Copy>(
 ) {
     let (dynamics, ys) = states(surface, initial, t0);
     let n = ys.len();
+    let mut dydt = SVector::zeros();
+    let batch = 20_000;
+    let best = (0..200)
+        .map(|_| {
+            let start = Instant::now();
+            for i in 0..batch {
+                dynamics
+                    .rhs(black_box(&ys[i % n]), &mut dydt)
+                    .expect("valid state");
+                black_box(&dydt);
+            }
+            start.elapsed().as_secs_f64() / batch as f64
+        })
+        .fold(f64::INFINITY, f64::min);
+    println!(
+        "{name}: best of 200 batches of {batch}: {:.1} ns per evaluation",
+        best * 1e9
+    );
     c.bench_function(name, |b| {
         let mut dydt = SVector::zeros();
         let mut i = 0;
@@ -96,6 +117,15 @@ fn benches(c: &mut Criterion) {
             "{name}: {} steps ({} accepted, {} rejected), {} evaluations ({} after projections), {} event evaluations",
             s.n_steps, s.n_accepted, s.n_rejected, s.n_eval, s.n_refresh, s.n_event_eval
         );
+        let best = (0..300)
+            .map(|_| {
+                let start = Instant::now();
+                let mut sim = Simulation::new(dynamics, black_box(y0), &opts).expect("starts");
+                black_box(sim.run_to_end().expect("runs"));
+                start.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min);
+        println!("{name}: best of 300 runs: {:.3} ms", best * 1e3);
         c.bench_function(name, |b| {
             b.iter(|| {
                 let mut sim = Simulation::new(dynamics, black_box(y0), &opts).expect("starts");
