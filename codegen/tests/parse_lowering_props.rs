@@ -30,7 +30,7 @@ fn expr_text() -> impl Strategy<Value = String> {
             // Division by something bounded away from zero.
             (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("{a} / (2 + sin({b}))")),
             (inner.clone(), 0u32..4).prop_map(|(a, n)| format!("({a})^{n}")),
-            (inner.clone(), 1u32..3).prop_map(|(a, n)| format!("({a})^-{n} * 0 + x^{n}")),
+            (inner.clone(), 1u32..3).prop_map(|(a, n)| format!("(2 + sin({a}))^-{n}")),
             inner.clone().prop_map(|a| format!("-{a}")),
             inner.clone().prop_map(|a| format!("(1 + ({a})^2)^0.5")),
             inner.clone().prop_map(|a| format!("e^(sin({a}))")),
