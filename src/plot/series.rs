@@ -282,7 +282,15 @@ fn draw_panel<DB: DrawingBackend>(
     let (plot_area, legend_area) = area.split_horizontally(w.saturating_sub(LEGEND_W));
     let (yr, clipped) = y_range(panel);
     // Our own ticks, so each label's decimals match the spacing actually drawn.
-    let (xt, yt) = (nice_ticks(xr, 10), nice_ticks(yr, 6));
+    let xt = nice_ticks(xr, 10);
+    let yt = if panel.wrapped_deg && yr.span() > 240.0 {
+        // Angles over most of a turn read best at quarter turns.
+        let first = (yr.lo / 90.0).ceil() as i64;
+        let last = (yr.hi / 90.0).floor() as i64;
+        (first..=last).map(|k| 90.0 * k as f64).collect()
+    } else {
+        nice_ticks(yr, 6)
+    };
     let y_label = if clipped {
         format!("{} — spikes off scale", panel.y_label)
     } else {

@@ -381,36 +381,3 @@ fn unwritable_directory_is_an_io_error_with_the_path() {
         other => panic!("expected an IO error, got {other:?}"),
     }
 }
-
-/// Writes the synthetic plots to `$TW_PLOT_DIR` for looking at them; does nothing otherwise.
-#[test]
-fn write_samples_for_inspection() {
-    let Some(dir) = std::env::var_os("TW_PLOT_DIR") else {
-        return;
-    };
-    let dir = PathBuf::from(dir);
-    let samples = crater_run();
-    let input = PlotInput {
-        title: "crater (synthetic)",
-        samples: &samples,
-        height: &crater,
-        extent: Some([-60.0, 60.0, -60.0, 60.0]),
-    };
-    write_plots(&dir.join("crater"), &input).unwrap();
-    let samples = helix_run();
-    let input = PlotInput {
-        title: "helix (synthetic)",
-        samples: &samples,
-        height: &paraboloid,
-        extent: None,
-    };
-    write_plots(&dir.join("helix"), &input).unwrap();
-    let samples = wavefield_run();
-    let input = PlotInput {
-        title: "wavefield (synthetic)",
-        samples: &samples,
-        height: &wavefield,
-        extent: None,
-    };
-    write_plots(&dir.join("wavefield"), &input).unwrap();
-}

@@ -247,7 +247,7 @@ impl Scene {
 }
 
 /// The mesh extent: the given one if it is finite and not inverted (a zero width is widened),
-/// else the bounding box of the trajectories with a 15 % margin, its short side at least half
+/// else the bounding box of the trajectories with a 20 % margin, its short side at least half
 /// its long one so a straight run still shows terrain either side.
 fn extent(given: Option<[f64; 4]>, xy: impl Iterator<Item = (f64, f64)>) -> [f64; 4] {
     if let Some([x0, x1, y0, y1]) = given {
@@ -263,7 +263,7 @@ fn extent(given: Option<[f64; 4]>, xy: impl Iterator<Item = (f64, f64)>) -> [f64
     };
     let long = xr.span().max(yr.span()).max(2.0);
     let grow = |r: Range| {
-        let half = 0.5 * r.span().max(0.5 * long) + 0.15 * long;
+        let half = 0.5 * r.span().max(0.5 * long) + 0.2 * long;
         let mid = 0.5 * (r.lo + r.hi);
         (mid - half, mid + half)
     };
