@@ -9,7 +9,7 @@
 //!   = help: did you mean `radius`?
 //! ```
 //!
-//! Every stage pushes its diagnostics into one list (see [`Sink`]) and goes on, so all the
+//! Every stage pushes its diagnostics into one list (the crate-private `Sink`) and goes on, so all the
 //! mistakes of a file are reported together, not only the first.
 
 use std::fmt;

@@ -15,7 +15,7 @@
 //!
 //! The input is parsed as Rust tokens, so errors point at the exact token that is wrong. On
 //! error the macro emits one `compile_error!` per mistake at its span, plus a stand-in for
-//! each surface it could name (see [`stub`]), so that one mistake gives one error and not a
+//! each surface it could name (module `stub`), so that one mistake gives one error and not a
 //! cascade of "cannot find type" errors in the code that uses the surface. Warnings (such as
 //! an `f` that does not depend on `z`) cannot be emitted by a proc-macro on stable Rust as
 //! such; each becomes the use of a deprecated item at the warning's span, whose note is the
