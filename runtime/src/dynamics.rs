@@ -34,7 +34,8 @@ use crate::surface::Surface;
 /// at `10⁻³` the contact point runs a thousand times faster than the centre and the hollow's
 /// radius of curvature is within 0.1 % of `r`: the rigid-contact model has lost its meaning
 /// and the integrator's steps collapse. The wavefield's legitimate minimum is a few hundredths
-/// (SPEC section 2), twenty times above the threshold.
+/// (SPEC section 2; 0.016 measured along the paper's 60 s run), fifteen times above the
+/// threshold.
 pub const DEFAULT_CURVATURE_THRESHOLD: f64 = 1e-3;
 
 /// Why the right-hand side cannot be evaluated at a state.

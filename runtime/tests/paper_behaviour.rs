@@ -21,6 +21,7 @@ struct Sample {
     swing: f64,
     normal: f64,
     mu: f64,
+    margin: f64,
 }
 
 fn run<S: Surface<f64> + Copy>(
@@ -46,6 +47,7 @@ fn run<S: Surface<f64> + Copy>(
                 swing: g.swing_angle.to_degrees(),
                 normal: g.normal_force,
                 mu: g.mu_required.unwrap_or(f64::INFINITY),
+                margin: g.curvature_margin,
             })
         })
         .unwrap();
@@ -170,6 +172,12 @@ fn wavefield(rover: Rover<f64>, label: &str) -> WaveSummary {
             .map(|k| amp(10.0 * k as f64, 10.0 * (k + 1) as f64, |p| p.roll)),
     };
     let last = s.last().unwrap();
+    let (margin, _) = range(s.iter().map(|p| p.margin));
+    let (n_lo, _) = range(s.iter().map(|p| p.normal));
+    let (_, mu_hi) = range(s.iter().map(|p| p.mu));
+    println!(
+        "wavefield {label}: smallest 1 + r κ_min {margin:.4}, min normal force {n_lo:.1} N, max μ_req {mu_hi:.3}"
+    );
     println!(
         "wavefield {label}: centre passes x = 40 at {entry:.2} s, at 60 s ({:.2}, {:.2}) at {:.2} m/s",
         last.x, last.y, last.speed
