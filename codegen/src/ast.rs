@@ -106,9 +106,16 @@ pub enum Expr {
         args: Vec<Expr>,
         /// The span of the parentheses.
         parens: Span,
+        /// The span of the closing parenthesis.
+        close: Span,
     },
-    /// `(inner)`: kept so that spans and printing follow the source.
-    Paren { inner: Box<Expr>, span: Span },
+    /// `(inner)`: kept so that spans and printing follow the source (`span` covers the
+    /// parentheses, `close` is the closing one).
+    Paren {
+        inner: Box<Expr>,
+        span: Span,
+        close: Span,
+    },
     /// Where a syntax error was reported: later stages accept it silently, so that one
     /// mistake gives one error.
     Error(Span),
@@ -135,9 +142,9 @@ impl Expr {
     /// The span of the last token of the expression.
     pub fn last_span(&self) -> Span {
         match self {
-            Expr::Num { span, .. } | Expr::Paren { span, .. } | Expr::Error(span) => *span,
+            Expr::Num { span, .. } | Expr::Error(span) => *span,
+            Expr::Paren { close, .. } | Expr::Call { close, .. } => *close,
             Expr::Name(name) => name.span,
-            Expr::Call { parens, .. } => *parens,
             Expr::Neg { operand, .. } => operand.last_span(),
             Expr::Binary { rhs, .. } => rhs.last_span(),
         }

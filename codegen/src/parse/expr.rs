@@ -178,6 +178,7 @@ fn atom(sink: &mut Sink, s: &Stream<'_>, depth: usize) -> PResult<Tall> {
                             name,
                             args: args.into_iter().map(|a| a.0).collect(),
                             parens: g.span(),
+                            close: g.span_close(),
                         },
                         h,
                     ))
@@ -201,6 +202,7 @@ fn atom(sink: &mut Sink, s: &Stream<'_>, depth: usize) -> PResult<Tall> {
                 Expr::Paren {
                     inner: Box::new(inner),
                     span: g.span(),
+                    close: g.span_close(),
                 },
                 h,
             ))
