@@ -12,6 +12,7 @@
 mod common;
 
 use common::{Crater, Rng, WaveField};
+use tumbleweed_runtime::integrate::{Dopri5, FnSystem, Options};
 use tumbleweed_runtime::nalgebra::{
     DMatrix, DVector, Matrix3, Quaternion, Rotation3, SVector, UnitQuaternion, Vector3, Vector4,
 };
@@ -28,6 +29,16 @@ fn newton_euler<S: Surface<f64>>(
     env: &Environment<f64>,
     y: &SVector<f64, STATE_LEN>,
 ) -> Vector4<f64> {
+    newton_euler_full(surface, rover, env, y).2
+}
+
+/// `(ṙ_s, ṙ_w, (ω̇_s, θ̈))` by Newton–Euler.
+fn newton_euler_full<S: Surface<f64>>(
+    surface: &S,
+    rover: &Rover<f64>,
+    env: &Environment<f64>,
+    y: &SVector<f64, STATE_LEN>,
+) -> (Vector3<f64>, Vector3<f64>, Vector4<f64>) {
     let p = rover.params();
     let s = State(*y);
     let (r, g) = (p.r, env.g);
@@ -133,7 +144,11 @@ fn newton_euler<S: Surface<f64>>(
     let w_dot = Vector3::new(x[3], x[4], x[5]);
     let wp_dot = Vector3::new(x[6], x[7], x[8]);
     let th_dd = (wp_dot - c_ps * w_dot).y;
-    Vector4::new(w_dot.x, w_dot.y, w_dot.z, th_dd)
+    (
+        r_s_dot,
+        r_w_dot,
+        Vector4::new(w_dot.x, w_dot.y, w_dot.z, th_dd),
+    )
 }
 
 /// A random consistent state with the contact point above `(x, y)` on a height field.
@@ -271,4 +286,85 @@ fn check_fd<S: Surface<f64>>(s: &S, p: &Vector3<f64>) {
             assert!((fdh[j] - e.hessian[(j, i)]).abs() < 1e-7, "H {j}{i} at {p}");
         }
     }
+}
+
+/// The whole state derivative from the Newton–Euler formulation: positions from its own
+/// no-slip and contact relations, quaternion rates from nalgebra's quaternion product
+/// (`q̇ = ½ q ⊗ (0, ω_s)` for `q = η + ε`, the body-to-inertial rotation), the hinge rate
+/// from `θ̇`.
+fn newton_euler_rhs<S: Surface<f64>>(
+    surface: &S,
+    rover: &Rover<f64>,
+    env: &Environment<f64>,
+    y: &SVector<f64, STATE_LEN>,
+) -> SVector<f64, STATE_LEN> {
+    let (r_s_dot, r_w_dot, acc) = newton_euler_full(surface, rover, env, y);
+    let s = State(*y);
+    let q = s.q_si();
+    let w = s.omega_s();
+    let qd = Quaternion::new(q.w, q.x, q.y, q.z) * Quaternion::new(0.0, w.x, w.y, w.z) * 0.5;
+    let qp = s.q_ps();
+    let mut d = SVector::<f64, STATE_LEN>::zeros();
+    d.fixed_rows_mut::<3>(0).copy_from(&r_s_dot);
+    d.fixed_rows_mut::<3>(3).copy_from(&r_w_dot);
+    d.fixed_rows_mut::<4>(6)
+        .copy_from(&Vector4::new(qd.i, qd.j, qd.k, qd.w));
+    let th_d = s.theta_dot();
+    d[10] = 0.5 * qp.y * th_d;
+    d[11] = -0.5 * qp.x * th_d;
+    d.fixed_rows_mut::<4>(12).copy_from(&acc);
+    d
+}
+
+/// SPEC 8: the two formulations agree on trajectories too. Both integrated at 1e-11 without
+/// projection over 10 s of the paper's runs; the centres agree to 1e-7 m (measured: 3e-9 m on the crater, 8e-10 m on the wavefield).
+#[test]
+fn trajectories_match_newton_euler() {
+    fn compare<S: Surface<f64> + Copy + std::fmt::Debug>(
+        surface: S,
+        initial: tumbleweed_runtime::InitialState<f64>,
+        t_end: f64,
+    ) -> f64 {
+        let rover = common::paper_rover::<f64>();
+        let env = common::environment::<f64>(true);
+        let dynamics = Dynamics::new(surface, rover, env).unwrap();
+        let y0 = initial.build(&surface, 1.0).unwrap().0;
+        let opts = Options::new(1e-11, 1e-11);
+        let mut reduced = Dopri5::new(
+            FnSystem(
+                |_t: f64, y: &SVector<f64, STATE_LEN>, d: &mut SVector<f64, STATE_LEN>| {
+                    dynamics.rhs(y, d).unwrap()
+                },
+            ),
+            0.0,
+            y0,
+            t_end,
+            opts,
+        )
+        .unwrap();
+        let mut reference = Dopri5::new(
+            FnSystem(
+                |_t: f64, y: &SVector<f64, STATE_LEN>, d: &mut SVector<f64, STATE_LEN>| {
+                    *d = newton_euler_rhs(&surface, &rover, &env, y);
+                },
+            ),
+            0.0,
+            y0,
+            t_end,
+            opts,
+        )
+        .unwrap();
+        reduced.solve().unwrap();
+        reference.solve().unwrap();
+        let a = State(*reduced.y());
+        let b = State(*reference.y());
+        let d = (a.r_s() - b.r_s()).norm();
+        println!(
+            "{surface:?} at {t_end} s: centres {d:.3e} m apart, ω̂ {:.3e} apart",
+            (a.omega_hat() - b.omega_hat()).norm()
+        );
+        d
+    }
+    assert!(compare(Crater, common::crater_initial(), 10.0) < 1e-7);
+    assert!(compare(WaveField, common::wavefield_initial(), 10.0) < 1e-7);
 }
