@@ -83,6 +83,15 @@ proptest! {
         let _ = compile(&src, "fuzz.surf");
     }
 
+    /// The macro's path: tokens, and the outline of the stand-ins.
+    #[test]
+    fn token_soup_does_not_panic_in_the_macro_path(src in soup()) {
+        if let Ok(tokens) = src.parse::<proc_macro2::TokenStream>() {
+            let _ = tumbleweed_codegen::compile_tokens(tokens.clone(), "fuzz.rs");
+            let _ = tumbleweed_codegen::outline_tokens(tokens);
+        }
+    }
+
     #[test]
     fn token_soup_does_not_panic(src in soup()) {
         match compile(&src, "fuzz.surf") {

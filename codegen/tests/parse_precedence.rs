@@ -91,7 +91,7 @@ fn numbers() {
 
 #[test]
 fn doc_comments_and_source_are_kept() {
-    let text = "/// Martian crater\n/// (paper, 4.1).\nsurface Crater {\n    param depth = 1.5;\n    f = z + depth;\n}\n";
+    let text = "//! A file of one surface.\n\n/// Martian crater\n/// (paper, 4.1).\nsurface Crater {\n    param depth = 1.5;\n    f = z + depth;\n}\n";
     let file = parse_only(text, "t.surf").expect("parses");
     let Item::Surface(s) = &file.items[0] else {
         panic!("not a surface")

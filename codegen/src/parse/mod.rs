@@ -95,13 +95,16 @@ fn docs(sink: &mut Sink, s: &Stream<'_>) -> String {
     while s.peek_punct('#') {
         let hash = s.next();
         let hash_span = hash.as_ref().map_or(s.end, TokenTree::span);
-        if s.peek_punct('!') {
+        // `//!` documents the file, not the next item.
+        let inner = s.peek_punct('!');
+        if inner {
             s.next();
         }
         match s.next() {
             Some(TokenTree::Group(g)) if g.delimiter() == Delimiter::Bracket => {
                 match doc_text(g.stream()) {
-                    Some(text) => lines.push(text),
+                    Some(text) if !inner => lines.push(text),
+                    Some(_) => {}
                     None => {
                         sink.error(g.span(), "attributes are not supported here")
                             .add_help("only `///` doc comments may stand before an item");
