@@ -178,9 +178,7 @@ impl Job<'_> {
             };
             written.extend(crate::plot::write_plots(self.out_dir, &input)?);
         }
-        if !self.args.quiet {
-            print_report(&summary, &written, result.wall_time_s);
-        }
+        print_report(&summary, &written, result.wall_time_s);
         match result.ending {
             Ending::Failed { t, message } => Err(RunFailed {
                 t,

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Regenerates the README's figures: runs the paper's scenarios with the release build and
+# copies the plots the README shows into docs/img/. The printed reports are what the README quotes.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --quiet
+for scenario in crater wavefield wavefield-no-annulus; do
+  echo "== $scenario"
+  "${CARGO_TARGET_DIR:-target}/release/tumbleweed" simulate "$scenario" --out "out/$scenario" --quiet
+  for plot in trajectory_3d attitude; do
+    cp "out/$scenario/$plot.png" "docs/img/${scenario}_$plot.png"
+  done
+done
