@@ -38,10 +38,10 @@ fn surface(fns: &[RFn], s: &RSurface) -> SurfaceIr {
     };
     // `lets` are in dependency order, so each one's uses are already built.
     for value in &s.lets {
-        let id = l.expr(value, &[]);
+        let id = l.expr(value);
         l.lets.push(id);
     }
-    let f = l.expr(&s.f, &[]);
+    let f = l.expr(&s.f);
     SurfaceIr {
         name: s.name.clone(),
         doc: s.doc.clone(),
@@ -61,16 +61,132 @@ struct Lowerer<'a> {
     inlined: HashMap<(usize, Vec<Id>), Id>,
 }
 
+/// A step of the iterative lowering (an explicit stack instead of recursion, so that long
+/// chains of inlined `fn`s cannot overflow the thread's stack).
+enum Task<'e> {
+    /// Lower `e` in argument environment `env`, pushing its node on the value stack.
+    Visit(&'e RExpr, usize),
+    /// `e`'s operands are on the value stack: build its node.
+    Build(&'e RExpr),
+    /// The body of an inlined call is on the value stack: remember it for `key`.
+    EndCall((usize, Vec<Id>)),
+}
+
 impl Lowerer<'_> {
-    /// The node of `e`, with `args` the argument nodes of the enclosing `fn`.
-    fn expr(&mut self, e: &RExpr, args: &[Id]) -> Id {
+    /// The node of `e` (outside any `fn`).
+    fn expr(&mut self, e: &RExpr) -> Id {
+        // Argument environments of the `fn` bodies being inlined; 0 is the surface's (none).
+        let mut envs: Vec<Vec<Id>> = vec![Vec::new()];
+        let mut values: Vec<Id> = Vec::new();
+        let mut tasks = vec![Task::Visit(e, 0)];
+        while let Some(task) = tasks.pop() {
+            match task {
+                Task::Visit(e, env) => match e {
+                    RExpr::Neg(a) | RExpr::Builtin(_, a) => {
+                        tasks.push(Task::Build(e));
+                        tasks.push(Task::Visit(a, env));
+                    }
+                    RExpr::Bin(BinOp::Pow, base, exponent)
+                        if integer_literal(exponent).is_some() =>
+                    {
+                        tasks.push(Task::Build(e));
+                        tasks.push(Task::Visit(base, env));
+                    }
+                    RExpr::Bin(BinOp::Pow, base, exponent) if resolved::is_e(base) => {
+                        tasks.push(Task::Build(e));
+                        tasks.push(Task::Visit(exponent, env));
+                    }
+                    RExpr::Bin(_, a, b) => {
+                        tasks.push(Task::Build(e));
+                        tasks.push(Task::Visit(b, env));
+                        tasks.push(Task::Visit(a, env));
+                    }
+                    RExpr::User(_, args) => {
+                        tasks.push(Task::Build(e));
+                        tasks.extend(args.iter().rev().map(|a| Task::Visit(a, env)));
+                    }
+                    leaf => {
+                        let id = self.leaf(leaf, &envs[env]);
+                        values.push(id);
+                    }
+                },
+                Task::Build(e) => {
+                    let mut pop = || {
+                        values
+                            .pop()
+                            .unwrap_or_else(|| self.graph.constant(f64::NAN))
+                    };
+                    let id = match e {
+                        RExpr::Neg(_) => {
+                            let a = pop();
+                            self.graph.neg(a)
+                        }
+                        RExpr::Builtin(func, _) => {
+                            let a = pop();
+                            self.graph.call(*func, a)
+                        }
+                        RExpr::Bin(BinOp::Pow, base, exponent) => {
+                            if let Some(n) = integer_literal(exponent) {
+                                let a = pop();
+                                self.graph.powi(a, n)
+                            } else if resolved::is_e(base) {
+                                let b = pop();
+                                self.graph.call(Func::Exp, b)
+                            } else {
+                                let b = pop();
+                                let a = pop();
+                                self.graph.powf(a, b)
+                            }
+                        }
+                        RExpr::Bin(op, _, _) => {
+                            let b = pop();
+                            let a = pop();
+                            match op {
+                                BinOp::Add => self.graph.add(a, b),
+                                BinOp::Sub => self.graph.sub(a, b),
+                                BinOp::Mul => self.graph.mul(a, b),
+                                BinOp::Div => self.graph.div(a, b),
+                                BinOp::Pow => self.graph.powf(a, b),
+                            }
+                        }
+                        RExpr::User(k, args) => {
+                            let at = values.len().saturating_sub(args.len());
+                            let ids: Vec<Id> = values.split_off(at);
+                            let key = (*k, ids);
+                            if let Some(&id) = self.inlined.get(&key) {
+                                values.push(id);
+                            } else if let Some(def) = self.fns.get(*k) {
+                                envs.push(key.1.clone());
+                                tasks.push(Task::EndCall(key));
+                                tasks.push(Task::Visit(&def.body, envs.len() - 1));
+                            } else {
+                                values.push(self.graph.constant(f64::NAN));
+                            }
+                            continue;
+                        }
+                        leaf => self.leaf(leaf, &[]),
+                    };
+                    values.push(id);
+                }
+                Task::EndCall(key) => {
+                    if let Some(&id) = values.last() {
+                        self.inlined.insert(key, id);
+                    }
+                }
+            }
+        }
+        values
+            .pop()
+            .unwrap_or_else(|| self.graph.constant(f64::NAN))
+    }
+
+    /// The node of a leaf (a number, constant, coordinate, param, let or argument).
+    fn leaf(&mut self, e: &RExpr, args: &[Id]) -> Id {
         match e {
             RExpr::Num { value, .. } => self.graph.constant(*value),
             RExpr::Const(c) => self.graph.constant(c.value()),
             RExpr::Var(v) => self.graph.var(*v),
             RExpr::Param(i) => self.graph.param(*i),
-            // Sema resolved every name and ordered the lets, so these indices exist; a NaN
-            // constant would only stand for a bug, never for a value of the user's.
             RExpr::Let(k) => self
                 .lets
                 .get(*k)
@@ -80,51 +196,9 @@ impl Lowerer<'_> {
                 .get(*k)
                 .copied()
                 .unwrap_or_else(|| self.graph.constant(f64::NAN)),
-            RExpr::Error => self.graph.constant(f64::NAN),
-            RExpr::Neg(a) => {
-                let a = self.expr(a, args);
-                self.graph.neg(a)
-            }
-            RExpr::Builtin(func, a) => {
-                let a = self.expr(a, args);
-                self.graph.call(*func, a)
-            }
-            RExpr::Bin(BinOp::Pow, base, exponent) => {
-                if let Some(n) = integer_literal(exponent) {
-                    let base = self.expr(base, args);
-                    self.graph.powi(base, n)
-                } else if resolved::is_e(base) {
-                    let exponent = self.expr(exponent, args);
-                    self.graph.call(Func::Exp, exponent)
-                } else {
-                    let base = self.expr(base, args);
-                    let exponent = self.expr(exponent, args);
-                    self.graph.powf(base, exponent)
-                }
-            }
-            RExpr::Bin(op, a, b) => {
-                let a = self.expr(a, args);
-                let b = self.expr(b, args);
-                match op {
-                    BinOp::Add => self.graph.add(a, b),
-                    BinOp::Sub => self.graph.sub(a, b),
-                    BinOp::Mul => self.graph.mul(a, b),
-                    BinOp::Div => self.graph.div(a, b),
-                    BinOp::Pow => self.graph.powf(a, b),
-                }
-            }
-            RExpr::User(k, call_args) => {
-                let ids: Vec<Id> = call_args.iter().map(|a| self.expr(a, args)).collect();
-                if let Some(&id) = self.inlined.get(&(*k, ids.clone())) {
-                    return id;
-                }
-                let Some(def) = self.fns.get(*k) else {
-                    return self.graph.constant(f64::NAN);
-                };
-                let id = self.expr(&def.body, &ids);
-                self.inlined.insert((*k, ids), id);
-                id
-            }
+            // Sema resolved every name and ordered the lets, so the indices above exist, and
+            // nothing else reaches here; a NaN would only stand for a bug, never for a value.
+            _ => self.graph.constant(f64::NAN),
         }
     }
 }

@@ -158,4 +158,18 @@ fn long_chains() {
     src.push_str("surface S { f = z + g199(x); }\n");
     let err = compile(&src, "fns.surf").expect_err("too long a fn chain");
     assert!(err.to_string().contains("nested `fn` calls"), "{err}");
+
+    // The longest allowed chain, each body as tall as allowed: inlining is iterative, so
+    // this lowers in a test thread's 2 MiB stack even without optimisations.
+    let mut src = String::from("fn g0(u) = u;\n");
+    for i in 1..32 {
+        src.push_str(&format!(
+            "fn g{i}(u) = g{}(u){};\n",
+            i - 1,
+            " + 1".repeat(250)
+        ));
+    }
+    src.push_str("surface S { f = z + g31(x); }\n");
+    let compiled = compile(&src, "tall.surf").expect("the longest allowed chain compiles");
+    assert_eq!(compiled.surfaces.len(), 1);
 }
