@@ -38,6 +38,9 @@
 //!
 //! Every mistake is reported with `file:line:column` and what was expected, all of them at
 //! once (see [`Diagnostics`]); a surface whose `f` does not depend on `z` gets a warning.
+//! No input panics the compiler: input past its limits is an error too (parentheses and
+//! unary minus nested more than 64 deep, an expression more than 256 operators tall, a chain
+//! of more than 32 `fn`s calling each other, delimiters nested more than 128 deep).
 //!
 //! # Entry points
 //!
