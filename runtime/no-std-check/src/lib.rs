@@ -1,28 +1,57 @@
 //! Built alone (`cargo build -p tumbleweed-no-std-check`), this proves that the runtime
-//! compiles without `std`.
+//! compiles without `std` — the dynamics, the integrator and the diagnostics monomorphized for
+//! `f32` with `libm`, as on a flight computer.
 #![no_std]
 
 use nalgebra::{Matrix3, Vector3};
-use tumbleweed_runtime::{Surface, SurfaceEval};
+use tumbleweed_runtime::{
+    Components, Dynamics, Environment, InitialState, Rover, Simulation, SimulationOptions, Surface,
+    SurfaceEval,
+};
 
-/// The plane `z = 0`.
+/// A plane inclined by `slope` (tan of the angle) towards +x: `f = z + slope x`.
 #[derive(Debug, Clone, Copy)]
-pub struct Plane;
+pub struct Incline {
+    pub slope: f32,
+}
 
-impl Surface<f32> for Plane {
+impl Surface<f32> for Incline {
     fn eval(&self, p: &Vector3<f32>) -> SurfaceEval<f32> {
         SurfaceEval {
-            f: p.z,
-            grad: Vector3::z(),
+            f: p.z + self.slope * p.x,
+            grad: Vector3::new(self.slope, 0.0, 1.0),
             hessian: Matrix3::zeros(),
         }
     }
     fn value(&self, p: &Vector3<f32>) -> f32 {
-        p.z
+        p.z + self.slope * p.x
     }
 }
 
-/// Evaluates the surface through the runtime's trait, so the trait is used without std.
-pub fn height(p: [f32; 3]) -> f32 {
-    Plane.value(&Vector3::from(p))
+/// Rolls the paper's rover from rest down the incline for `duration` seconds and returns the
+/// distance its centre travelled along x, or `None` if anything failed.
+pub fn roll_down(slope: f32, duration: f32) -> Option<f32> {
+    let surface = Incline { slope };
+    let rover = Rover::from_components(&Components::<f32>::paper()).ok()?;
+    let environment = Environment::paper(1.0);
+    let initial = InitialState::at_rest(0.0, 0.0).build(&surface, 1.0).ok()?;
+    let dynamics = Dynamics::new(surface, rover, environment).ok()?;
+    let options = SimulationOptions::new(1e-4, 1e-4, duration);
+    let mut sim = Simulation::new(dynamics, initial, &options).ok()?;
+    sim.run_to_end().ok()?;
+    let energy = sim.dynamics().diagnostics(&sim.state().0).ok()?.energy;
+    energy
+        .is_finite()
+        .then(|| sim.state().r_s().x - initial.r_s().x)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_rover_rolls_down_the_incline_in_f32() {
+        // Undamped it would cover ½ a t² with a = g sin φ / (1 + J_s,22/(m r²)) ≈ 1.4 m/s²
+        // (φ = atan 0.2): 2.8 m in 2 s; damping and drag only slow it.
+        let x = super::roll_down(0.2, 2.0).expect("the run succeeds");
+        assert!(x > 1.0 && x < 2.9, "{x}");
+    }
 }
