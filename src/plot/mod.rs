@@ -6,7 +6,7 @@
 //! - `side_view`: heights against x and against the distance travelled (Fig. 6/9);
 //! - `attitude`: 3-1-2 Euler angles α β γ, the pendulum's swing angle, `ω_s` and `θ̇` against
 //!   time (Fig. 7/10);
-//! - `energy`: total, harvested and dissipated energy against time;
+//! - `energy`: total, harvested and dissipated energy, and the centre's speed, against time;
 //! - `contact`: normal force N and the friction coefficient μ_req the no-slip contact needs.
 //!
 //! Text is drawn with a DejaVu Sans subset compiled into the binary, so rendering needs no

@@ -112,35 +112,49 @@ pub(crate) fn energy(input: &PlotInput) -> Stacked {
     let c = style::SERIES;
     let pts = |f: fn(&super::PlotSample) -> f64| s.iter().map(|p| (p.t, f(p))).collect();
     Stacked {
-        title: format!("{} — energy", input.title),
+        title: format!("{} — energy and speed", input.title),
         shared_x: true,
-        size: (1100, 650),
-        panels: vec![Panel {
-            y_label: "energy (J)".into(),
-            x_label: "time t (s)".into(),
-            robust: false,
-            wrapped_deg: false,
-            lines: vec![
-                Line {
-                    label: "total E".into(),
-                    color: c[0],
+        size: (1100, 900),
+        panels: vec![
+            Panel {
+                y_label: "energy (J)".into(),
+                x_label: "time t (s)".into(),
+                robust: false,
+                wrapped_deg: false,
+                lines: vec![
+                    Line {
+                        label: "total E".into(),
+                        color: c[0],
+                        dashed: false,
+                        points: pts(|p| p.energy),
+                    },
+                    Line {
+                        label: "harvested".into(),
+                        color: c[2],
+                        dashed: false,
+                        points: pts(|p| p.harvested),
+                    },
+                    Line {
+                        label: "dissipated".into(),
+                        color: c[1],
+                        dashed: true,
+                        points: pts(|p| p.dissipated),
+                    },
+                ],
+            },
+            Panel {
+                y_label: "speed of the centre (m/s)".into(),
+                x_label: "time t (s)".into(),
+                robust: false,
+                wrapped_deg: false,
+                lines: vec![Line {
+                    label: "|dr_s/dt|".into(),
+                    color: c[3],
                     dashed: false,
-                    points: pts(|p| p.energy),
-                },
-                Line {
-                    label: "harvested".into(),
-                    color: c[2],
-                    dashed: false,
-                    points: pts(|p| p.harvested),
-                },
-                Line {
-                    label: "dissipated".into(),
-                    color: c[1],
-                    dashed: true,
-                    points: pts(|p| p.dissipated),
-                },
-            ],
-        }],
+                    points: pts(|p| p.speed),
+                }],
+            },
+        ],
     }
 }
 

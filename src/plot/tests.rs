@@ -254,7 +254,11 @@ fn crater_spiral_renders_every_plot() {
     let svg = read_svg(&dir.0.join("contact.svg"));
     assert!(svg.contains("normal force N (N)") && svg.contains("μ_req"));
     let svg = read_svg(&dir.0.join("energy.svg"));
-    assert!(svg.contains("energy (J)") && svg.contains("harvested"));
+    assert!(
+        svg.contains("energy (J)")
+            && svg.contains("harvested")
+            && svg.contains("speed of the centre (m/s)")
+    );
 }
 
 #[test]
@@ -379,5 +383,44 @@ fn unwritable_directory_is_an_io_error_with_the_path() {
     match write_plots(&blocked, &input) {
         Err(PlotError::Io { path, .. }) => assert!(path.starts_with(&blocked)),
         other => panic!("expected an IO error, got {other:?}"),
+    }
+}
+
+/// 60 s sampled at 1 ms: curves are thinned (the SVGs stay small) and rendering stays quick.
+#[test]
+fn long_runs_are_thinned() {
+    let dir = TempDir::new("long");
+    let samples: Vec<PlotSample> = (0..60_000)
+        .map(|k| {
+            let t = k as f64 * 1e-3;
+            let rho = 56.57 * (-t / 15.0).exp();
+            let phi = 135f64.to_radians() - 0.12 * t;
+            let (x, y) = (rho * phi.cos(), rho * phi.sin());
+            let z = crater(x, y).unwrap_or(0.0);
+            sample(t, x, y, z, crater_normal(x, y), phi, 1.0)
+        })
+        .collect();
+    let input = PlotInput {
+        title: "long",
+        samples: &samples,
+        height: &crater,
+        extent: None,
+    };
+    let t0 = std::time::Instant::now();
+    let written = write_plots(&dir.0, &input).unwrap();
+    eprintln!("60 000 samples plotted in {:?}", t0.elapsed());
+    check_all(&dir.0, &written);
+    for name in [
+        "attitude",
+        "side_view",
+        "energy",
+        "contact",
+        "trajectory_3d",
+    ] {
+        let len = std::fs::metadata(dir.0.join(format!("{name}.svg")))
+            .unwrap()
+            .len();
+        // Unthinned, the attitude SVG alone would hold 8 × 60 000 points (≈ 6 MB).
+        assert!(len < 1_500_000, "{name}.svg is {len} bytes");
     }
 }

@@ -28,7 +28,7 @@ const LEGEND_W: u32 = 270;
 /// this, which keeps a crater bowl legible yet shallow enough for the view to see its bottom.
 const TARGET_RATIO: f64 = 0.18;
 /// Trajectory points closer than this (pixels) to the previous drawn one are skipped.
-const MIN_SCREEN_STEP: f64 = 2.5;
+const MIN_SCREEN_STEP: f64 = 3.5;
 
 pub(crate) struct Scene {
     title: String,
@@ -380,6 +380,15 @@ fn track_runs(
         }
         let d = td.map(p);
         let sp = cam.screen(&d);
+        // A point too close on screen to the last drawn one is neither drawn nor ray-tested
+        // (a long, finely sampled run would otherwise march a ray per sample).
+        if let Some(c) = cur.as_ref() {
+            let last = c.1.last().copied().unwrap_or(sp);
+            if (sp.0 - last.0).hypot(sp.1 - last.1) < MIN_SCREEN_STEP {
+                skipped = Some(sp);
+                continue;
+            }
+        }
         let visible = !grid.hides(&d, &cam.eye_dir);
         match cur.as_mut() {
             None => {
@@ -387,13 +396,8 @@ fn track_runs(
                 skipped = None;
             }
             Some(c) if c.0 == visible => {
-                let last = c.1.last().copied().unwrap_or(sp);
-                if (sp.0 - last.0).hypot(sp.1 - last.1) >= MIN_SCREEN_STEP {
-                    c.1.push(sp);
-                    skipped = None;
-                } else {
-                    skipped = Some(sp);
-                }
+                c.1.push(sp);
+                skipped = None;
             }
             Some(c) => {
                 // Visibility changed: the new run starts where the old one ends, so the
