@@ -23,7 +23,8 @@
 //! - constant folding of every operation and function, when the result is finite (a division
 //!   by zero or `ln 0` stays in the graph, where the front end reports it);
 //! - neutral and absorbing elements: `x + 0`, `x − 0`, `0 − x → −x`, `x·1`, `x·(−1) → −x`, `x·0`,
-//!   `x / 1`, `x / (−1)`, `x / c → (1/c)·x`;
+//!   `x / 1`, `x / (−1)`, `x / c → (1/c)·x`, and `x / r → x·(1/r)` for a divisor `r` that
+//!   depends on no coordinate (a parameter expression: one division shared by all uses);
 //! - `x − x → 0`, like terms `a·t + b·t → (a+b)·t` (`x + x → 2·x`), `x / x → 1` (proved safe);
 //! - signs: `−(−x) → x`, `−(a − b) → b − a`, `−(c·t) → (−c)·t`, `a + (−b) → a − b`,
 //!   `a − (−b) → a + b`, `(−a)·b → −(a·b)`, `(−a)/b → −(a/b)`, odd and even functions of `−u`,
@@ -38,7 +39,7 @@
 //! Each rule returns a node that is strictly simpler by some measure (fewer nodes, or a sign or
 //! constant moved outwards), so rewriting terminates.
 
-use crate::graph::{Func, Graph, Id, Node};
+use crate::graph::{Func, Graph, Id, Node, Var};
 
 /// `a + b`.
 pub(crate) fn add(g: &mut Graph, a: Id, b: Id) -> Id {
@@ -250,6 +251,17 @@ pub(crate) fn div(g: &mut Graph, a: Id, b: Id) -> Id {
             let r = g.constant(r);
             return mul(g, r, a);
         }
+    }
+    // A coordinate-free divisor (a parameter expression) becomes one reciprocal, shared by every
+    // quotient and every derivative, and multiplications: `x / r → x · (1/r)`. Constant
+    // numerators keep their division (`c / r` is already one operation).
+    if g.as_const(a).is_none()
+        && g.as_const(b).is_none()
+        && !Var::ALL.into_iter().any(|v| g.depends_on(b, v))
+    {
+        let one = g.constant(1.0);
+        let r = div(g, one, b);
+        return mul(g, a, r);
     }
     if a == b && nonzero(g, b, 0) {
         return g.constant(1.0);

@@ -8,9 +8,9 @@
 /// f = z + exp(depth * (1 - (x / radius)^2 - (y / radius)^2));
 /// ```
 ///
-/// Operations of `eval` (f, ∇f, H): 5 adds, 22 muls, 3 divs, 0 negs, 0 sign ops, 1 call (1 exp).
+/// Operations of `eval` (f, ∇f, H): 5 adds, 24 muls, 1 div, 0 negs, 0 sign ops, 1 call (1 exp).
 ///
-/// Operations of `value` (f): 3 adds, 3 muls, 2 divs, 0 negs, 0 sign ops, 1 call (1 exp).
+/// Operations of `value` (f): 3 adds, 5 muls, 1 div, 0 negs, 0 sign ops, 1 call (1 exp).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Crater<T> {
     /// Parameter `depth` (default 1.5).
@@ -41,24 +41,24 @@ impl<
         let k3: T = ::tumbleweed_runtime::nalgebra::convert(0f64);
         let z = p.z;
         let x = p.x;
-        let v5 = x / self.radius;
+        let v5 = k0 / self.radius;
+        let v6 = x * v5;
         let y = p.y;
-        let v9 = y / self.radius;
-        let v13 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(
-            self.depth * (k0 - v5 * v5 - v9 * v9),
+        let v10 = v5 * y;
+        let v14 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(
+            self.depth * (k0 - v6 * v6 - v10 * v10),
         );
-        let v16 = k0 / self.radius;
-        let v23 = self.depth * (v5 * v16);
-        let v25 = v23 * v13;
-        let v31 = self.depth * (v9 * v16);
-        let v33 = v31 * v13;
-        let v37 = v13 * (self.depth * (v16 * v16));
-        let v45 = k1 * (v33 * v23);
+        let v23 = self.depth * (v6 * v5);
+        let v25 = v23 * v14;
+        let v31 = self.depth * (v10 * v5);
+        let v33 = v31 * v14;
+        let v37 = v14 * (self.depth * (v5 * v5));
+        let v45 = k1 * (v23 * v33);
         ::tumbleweed_runtime::SurfaceEval {
-            f: v13 + z,
+            f: v14 + z,
             grad: ::tumbleweed_runtime::nalgebra::Vector3::new(k2 * v25, k2 * v33, k0),
             hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
-                k2 * (k2 * (v23 * v25) + v37),
+                k2 * (v37 + k2 * (v23 * v25)),
                 v45,
                 k3,
                 v45,
@@ -75,13 +75,14 @@ impl<
         let k0: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
         let z = p.z;
         let x = p.x;
-        let v5 = x / self.radius;
+        let v5 = k0 / self.radius;
+        let v6 = x * v5;
         let y = p.y;
-        let v9 = y / self.radius;
-        let v13 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(
-            self.depth * (k0 - v5 * v5 - v9 * v9),
+        let v10 = v5 * y;
+        let v14 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(
+            self.depth * (k0 - v6 * v6 - v10 * v10),
         );
-        v13 + z
+        v14 + z
     }
 }
 impl<

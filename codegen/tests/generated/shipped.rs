@@ -11,7 +11,7 @@
 /// f = z - (x^2 + y^2) / (2 * curvature_radius);
 /// ```
 ///
-/// Operations of `eval` (f, ∇f, H): 2 adds, 5 muls, 4 divs, 0 negs, 0 sign ops, 0 calls.
+/// Operations of `eval` (f, ∇f, H): 2 adds, 7 muls, 2 divs, 0 negs, 0 sign ops, 0 calls.
 ///
 /// Operations of `value` (f): 2 adds, 3 muls, 1 div, 0 negs, 0 sign ops, 0 calls.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,7 +35,7 @@ impl<
         &self,
         p: &::tumbleweed_runtime::nalgebra::Vector3<T>,
     ) -> ::tumbleweed_runtime::SurfaceEval<T> {
-        let k0: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
         let k1: T = ::tumbleweed_runtime::nalgebra::convert(-1f64);
         let k2: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
         let k3: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
@@ -43,13 +43,13 @@ impl<
         let z = p.z;
         let x = p.x;
         let y = p.y;
-        let v8 = k0 * self.curvature_radius;
+        let v11 = k0 / self.curvature_radius;
         let v25 = k1 / self.curvature_radius;
         ::tumbleweed_runtime::SurfaceEval {
-            f: z - (x * x + y * y) / v8,
+            f: z - (x * x + y * y) * v11,
             grad: ::tumbleweed_runtime::nalgebra::Vector3::new(
-                k2 * (x / v8),
-                k2 * (y / v8),
+                k2 * (x * v11),
+                k2 * (v11 * y),
                 k3,
             ),
             hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
@@ -67,11 +67,11 @@ impl<
     }
     #[inline]
     fn value(&self, p: &::tumbleweed_runtime::nalgebra::Vector3<T>) -> T {
-        let k0: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
         let z = p.z;
         let x = p.x;
         let y = p.y;
-        z - (x * x + y * y) / (k0 * self.curvature_radius)
+        z - (x * x + y * y) * (k0 / self.curvature_radius)
     }
 }
 impl<
@@ -122,9 +122,9 @@ impl<
 /// f = z + exp(depth * (1 - (x / radius)^2 - (y / radius)^2));
 /// ```
 ///
-/// Operations of `eval` (f, ∇f, H): 5 adds, 22 muls, 3 divs, 0 negs, 0 sign ops, 1 call (1 exp).
+/// Operations of `eval` (f, ∇f, H): 5 adds, 24 muls, 1 div, 0 negs, 0 sign ops, 1 call (1 exp).
 ///
-/// Operations of `value` (f): 3 adds, 3 muls, 2 divs, 0 negs, 0 sign ops, 1 call (1 exp).
+/// Operations of `value` (f): 3 adds, 5 muls, 1 div, 0 negs, 0 sign ops, 1 call (1 exp).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Crater<T> {
     /// Parameter `depth` (default 1.5).
@@ -155,24 +155,24 @@ impl<
         let k3: T = ::tumbleweed_runtime::nalgebra::convert(0f64);
         let z = p.z;
         let x = p.x;
-        let v5 = x / self.radius;
+        let v5 = k0 / self.radius;
+        let v6 = x * v5;
         let y = p.y;
-        let v9 = y / self.radius;
-        let v13 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(
-            self.depth * (k0 - v5 * v5 - v9 * v9),
+        let v10 = v5 * y;
+        let v14 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(
+            self.depth * (k0 - v6 * v6 - v10 * v10),
         );
-        let v16 = k0 / self.radius;
-        let v23 = self.depth * (v5 * v16);
-        let v25 = v23 * v13;
-        let v31 = self.depth * (v9 * v16);
-        let v33 = v31 * v13;
-        let v37 = v13 * (self.depth * (v16 * v16));
-        let v45 = k1 * (v33 * v23);
+        let v23 = self.depth * (v6 * v5);
+        let v25 = v23 * v14;
+        let v31 = self.depth * (v10 * v5);
+        let v33 = v31 * v14;
+        let v37 = v14 * (self.depth * (v5 * v5));
+        let v45 = k1 * (v23 * v33);
         ::tumbleweed_runtime::SurfaceEval {
-            f: v13 + z,
+            f: v14 + z,
             grad: ::tumbleweed_runtime::nalgebra::Vector3::new(k2 * v25, k2 * v33, k0),
             hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
-                k2 * (k2 * (v23 * v25) + v37),
+                k2 * (v37 + k2 * (v23 * v25)),
                 v45,
                 k3,
                 v45,
@@ -189,13 +189,14 @@ impl<
         let k0: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
         let z = p.z;
         let x = p.x;
-        let v5 = x / self.radius;
+        let v5 = k0 / self.radius;
+        let v6 = x * v5;
         let y = p.y;
-        let v9 = y / self.radius;
-        let v13 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(
-            self.depth * (k0 - v5 * v5 - v9 * v9),
+        let v10 = v5 * y;
+        let v14 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(
+            self.depth * (k0 - v6 * v6 - v10 * v10),
         );
-        v13 + z
+        v14 + z
     }
 }
 impl<
@@ -793,9 +794,9 @@ impl<
 /// f = z - 0.5 * height * (1 - tanh(s / cliff));
 /// ```
 ///
-/// Operations of `eval` (f, ∇f, H): 9 adds, 24 muls, 9 divs, 0 negs, 2 sign ops, 1 call (1 exp).
+/// Operations of `eval` (f, ∇f, H): 9 adds, 30 muls, 3 divs, 0 negs, 2 sign ops, 1 call (1 exp).
 ///
-/// Operations of `value` (f): 6 adds, 7 muls, 3 divs, 0 negs, 2 sign ops, 1 call (1 exp).
+/// Operations of `value` (f): 6 adds, 8 muls, 3 divs, 0 negs, 2 sign ops, 1 call (1 exp).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mesa<T> {
     /// Parameter `height` (default 5).
@@ -823,47 +824,48 @@ impl<
         &self,
         p: &::tumbleweed_runtime::nalgebra::Vector3<T>,
     ) -> ::tumbleweed_runtime::SurfaceEval<T> {
-        let k0: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
-        let k1: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
         let k2: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
-        let k3: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k3: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
         let k4: T = ::tumbleweed_runtime::nalgebra::convert(-4f64);
         let k5: T = ::tumbleweed_runtime::nalgebra::convert(0f64);
         let x = p.x;
         let y = p.y;
-        let v9 = k0 * self.radius;
+        let v12 = k0 / self.radius;
         let z = p.z;
-        let v17 = (x * x + y * y - self.radius * self.radius) / v9 / self.cliff;
-        let a18 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v17);
-        let t18 = if a18 < k1 {
-            let m18 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k2 * a18);
-            -m18 / (m18 + k0)
+        let v18 = k1 / self.cliff;
+        let v19 = v12 * (x * x + y * y - self.radius * self.radius) * v18;
+        let a20 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v19);
+        let t20 = if a20 < k0 {
+            let m20 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k2 * a20);
+            -m20 / (m20 + k3)
         } else {
-            let e18 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k2 * a18);
-            (k3 - e18) / (k3 + e18)
+            let e20 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k2 * a20);
+            (k1 - e20) / (k1 + e20)
         };
-        let v18 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t18, v17);
-        let v27 = x / v9 / self.cliff;
-        let v30 = k3 - v18 * v18;
-        let v31 = v30 * v27;
-        let v42 = y / v9 / self.cliff;
-        let v44 = v30 * v42;
-        let v60 = v30 * (k1 / self.radius / self.cliff);
-        let v63 = v44 * v18;
-        let v69 = k4 * (self.height * (v63 * v27));
+        let v20 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t20, v19);
+        let v29 = x * v12 * v18;
+        let v32 = k1 - v20 * v20;
+        let v33 = v29 * v32;
+        let v44 = y * v12 * v18;
+        let v46 = v44 * v32;
+        let v59 = v32 * (v18 * v12);
+        let v64 = v20 * v46;
+        let v70 = k4 * (self.height * (v29 * v64));
         ::tumbleweed_runtime::SurfaceEval {
-            f: z - k1 * (self.height * (k3 - v18)),
+            f: z - k0 * (self.height * (k1 - v20)),
             grad: ::tumbleweed_runtime::nalgebra::Vector3::new(
-                self.height * v31,
-                self.height * v44,
-                k3,
+                self.height * v33,
+                self.height * v46,
+                k1,
             ),
             hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
-                self.height * (k4 * (v31 * v18 * v27) + v60),
-                v69,
+                self.height * (k4 * (v29 * (v33 * v20)) + v59),
+                v70,
                 k5,
-                v69,
-                self.height * (k4 * (v63 * v42) + v60),
+                v70,
+                self.height * (k4 * (v64 * v44) + v59),
                 k5,
                 k5,
                 k5,
@@ -873,25 +875,25 @@ impl<
     }
     #[inline]
     fn value(&self, p: &::tumbleweed_runtime::nalgebra::Vector3<T>) -> T {
-        let k0: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
-        let k1: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
         let k2: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
-        let k3: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k3: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
         let x = p.x;
         let y = p.y;
         let z = p.z;
-        let v17 = (x * x + y * y - self.radius * self.radius) / (k0 * self.radius)
-            / self.cliff;
-        let a18 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v17);
-        let t18 = if a18 < k1 {
-            let m18 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k2 * a18);
-            -m18 / (m18 + k0)
+        let v19 = k0 / self.radius * (x * x + y * y - self.radius * self.radius)
+            * (k1 / self.cliff);
+        let a20 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v19);
+        let t20 = if a20 < k0 {
+            let m20 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k2 * a20);
+            -m20 / (m20 + k3)
         } else {
-            let e18 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k2 * a18);
-            (k3 - e18) / (k3 + e18)
+            let e20 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k2 * a20);
+            (k1 - e20) / (k1 + e20)
         };
-        let v18 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t18, v17);
-        z - k1 * (self.height * (k3 - v18))
+        let v20 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t20, v19);
+        z - k0 * (self.height * (k1 - v20))
     }
 }
 impl<
