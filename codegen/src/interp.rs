@@ -359,3 +359,59 @@ fn call(func: Func, a: f64) -> f64 {
 fn to_reg(i: usize) -> u16 {
     u16::try_from(i).expect("interpreter tape exceeds 65535 registers")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sexpr::parse;
+
+    fn surface(text: &str) -> InterpretedSurface {
+        let mut graph = Graph::new();
+        let f = parse(&mut graph, text).expect("valid S-expression");
+        InterpretedSurface::new(&SurfaceIr {
+            name: "T".into(),
+            doc: String::new(),
+            params: vec![ParamDef {
+                name: "a".into(),
+                default: 2.0,
+            }],
+            source: text.into(),
+            graph,
+            f,
+        })
+    }
+
+    #[test]
+    fn constant_surface() {
+        let s = surface("(+ 1 2)");
+        let e = s.eval(&Vector3::new(1.0, 2.0, 3.0));
+        assert_eq!(
+            (e.f, e.grad, e.hessian),
+            (3.0, Vector3::zeros(), Matrix3::zeros())
+        );
+        assert_eq!(s.value(&Vector3::zeros()), 3.0);
+    }
+
+    /// `x / x` (not simplified: x may be 0) reads one register twice; freeing it once only
+    /// keeps later values intact.
+    #[test]
+    fn repeated_operand() {
+        let s = surface("(+ (/ (sin x) (sin x)) (* p0 (^ y 3)))");
+        let e = s.eval(&Vector3::new(0.7, 1.5, 0.0));
+        assert!((e.f - (1.0 + 2.0 * 1.5f64.powi(3))).abs() < 1e-14);
+        assert!((e.grad.y - 6.0 * 1.5 * 1.5).abs() < 1e-13);
+        assert_eq!(e.grad.x, 0.0);
+    }
+
+    #[test]
+    fn parameters_are_settable() {
+        let mut s = surface("(* p0 z)");
+        assert_eq!(
+            (s.param_count(), s.param_name(0), s.param_value(0)),
+            (1, "a", 2.0)
+        );
+        s.set_param_value(0, -4.0);
+        assert_eq!(s.eval(&Vector3::new(0.0, 0.0, 1.5)).f, -6.0);
+        assert_eq!(s.value(&Vector3::new(0.0, 0.0, 1.5)), -6.0);
+    }
+}
