@@ -77,9 +77,9 @@ fn hollow_curvature(grad: Vector3<f64>, hessian: Matrix3<f64>) -> f64 {
 fn hollows_curve_less_than_the_rover() {
     // The largest hollow curvature allowed per surface (1/m); the rover's radius is 1 m.
     let limit = |name: &str| match name {
-        // SPEC section 2: its sin(2y)/4 troughs curve by exactly 1 /m, and where they meet
-        // the troughs of sin(x/2)/4 by 1 + 1/16: it "only just qualifies".
-        "WaveField" => 1.0 + 1.0 / 16.0 + 1e-9,
+        // SPEC section 2: its sin(2y)/4 troughs curve by (h1 − h2)/‖∇f‖ ≤ 1 /m: it only just
+        // qualifies (0.986 at most on a 0.05 × 0.01 m grid; 0.977 on the grid below).
+        "WaveField" => 1.0,
         _ => 0.5,
     };
     for (path, ir) in shipped() {
