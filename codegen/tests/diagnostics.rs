@@ -176,7 +176,7 @@ mod fail {
         missing_semicolon, unexpected_token, juxtaposition, power_star, param_not_constant,
         reserved_names, fn_sees_only_args, invalid_number, many_errors, keyword_param,
         domain, value_called, function_as_value, bad_item, unknown_statement, empty_parens,
-        fn_arguments, builtin_fn_name, too_deep,
+        fn_arguments, builtin_fn_name, too_deep, unicode_pi, lex_superscript,
     );
 }
 
