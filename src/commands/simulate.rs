@@ -197,7 +197,8 @@ pub fn height_at<S: Surface<f64>>(surface: &S, x: f64, y: f64) -> Option<f64> {
     let mut z = 0.0;
     for _ in 0..50 {
         let e = surface.eval(&Vector3::new(x, y, z));
-        if !(e.grad.z.abs() > 1e-12) {
+        // A (nearly) vertical surface, or NaN: no height there.
+        if e.grad.z.is_nan() || e.grad.z.abs() <= 1e-12 {
             return None;
         }
         let step = e.f / e.grad.z;

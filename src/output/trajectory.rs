@@ -146,6 +146,29 @@ pub fn write_csv(out: &mut dyn Write, samples: &[Sample]) -> std::io::Result<()>
     Ok(())
 }
 
+impl From<&Sample> for crate::plot::PlotSample {
+    fn from(s: &Sample) -> Self {
+        crate::plot::PlotSample {
+            t: s.t,
+            r_s: s.r_s,
+            r_w: s.r_w,
+            a: s.a,
+            b: s.b,
+            euler_deg: s.euler_deg,
+            swing_deg: s.swing_deg,
+            hinge_deg: s.hinge_deg,
+            omega_s: s.omega_s,
+            theta_dot: s.theta_dot,
+            speed: s.speed,
+            energy: s.energy,
+            harvested: s.harvested,
+            dissipated: s.dissipated,
+            normal_force: s.normal_force,
+            mu_req: s.mu_req,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -167,28 +190,5 @@ mod tests {
         let row: Vec<f64> = lines[1].split(',').map(|v| v.parse().unwrap()).collect();
         assert_eq!(row.len(), COLUMNS.len());
         assert_eq!(row.as_slice(), &s.values());
-    }
-}
-
-impl From<&Sample> for crate::plot::PlotSample {
-    fn from(s: &Sample) -> Self {
-        crate::plot::PlotSample {
-            t: s.t,
-            r_s: s.r_s,
-            r_w: s.r_w,
-            a: s.a,
-            b: s.b,
-            euler_deg: s.euler_deg,
-            swing_deg: s.swing_deg,
-            hinge_deg: s.hinge_deg,
-            omega_s: s.omega_s,
-            theta_dot: s.theta_dot,
-            speed: s.speed,
-            energy: s.energy,
-            harvested: s.harvested,
-            dissipated: s.dissipated,
-            normal_force: s.normal_force,
-            mu_req: s.mu_req,
-        }
     }
 }

@@ -98,6 +98,15 @@ section! {
     }
 }
 
+section! {
+    /// `[plot]`.
+    PlotSection {
+        /// `[x_min, x_max, y_min, y_max]` of the terrain mesh drawn under the trajectories;
+        /// default: the trajectories' bounding box with a margin.
+        extent: [f64; 4],
+    }
+}
+
 /// `[surface]` in its table form.
 #[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -163,6 +172,8 @@ pub struct ScenarioFile {
     pub integrator: Option<IntegratorSection>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stop: Option<StopSection>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plot: Option<PlotSection>,
 }
 
 impl ScenarioFile {
@@ -197,6 +208,7 @@ impl ScenarioFile {
             IntegratorSection::merge,
         );
         merge_section(&mut self.stop, other.stop, StopSection::merge);
+        merge_section(&mut self.plot, other.plot, PlotSection::merge);
     }
 }
 

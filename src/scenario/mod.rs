@@ -8,8 +8,8 @@ mod load;
 mod resolve;
 
 pub use file::{
-    EnvironmentSection, Inertia, InitialSection, IntegratorSection, RoverSection, ScenarioFile,
-    StopSection, SurfaceSection,
+    EnvironmentSection, Inertia, InitialSection, IntegratorSection, PlotSection, RoverSection,
+    ScenarioFile, StopSection, SurfaceSection,
 };
 pub use load::{Origin, Override, ScenarioError, Sources};
 pub use resolve::{resolve, IntegratorSettings, Method, Resolved, StopSettings};

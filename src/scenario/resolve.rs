@@ -57,6 +57,8 @@ pub struct Resolved {
     pub theta: f64,
     pub integrator: IntegratorSettings,
     pub stop: StopSettings,
+    /// `[x_min, x_max, y_min, y_max]` of the plots' terrain mesh, if given.
+    pub plot_extent: Option<[f64; 4]>,
 }
 
 /// Scenario keys of the component table and the runtime's field names, in table order.
@@ -222,7 +224,7 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
     let init = file.initial.clone().unwrap_or_default();
     let [x, y] = init.contact_xy.unwrap_or([0.0, 0.0]);
     let q_si = init.q_si.unwrap_or([0.0, 0.0, 0.0, 1.0]);
-    if !(Vector4::from(q_si).norm() > 0.0) {
+    if Vector4::from(q_si).norm() == 0.0 {
         return Err(src.error(
             "initial.q_si",
             "must be a non-zero quaternion (ε1, ε2, ε3, η)",
@@ -289,6 +291,16 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         region: stop_section.region,
     };
 
+    let plot_extent = file.plot.as_ref().and_then(|p| p.extent);
+    if let Some([x0, x1, y0, y1]) = plot_extent {
+        if !(x0 < x1 && y0 < y1) {
+            return Err(src.error(
+                "plot.extent",
+                "expected [x_min, x_max, y_min, y_max] with min < max",
+            ));
+        }
+    }
+
     Ok(Resolved {
         name: loaded.name.clone(),
         surface,
@@ -301,5 +313,6 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         theta,
         integrator,
         stop,
+        plot_extent,
     })
 }

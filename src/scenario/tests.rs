@@ -184,10 +184,16 @@ fn the_readmes_complete_example_is_valid_and_sets_every_section() {
         ("initial", file.initial.is_some()),
         ("integrator", file.integrator.is_some()),
         ("stop", file.stop.is_some()),
+        ("plot", file.plot.is_some()),
     ] {
         assert!(present, "the example sets [{section}]");
     }
-    let resolved = resolve(&Loaded { name: "example".into(), file, sources }).unwrap();
+    let resolved = resolve(&Loaded {
+        name: "example".into(),
+        file,
+        sources,
+    })
+    .unwrap();
     assert_eq!(resolved.stop.region, Some([-100.0, 100.0, -100.0, 100.0]));
     assert_eq!(resolved.rover.total_mass(), 26.0);
 }
