@@ -64,12 +64,8 @@ struct Entry {
 /// each file read. `Err` holds every error of every file, rendered.
 pub(crate) fn generate(root: &Path, on_input: &mut dyn FnMut(&str)) -> Result<Generated, String> {
     let dir = root.join("surfaces");
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| format!("error: cannot read {}: {e}", dir.display()))?
-        .filter_map(|entry| entry.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "surf"))
-        .collect();
-    paths.sort();
+    let paths = tumbleweed_codegen::surf_files(&dir)
+        .map_err(|e| format!("error: cannot read {}: {e}", dir.display()))?;
 
     let mut errors = String::new();
     let mut warnings = String::new();

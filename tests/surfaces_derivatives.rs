@@ -4,20 +4,19 @@
 //! differences, at seeded random points; the Hessian's symmetry; f32 against f64.
 
 use nalgebra::{SVector, Vector3};
-use num_dual::{hessian, Dual2SVec64, DualNum};
-use tumbleweed_codegen::graph::{Func, Graph, Id, Node};
+use num_dual::{hessian, Dual2SVec64};
+/// The codegen tests' helpers; here for `eval_dual`, num-dual over any graph.
+#[path = "../codegen/tests/common/mod.rs"]
+mod common;
+
+use common::eval_dual;
 use tumbleweed_codegen::interp::InterpretedSurface;
 use tumbleweed_codegen::ir::SurfaceIr;
 use tumbleweed_runtime::{Surface, SurfaceParams};
 
 fn shipped() -> Vec<(String, SurfaceIr)> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("surfaces");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .expect("surfaces/ exists")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "surf"))
-        .collect();
-    files.sort();
+    let files = tumbleweed_codegen::surf_files(&dir).expect("surfaces/ exists");
     let mut out = Vec::new();
     for path in files {
         let name = path
@@ -37,48 +36,6 @@ fn shipped() -> Vec<(String, SurfaceIr)> {
         "the shipped terrains: crater, wavefield, plane, incline, bowl, 2 more"
     );
     out
-}
-
-/// f's graph over num-dual's second-order dual numbers.
-fn eval_dual(g: &Graph, f: Id, p: [Dual2SVec64<3>; 3], params: &[f64]) -> Dual2SVec64<3> {
-    let mut v: Vec<Dual2SVec64<3>> = Vec::with_capacity(f.index() + 1);
-    for &node in &g.nodes()[..=f.index()] {
-        let val = |id: Id| v[id.index()];
-        let x = match node {
-            Node::Const(c) => Dual2SVec64::from(c.0),
-            Node::Var(var) => p[var as usize],
-            Node::Param(i) => Dual2SVec64::from(params[i as usize]),
-            Node::Add(a, b) => val(a) + val(b),
-            Node::Sub(a, b) => val(a) - val(b),
-            Node::Mul(a, b) => val(a) * val(b),
-            Node::Div(a, b) => val(a) / val(b),
-            Node::Neg(a) => -val(a),
-            Node::Powi(a, n) => val(a).powi(n),
-            Node::Powf(a, b) => match g.as_const(b) {
-                Some(c) => val(a).powf(c),
-                None => (val(a).ln() * val(b)).exp(),
-            },
-            Node::Call(func, a) => {
-                let a = val(a);
-                match func {
-                    Func::Exp => a.exp(),
-                    Func::Ln => a.ln(),
-                    Func::Sqrt => a.sqrt(),
-                    Func::Sin => a.sin(),
-                    Func::Cos => a.cos(),
-                    Func::Tan => a.tan(),
-                    Func::Tanh => a.tanh(),
-                    Func::Sinh => a.sinh(),
-                    Func::Cosh => a.cosh(),
-                    Func::Atan => a.atan(),
-                    Func::Asin => a.asin(),
-                    Func::Acos => a.acos(),
-                }
-            }
-        };
-        v.push(x);
-    }
-    v[f.index()]
 }
 
 /// A deterministic uniform generator (splitmix64).

@@ -31,6 +31,17 @@ pub fn compile_tokens(tokens: TokenStream, file_name: &str) -> Result<Compiled, 
     pipeline(tokens, Sink::new(file_name, None))
 }
 
+/// The `.surf` files directly in `dir`, sorted by name: what `build.rs` compiles and what the
+/// tests of the shipped terrains read.
+pub fn surf_files(dir: &std::path::Path) -> std::io::Result<Vec<std::path::PathBuf>> {
+    let mut paths = std::fs::read_dir(dir)?
+        .map(|entry| entry.map(|e| e.path()))
+        .collect::<std::io::Result<Vec<_>>>()?;
+    paths.retain(|p| p.extension().is_some_and(|e| e == "surf"));
+    paths.sort();
+    Ok(paths)
+}
+
 /// Lexes and parses `src` only (no semantic checks): the syntax tree, for tests and tools.
 pub fn parse_only(src: &str, file_name: &str) -> Result<crate::ast::File, Diagnostics> {
     let mut sink = Sink::new(file_name, Some(src));

@@ -59,7 +59,9 @@ mod sema;
 pub mod graph;
 pub mod ir;
 
-pub use compile::{compile, compile_tokens, outline_tokens, parse_only, Compiled, Outline};
+pub use compile::{
+    compile, compile_tokens, outline_tokens, parse_only, surf_files, Compiled, Outline,
+};
 pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 
 // Back end.

@@ -34,8 +34,10 @@ use tumbleweed_runtime::Surface;
 
 #[test]
 fn eval_and_value_do_not_allocate() {
-    let surfaces: Vec<InterpretedSurface> =
-        samples::samples().iter().map(InterpretedSurface::new).collect();
+    let surfaces: Vec<InterpretedSurface> = samples::samples()
+        .iter()
+        .map(InterpretedSurface::new)
+        .collect();
     let p = Vector3::new(1.3, -0.7, 0.2); // inside every sample's domain
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     let mut sum = 0.0;

@@ -20,12 +20,7 @@ fn samples_snapshot_is_up_to_date() {
 #[test]
 fn shipped_snapshot_is_up_to_date() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../surfaces");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .expect("the workspace's surfaces/ folder")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "surf"))
-        .collect();
-    files.sort();
+    let files = tumbleweed_codegen::surf_files(&dir).expect("the workspace's surfaces/ folder");
     let mut surfaces = Vec::new();
     for path in files {
         let name = path
