@@ -126,29 +126,13 @@ fn power(sink: &mut Sink, s: &Stream<'_>, depth: usize) -> PResult<Tall> {
     let base = atom(sink, s, depth)?;
     match take_op(s, &[('^', BinOp::Pow)]) {
         Some((op, span)) => {
-            let exponent = exponent(sink, s, depth + 1)?;
+            // The exponent is a unary: `x^-2` is `x^(-2)`, and `2^3^2` is `2^(3^2)` through
+            // `unary → power` (right-associative).
+            let exponent = unary(sink, s, depth + 1)?;
             binary(sink, op, span, base, exponent)
         }
         None => Ok(base),
     }
-}
-
-fn exponent(sink: &mut Sink, s: &Stream<'_>, depth: usize) -> PResult<Tall> {
-    check_depth(sink, s, depth)?;
-    if let Some(TokenTree::Punct(p)) = s.peek() {
-        if p.as_char() == '-' {
-            s.next();
-            let (operand, h) = exponent(sink, s, depth + 1)?;
-            return Ok((
-                Expr::Neg {
-                    op: p.span(),
-                    operand: Box::new(operand),
-                },
-                h + 1,
-            ));
-        }
-    }
-    power(sink, s, depth)
 }
 
 fn atom(sink: &mut Sink, s: &Stream<'_>, depth: usize) -> PResult<Tall> {
