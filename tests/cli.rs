@@ -560,3 +560,82 @@ fn a_run_that_fails_keeps_what_it_sampled_and_says_why() {
         "{summary:#}"
     );
 }
+
+#[test]
+fn bad_terrains_and_paths_are_clear_errors() {
+    let tmp = TempDir::new("bad-terrain");
+    let dir = tmp.path("out");
+    let out_dir = dir.to_str().unwrap().to_owned();
+
+    // A .surf file with a mistake: the compiler's diagnostics, with file:line:column.
+    let bad = tmp.write("bad.surf", "surface Bad {\n    f = z + sinn(x);\n}\n");
+    let out = tumbleweed(&[
+        "simulate",
+        "crater",
+        "--surface",
+        bad.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        &out_dir,
+    ]);
+    assert_exit(&out, 1);
+    assert!(stderr(&out).contains("bad.surf:2:13"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("sin"),
+        "did you mean: {}",
+        stderr(&out)
+    );
+
+    // No surface under the starting point: a small ball far from (−40, 40).
+    let ball = tmp.write(
+        "ball.surf",
+        "surface Ball {\n    f = x^2 + y^2 + z^2 - 4;\n}\n",
+    );
+    let out = tumbleweed(&[
+        "simulate",
+        "crater",
+        "--surface",
+        ball.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        &out_dir,
+    ]);
+    assert_exit(&out, 1);
+    assert!(
+        stderr(&out).contains("initial.contact_xy"),
+        "{}",
+        stderr(&out)
+    );
+
+    // A multi-surface file needs `:NAME`.
+    let two = tmp.write(
+        "two.surf",
+        "surface A { f = z; }\nsurface B { f = z - x / 10; }\n",
+    );
+    let out = tumbleweed(&[
+        "simulate",
+        "crater",
+        "--surface",
+        two.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        &out_dir,
+    ]);
+    assert_exit(&out, 1);
+    assert!(stderr(&out).contains("A, B"), "{}", stderr(&out));
+
+    // An output directory that cannot be created.
+    let file = tmp.write("not-a-dir", "");
+    let blocked = file.join("out");
+    let out = tumbleweed(&[
+        "simulate",
+        "crater",
+        "--duration",
+        "0.1",
+        "--quiet",
+        "--out",
+        blocked.to_str().unwrap(),
+    ]);
+    assert_exit(&out, 1);
+    assert!(stderr(&out).contains("not-a-dir"), "{}", stderr(&out));
+}

@@ -129,6 +129,32 @@ impl Job<'_> {
             .initial
             .build(&surface, r)
             .map_err(|e| self.sources.error("initial.contact_xy", e.to_string()))?;
+        // Where the surface is not a height field over (x, y), the builder walks along ∇f to
+        // the nearest surface point; a contact point far from the one asked for is an error,
+        // not a silent change of the scenario.
+        let (x, y) = (scenario.initial.x, scenario.initial.y);
+        let r_w = initial.r_w();
+        let moved = ((r_w.x - x).powi(2) + (r_w.y - y).powi(2)).sqrt();
+        if moved > r {
+            return Err(self
+                .sources
+                .error(
+                    "initial.contact_xy",
+                    format!(
+                        "the surface has no point above or below ({x}, {y}); the nearest one is \
+                         ({:.3}, {:.3}, {:.3}), {moved:.3} m away",
+                        r_w.x, r_w.y, r_w.z
+                    ),
+                )
+                .into());
+        }
+        if moved > 1e-9 * (1.0 + x.abs().max(y.abs())) && !self.args.quiet {
+            eprintln!(
+                "note: the surface is (nearly) vertical at ({x}, {y}): the contact point starts at \
+                 ({:.6}, {:.6}, {:.6}), {moved:.3e} m away",
+                r_w.x, r_w.y, r_w.z
+            );
+        }
         let terrain = surface.clone();
         let dynamics =
             Dynamics::new(surface, scenario.rover, scenario.environment).map_err(|e| {
