@@ -76,7 +76,11 @@ pub fn run<S: Surface<f64>>(
     progress: &mut dyn Progress,
 ) -> RunResult {
     let started = Instant::now();
-    let mut ledger = Ledger::new(&dynamics, &initial, scenario.integrator.sample);
+    let mut ledger = Ledger::new(
+        &dynamics,
+        &initial,
+        scenario.integrator.method == Method::Rk4,
+    );
     let outcome = match scenario.integrator.method {
         Method::Dopri5 => run_dopri5(dynamics, initial, scenario, &mut ledger, progress),
         Method::Rk4 => run_rk4(dynamics, initial, scenario, &mut ledger, progress),
@@ -295,6 +299,7 @@ struct Ledger {
     unwrap_swing: Unwrap,
     unwrap_hinge: Unwrap,
     failure: Option<Ending>,
+    check_contact: bool,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -305,10 +310,12 @@ struct Powers {
 }
 
 impl Ledger {
+    /// `check_contact`: stop when the normal force is not positive at a grid point (for RK4,
+    /// which has no event location; Dormand–Prince locates that event exactly).
     fn new<S: Surface<f64>>(
         dynamics: &Dynamics<f64, S>,
         initial: &State<f64>,
-        _sample: f64,
+        check_contact: bool,
     ) -> Ledger {
         let e0 = dynamics.energy(&initial.0).unwrap_or(f64::NAN);
         Ledger {
@@ -324,6 +331,7 @@ impl Ledger {
             unwrap_swing: Unwrap::default(),
             unwrap_hinge: Unwrap::default(),
             failure: None,
+            check_contact,
         }
     }
 
@@ -341,13 +349,26 @@ impl Ledger {
                 return;
             }
         };
+        if self.check_contact && (d.normal_force.is_nan() || d.normal_force <= 0.0) {
+            let r_w = state.r_w();
+            self.failure = Some(Ending::Failed {
+                t,
+                message: format!(
+                    "lost contact at t = {t}: the normal force reached zero with the contact point \
+                     at ({}, {}, {})",
+                    r_w.x, r_w.y, r_w.z
+                ),
+            });
+            return;
+        }
         let powers = Powers {
             generator: d.power_generator,
             dissipated: d.power_rolling + d.power_spin + d.power_generator,
             wind: d.power_wind,
         };
-        // Simpson's rule over each pair of grid intervals; a lone last interval (odd count at a
-        // failure or an early stop) by the trapezoid rule.
+        // Simpson's rule over each pair of grid intervals. Samples fall on every
+        // `QUADRATURE`-th (even) grid point, where each pair is complete; a run that stops
+        // between samples ends with its last sample.
         self.last.push((t, powers));
         if self.last.len() == 3 {
             let (t0, p0) = self.last[0];

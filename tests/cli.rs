@@ -639,3 +639,54 @@ fn bad_terrains_and_paths_are_clear_errors() {
     assert_exit(&out, 1);
     assert!(stderr(&out).contains("not-a-dir"), "{}", stderr(&out));
 }
+
+/// Undamped and without drag, the wavefield rover rolls down the hill fast enough that the
+/// normal force reaches zero at about 6.8 s: both integrators must stop there with "lost
+/// contact", keep what they sampled, and agree on when.
+#[test]
+fn lost_contact_stops_both_integrators_at_the_same_time() {
+    let tmp = TempDir::new("lost-contact");
+    let mut times = Vec::new();
+    for method in ["dopri5", "rk4"] {
+        let dir = tmp.path(method);
+        let method_set = format!("integrator.method={method}");
+        let out = tumbleweed(&[
+            "simulate",
+            "wavefield",
+            "--duration",
+            "10",
+            "--quiet",
+            "--no-plots",
+            "--set",
+            "rover.b_r=0",
+            "--set",
+            "rover.b_s=0",
+            "--set",
+            "rover.b_p=0",
+            "--set",
+            "environment.air_density=0",
+            "--set",
+            &method_set,
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
+        assert_exit(&out, 1);
+        let err = stderr(&out);
+        assert!(err.contains("lost contact"), "{method}: {err}");
+        let summary = read_summary(&dir);
+        assert_eq!(summary["finish"], "failed");
+        let (header, rows) = read_csv(&dir.join("trajectory.csv"));
+        let t = rows.last().unwrap()[column(&header, "t")];
+        assert!(t > 6.0 && t < 7.0, "{method}: sampled up to {t}");
+        let message = summary["error"].as_str().unwrap();
+        let at: f64 = message
+            .split("at t = ")
+            .nth(1)
+            .and_then(|rest| rest.split([' ', ':', 's']).next())
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("time in {message}"));
+        times.push(at);
+    }
+    // Dormand–Prince locates the event; RK4 checks on its 6.25 ms output grid.
+    assert!((times[0] - times[1]).abs() < 0.01, "{times:?}");
+}

@@ -243,7 +243,7 @@ fn print_report(summary: &serde_json::Value, written: &[PathBuf], wall: f64) {
     println!(
         "finished        {} at t = {} s",
         s["finish"].as_str().unwrap_or("?"),
-        s["final_state"]["t"]
+        fmt(&s["final_state"]["t"])
     );
     println!(
         "distance        {:.3} m",
