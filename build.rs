@@ -176,7 +176,7 @@ pub const BUILTIN_SURFACES: &[BuiltinSurface] = &[
 /// key. Each arm is its own monomorphization, so generic code over `S: Surface<f64>` runs on
 /// the generated code directly:
 ///
-/// ```ignore
+/// ```text
 /// use crate::surfaces::with_builtin_surface;
 /// let result = with_builtin_surface!(key, |s| run(&s));
 /// ```

@@ -2,7 +2,9 @@
 //! `tumbleweed-codegen`), compiled at build time into the same generated code as `build.rs`
 //! makes from `surfaces/`:
 //!
-//! ```ignore
+//! ```
+//! use tumbleweed_runtime::{nalgebra::Vector3, Surface};
+//!
 //! tumbleweed_macros::surface! {
 //!     /// A Gaussian hill.
 //!     surface Hill {
@@ -10,7 +12,12 @@
 //!         f = z - height * exp(-(x^2 + y^2) / 50);
 //!     }
 //! }
+//!
 //! let hill = Hill::<f64>::default();
+//! let top = hill.eval(&Vector3::new(0.0, 0.0, 2.0));
+//! assert_eq!(top.f, 0.0); // the summit is at z = height
+//! assert_eq!(top.grad, Vector3::new(0.0, 0.0, 1.0));
+//! assert!((top.hessian[(0, 0)] - 2.0 * 2.0 / 50.0).abs() < 1e-15); // −h″ = 2h/50 there
 //! ```
 //!
 //! The input is parsed as Rust tokens, so errors point at the exact token that is wrong. On
