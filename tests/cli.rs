@@ -690,3 +690,94 @@ fn lost_contact_stops_both_integrators_at_the_same_time() {
     // Dormand–Prince locates the event; RK4 checks on its 6.25 ms output grid.
     assert!((times[0] - times[1]).abs() < 0.01, "{times:?}");
 }
+
+#[test]
+fn sweep_runs_every_combination_and_reports_failures_as_rows() {
+    let tmp = TempDir::new("sweep");
+    let dir = tmp.path("out");
+    let out = tumbleweed(&[
+        "sweep",
+        "crater",
+        "--vary",
+        "rover.m_payload=8:12:3",
+        "--vary",
+        "rover.b_p=1,2",
+        "--duration",
+        "1",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_exit(&out, 0);
+    let text = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1 + 6, "a header and one row per combination");
+    let header: Vec<&str> = lines[0].split(',').collect();
+    assert_eq!(&header[..3], &["rover.m_payload", "rover.b_p", "finish"]);
+    let rows: Vec<Vec<&str>> = lines[1..].iter().map(|l| l.split(',').collect()).collect();
+    assert_eq!((rows[0][0], rows[0][1]), ("8", "1"));
+    assert_eq!((rows[5][0], rows[5][1]), ("12", "2"));
+    assert!(rows.iter().all(|r| r[2] == "reached_end"), "{text}");
+    // The run with the paper's payload and damping agrees with `simulate`.
+    let single = tmp.path("single");
+    let out = tumbleweed(&[
+        "simulate",
+        "crater",
+        "--duration",
+        "1",
+        "--quiet",
+        "--no-plots",
+        "--set",
+        "rover.b_p=2",
+        "--out",
+        single.to_str().unwrap(),
+    ]);
+    assert_exit(&out, 0);
+    let summary = read_summary(&single);
+    let distance: f64 = rows[3][header.iter().position(|h| *h == "distance").unwrap()]
+        .parse()
+        .unwrap();
+    assert_eq!(
+        distance,
+        summary["distance"].as_f64().unwrap(),
+        "m_payload = 10, b_p = 2"
+    );
+
+    // A bad value at a later point is that row's error; the sweep still writes every row.
+    let out = tumbleweed(&[
+        "sweep",
+        "crater",
+        "--vary",
+        "rover.radius=1,-1",
+        "--duration",
+        "0.5",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_exit(&out, 1);
+    let text = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    assert_eq!(text.lines().count(), 3);
+    assert!(
+        text.lines().nth(2).unwrap().contains("rover.radius"),
+        "{text}"
+    );
+    // A bad axis, or a bad first point, is a user error before any run.
+    let out = tumbleweed(&[
+        "sweep",
+        "crater",
+        "--vary",
+        "rover.m_payload=1:2",
+        "--quiet",
+    ]);
+    assert_exit(&out, 1);
+    assert!(
+        stderr(&out).contains("START:STOP:COUNT"),
+        "{}",
+        stderr(&out)
+    );
+    let out = tumbleweed(&["sweep", "crater", "--vary", "rover.m_paylod=1,2", "--quiet"]);
+    assert_exit(&out, 1);
+    assert!(stderr(&out).contains("m_paylod"), "{}", stderr(&out));
+    assert_exit(&tumbleweed(&["sweep", "crater"]), 2);
+}

@@ -1,7 +1,11 @@
 //! The program's commands, as clap definitions and the functions that carry them out.
 
+mod prepare;
 mod simulate;
 mod surface;
+mod sweep;
+
+pub use prepare::ScenarioArgs;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -18,6 +22,9 @@ pub struct Cli {
 pub enum Command {
     /// Run a scenario and write its trajectory, summary and plots.
     Simulate(SimulateArgs),
+    /// Run a scenario over a grid of values of some of its keys (a design sweep) and write
+    /// one row of results per run.
+    Sweep(SweepArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// Check, evaluate or compile a terrain (`.surf`) file.
@@ -28,35 +35,42 @@ pub enum Command {
 /// `tumbleweed simulate`.
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
-    /// A built-in scenario (see `tumbleweed scenarios`) or a scenario file (TOML).
-    pub scenario: String,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Output directory [default: out/<scenario>].
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Simulated time (s); overrides `duration`.
-    #[arg(long, allow_negative_numbers = true)]
-    pub duration: Option<f64>,
-    /// Relative tolerance; overrides `integrator.rtol`.
-    #[arg(long, allow_negative_numbers = true)]
-    pub rtol: Option<f64>,
-    /// Absolute tolerance; overrides `integrator.atol`.
-    #[arg(long, allow_negative_numbers = true)]
-    pub atol: Option<f64>,
-    /// Sampling interval of the outputs (s); overrides `integrator.sample`.
-    #[arg(long, allow_negative_numbers = true)]
-    pub sample: Option<f64>,
-    /// Terrain: a built-in surface or a `.surf` file, interpreted (`FILE.surf[:NAME]`).
-    #[arg(long)]
-    pub surface: Option<String>,
-    /// Override any scenario key, e.g. `--set rover.m_payload=8` (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-    /// No progress bar.
+    /// No progress bar and no messages on stderr (the report still goes to stdout).
     #[arg(long, short)]
     pub quiet: bool,
     /// Skip the plots (trajectory and summary only).
     #[arg(long)]
     pub no_plots: bool,
+}
+
+/// `tumbleweed sweep`.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// A key to vary and its values: `KEY=START:STOP:COUNT` (evenly spaced, ends included)
+    /// or `KEY=V1,V2,…` (repeatable; the runs are every combination).
+    #[arg(
+        long,
+        value_name = "KEY=VALUES",
+        required = true,
+        allow_hyphen_values = true
+    )]
+    pub vary: Vec<String>,
+    /// Output directory for sweep.csv [default: out/<scenario>-sweep].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Runs at a time [default: the machine's cores].
+    #[arg(long)]
+    pub jobs: Option<std::num::NonZeroUsize>,
+    /// No progress on stderr.
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// `tumbleweed surface …`.
@@ -98,6 +112,7 @@ pub type Error = Box<dyn std::error::Error>;
 pub fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Simulate(args) => simulate::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Scenarios => {
             for b in crate::scenario::BUILTIN_SCENARIOS {
                 println!("{:<22} {}", b.name, b.summary);

@@ -1,17 +1,15 @@
 //! `tumbleweed simulate`: load the scenario, pick the terrain (compiled built-in or an
 //! interpreted `.surf` file), run, and write the trajectory, summary and plots.
 
-use super::{Error, SimulateArgs};
-use crate::output::{self, summary::SurfaceInfo};
+use super::{prepare, Error, SimulateArgs};
+use crate::output;
 use crate::run::{self, Ending, Progress};
-use crate::scenario::{self, Override, Resolved, ScenarioError};
-use crate::surfaces::{with_builtin_surface, BUILTIN_SURFACES};
-use crate::terrain;
+use crate::scenario::{self, Resolved};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tumbleweed_runtime::nalgebra::Vector3;
-use tumbleweed_runtime::{Dynamics, Surface, SurfaceParams};
+use tumbleweed_runtime::{Surface, SurfaceParams};
 
 /// A run that failed part-way (its outputs were written).
 #[derive(Debug, thiserror::Error)]
@@ -23,31 +21,8 @@ pub struct RunFailed {
 }
 
 pub fn run(args: &SimulateArgs) -> Result<(), Error> {
-    let mut overrides = Vec::new();
-    let option = |key: &str, value: String, flag: &str| Override {
-        key: key.to_owned(),
-        option: format!("{flag} {value}"),
-        value,
-    };
-    for set in &args.set {
-        overrides.push(Override::parse_set(set)?);
-    }
-    if let Some(v) = args.duration {
-        overrides.push(option("duration", toml_number(v), "--duration"));
-    }
-    if let Some(v) = args.rtol {
-        overrides.push(option("integrator.rtol", toml_number(v), "--rtol"));
-    }
-    if let Some(v) = args.atol {
-        overrides.push(option("integrator.atol", toml_number(v), "--atol"));
-    }
-    if let Some(v) = args.sample {
-        overrides.push(option("integrator.sample", toml_number(v), "--sample"));
-    }
-    if let Some(spec) = &args.surface {
-        overrides.push(option("surface.source", format!("{spec:?}"), "--surface"));
-    }
-    let loaded = scenario::load(&args.scenario, &overrides)?;
+    let overrides = args.scenario.overrides(&[])?;
+    let loaded = scenario::load(&args.scenario.scenario, &overrides)?;
     let resolved = scenario::resolve(&loaded)?;
     let out_dir = args
         .out
@@ -60,41 +35,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         args,
     };
 
-    let source = resolved.surface.as_str();
-    if terrain::split_spec(source).0.ends_with(".surf") {
-        let (path, name) = terrain::split_spec(source);
-        let file = terrain::compile_file(Path::new(path))?;
-        eprint!("{}", file.warnings);
-        let ir = terrain::select(path, &file.surfaces, name)?;
-        let surface = tumbleweed_codegen::interp::InterpretedSurface::new(ir);
-        return job.run(surface, "interpreted");
-    }
-    let key = source.to_ascii_lowercase();
-    match with_builtin_surface!(key.as_str(), |s| job.run(s, "compiled")) {
-        Some(result) => result,
-        None => {
-            let names: Vec<&str> = BUILTIN_SURFACES.iter().map(|b| b.key).collect();
-            Err(loaded
-                .sources
-                .error(
-                    "surface.source",
-                    format!(
-                        "`{source}` is neither a built-in surface ({}) nor a .surf file",
-                        names.join(", ")
-                    ),
-                )
-                .into())
-        }
-    }
-}
-
-/// A number as TOML text (`1e-8` stays a float).
-fn toml_number(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
+    prepare::on_terrain(&resolved, &loaded.sources, args.quiet, &job)
 }
 
 struct Job<'a> {
@@ -104,69 +45,18 @@ struct Job<'a> {
     args: &'a SimulateArgs,
 }
 
-impl Job<'_> {
+impl prepare::TerrainJob for &Job<'_> {
+    type Output = ();
+
     fn run<S: Surface<f64> + SurfaceParams + Clone>(
-        &self,
-        mut surface: S,
+        self,
+        surface: S,
         evaluation: &'static str,
     ) -> Result<(), Error> {
         let scenario = self.resolved;
-        for (name, value) in &scenario.surface_params {
-            let key = format!("surface.params.{name}");
-            terrain::set_params(&mut surface, [(name.as_str(), *value)])
-                .map_err(|e| self.sources.error(&key, e.to_string()))?;
-        }
-        let info = SurfaceInfo {
-            source: scenario.surface.clone(),
-            name: surface.surface_name().to_owned(),
-            evaluation,
-            params: (0..surface.param_count())
-                .map(|i| (surface.param_name(i).to_owned(), surface.param_value(i)))
-                .collect(),
-        };
-        let r = scenario.rover.params().r;
-        let initial = scenario
-            .initial
-            .build(&surface, r)
-            .map_err(|e| self.sources.error("initial.contact_xy", e.to_string()))?;
-        // Where the surface is not a height field over (x, y), the builder walks along ∇f to
-        // the nearest surface point; a contact point far from the one asked for is an error,
-        // not a silent change of the scenario.
-        let (x, y) = (scenario.initial.x, scenario.initial.y);
-        let r_w = initial.r_w();
-        let moved = ((r_w.x - x).powi(2) + (r_w.y - y).powi(2)).sqrt();
-        if moved > r {
-            return Err(self
-                .sources
-                .error(
-                    "initial.contact_xy",
-                    format!(
-                        "the surface has no point above or below ({x}, {y}); the nearest one is \
-                         ({:.3}, {:.3}, {:.3}), {moved:.3} m away",
-                        r_w.x, r_w.y, r_w.z
-                    ),
-                )
-                .into());
-        }
-        if moved > 1e-9 * (1.0 + x.abs().max(y.abs())) && !self.args.quiet {
-            eprintln!(
-                "note: the surface is (nearly) vertical at ({x}, {y}): the contact point starts at \
-                 ({:.6}, {:.6}, {:.6}), {moved:.3e} m away",
-                r_w.x, r_w.y, r_w.z
-            );
-        }
-        let terrain = surface.clone();
-        let dynamics =
-            Dynamics::new(surface, scenario.rover, scenario.environment).map_err(|e| {
-                ScenarioError {
-                    origin: scenario::Origin::File {
-                        file: self.sources.file().to_owned(),
-                        line: None,
-                    },
-                    key: Some(e.field.to_owned()),
-                    message: e.reason.to_owned(),
-                }
-            })?;
+        let prepared =
+            prepare::prepare(surface, evaluation, scenario, self.sources, self.args.quiet)?;
+        let (info, terrain) = (prepared.info.clone(), prepared.terrain.clone());
         std::fs::create_dir_all(self.out_dir)
             .map_err(|e| format!("cannot create {}: {e}", self.out_dir.display()))?;
 
@@ -177,7 +67,7 @@ impl Job<'_> {
                 scenario.name, info.name, scenario.duration
             );
         }
-        let result = run::run(dynamics, initial, scenario, &mut bar);
+        let result = run::run(prepared.dynamics, prepared.initial, scenario, &mut bar);
 
         let csv = self.out_dir.join("trajectory.csv");
         output::write_atomic(&csv, |w| output::write_csv(w, &result.samples))?;
@@ -237,7 +127,7 @@ pub fn height_at<S: Surface<f64>>(surface: &S, x: f64, y: f64) -> Option<f64> {
 }
 
 /// The lines a person reads after a run (stdout).
-fn print_report(summary: &serde_json::Value, written: &[PathBuf], wall: f64) {
+pub(crate) fn print_report(summary: &serde_json::Value, written: &[PathBuf], wall: f64) {
     let s = summary;
     println!("scenario        {}", s["scenario"].as_str().unwrap_or("?"));
     println!(
@@ -294,7 +184,7 @@ fn fmt(v: &serde_json::Value) -> String {
 
 /// A one-line progress bar on stderr, shown only on a terminal and only once the run has
 /// taken more than half a second.
-struct ProgressBar {
+pub(crate) struct ProgressBar {
     enabled: bool,
     started: Instant,
     shown: bool,
@@ -302,7 +192,7 @@ struct ProgressBar {
 }
 
 impl ProgressBar {
-    fn new(enabled: bool) -> Self {
+    pub(crate) fn new(enabled: bool) -> Self {
         ProgressBar {
             enabled,
             started: Instant::now(),

@@ -1,0 +1,207 @@
+//! What every command that runs a scenario shares: the scenario options of the command line,
+//! the choice of terrain (a compiled built-in, or a `.surf` file interpreted), and the checked
+//! model and initial state of a run.
+
+use super::Error;
+use crate::output::summary::SurfaceInfo;
+use crate::scenario::{Origin, Override, Resolved, ScenarioError, Sources};
+use crate::surfaces::{with_builtin_surface, BUILTIN_SURFACES};
+use crate::terrain;
+use std::path::Path;
+use tumbleweed_runtime::{Dynamics, State, Surface, SurfaceParams};
+
+/// The scenario and the options that override its keys.
+#[derive(Debug, clap::Args)]
+pub struct ScenarioArgs {
+    /// A built-in scenario (see `tumbleweed scenarios`) or a scenario file (TOML).
+    pub scenario: String,
+    /// Simulated time (s); overrides `duration`.
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Relative tolerance; overrides `integrator.rtol`.
+    #[arg(long, allow_negative_numbers = true)]
+    pub rtol: Option<f64>,
+    /// Absolute tolerance; overrides `integrator.atol`.
+    #[arg(long, allow_negative_numbers = true)]
+    pub atol: Option<f64>,
+    /// Sampling interval of the outputs (s); overrides `integrator.sample`.
+    #[arg(long, allow_negative_numbers = true)]
+    pub sample: Option<f64>,
+    /// Terrain: a built-in surface or a `.surf` file, interpreted (`FILE.surf[:NAME]`).
+    #[arg(long)]
+    pub surface: Option<String>,
+    /// Override any scenario key, e.g. `--set rover.m_payload=8` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl ScenarioArgs {
+    /// The overrides these options make, in order: `--set`s, then the named options, then
+    /// `extra` (a sweep's point).
+    pub fn overrides(&self, extra: &[Override]) -> Result<Vec<Override>, ScenarioError> {
+        let option = |key: &str, value: String, flag: &str| Override {
+            key: key.to_owned(),
+            option: format!("{flag} {value}"),
+            value,
+        };
+        let mut overrides = Vec::new();
+        for set in &self.set {
+            overrides.push(Override::parse_set(set)?);
+        }
+        if let Some(v) = self.duration {
+            overrides.push(option("duration", toml_number(v), "--duration"));
+        }
+        if let Some(v) = self.rtol {
+            overrides.push(option("integrator.rtol", toml_number(v), "--rtol"));
+        }
+        if let Some(v) = self.atol {
+            overrides.push(option("integrator.atol", toml_number(v), "--atol"));
+        }
+        if let Some(v) = self.sample {
+            overrides.push(option("integrator.sample", toml_number(v), "--sample"));
+        }
+        if let Some(spec) = &self.surface {
+            overrides.push(option("surface.source", format!("{spec:?}"), "--surface"));
+        }
+        overrides.extend_from_slice(extra);
+        Ok(overrides)
+    }
+}
+
+/// A number as TOML text (`1e-8` stays a float).
+pub fn toml_number(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Work to do on a terrain, whatever its type: [`on_terrain`] monomorphizes it over every
+/// compiled surface and the interpreter.
+pub trait TerrainJob {
+    type Output;
+    fn run<S: Surface<f64> + SurfaceParams + Clone>(
+        self,
+        surface: S,
+        evaluation: &'static str,
+    ) -> Result<Self::Output, Error>;
+}
+
+/// Runs `job` on the scenario's terrain: the built-in compiled surface it names, or the
+/// `.surf` file (`FILE.surf[:NAME]`) it names, interpreted.
+pub fn on_terrain<J: TerrainJob>(
+    resolved: &Resolved,
+    sources: &Sources,
+    quiet: bool,
+    job: J,
+) -> Result<J::Output, Error> {
+    let source = resolved.surface.as_str();
+    let (path, name) = terrain::split_spec(source);
+    if path.ends_with(".surf") {
+        let file = terrain::compile_file(Path::new(path))?;
+        if !quiet {
+            eprint!("{}", file.warnings);
+        }
+        let ir = terrain::select(path, &file.surfaces, name)?;
+        let surface = tumbleweed_codegen::interp::InterpretedSurface::new(ir);
+        return job.run(surface, "interpreted");
+    }
+    let key = source.to_ascii_lowercase();
+    match with_builtin_surface!(key.as_str(), |s| job.run(s, "compiled")) {
+        Some(result) => result,
+        None => {
+            let names: Vec<&str> = BUILTIN_SURFACES.iter().map(|b| b.key).collect();
+            Err(sources
+                .error(
+                    "surface.source",
+                    format!(
+                        "`{source}` is neither a built-in surface ({}) nor a .surf file",
+                        names.join(", ")
+                    ),
+                )
+                .into())
+        }
+    }
+}
+
+/// A run ready to start: the model, the initial state, and the terrain as configured.
+#[derive(Debug)]
+pub struct Prepared<S> {
+    pub info: SurfaceInfo,
+    /// The surface with the scenario's parameters (a copy, for plots).
+    pub terrain: S,
+    pub dynamics: Dynamics<f64, S>,
+    pub initial: State<f64>,
+}
+
+/// Sets the surface's parameters, builds the initial state on it and the model; every error
+/// names the scenario key it comes from.
+pub fn prepare<S: Surface<f64> + SurfaceParams + Clone>(
+    mut surface: S,
+    evaluation: &'static str,
+    scenario: &Resolved,
+    sources: &Sources,
+    quiet: bool,
+) -> Result<Prepared<S>, Error> {
+    for (name, value) in &scenario.surface_params {
+        let key = format!("surface.params.{name}");
+        terrain::set_params(&mut surface, [(name.as_str(), *value)])
+            .map_err(|e| sources.error(&key, e.to_string()))?;
+    }
+    let info = SurfaceInfo {
+        source: scenario.surface.clone(),
+        name: surface.surface_name().to_owned(),
+        evaluation,
+        params: (0..surface.param_count())
+            .map(|i| (surface.param_name(i).to_owned(), surface.param_value(i)))
+            .collect(),
+    };
+    let r = scenario.rover.params().r;
+    let initial = scenario
+        .initial
+        .build(&surface, r)
+        .map_err(|e| sources.error("initial.contact_xy", e.to_string()))?;
+    // Where the surface is not a height field over (x, y), the builder walks along ∇f to the
+    // nearest surface point; a contact point far from the one asked for is an error, not a
+    // silent change of the scenario.
+    let (x, y) = (scenario.initial.x, scenario.initial.y);
+    let r_w = initial.r_w();
+    let moved = ((r_w.x - x).powi(2) + (r_w.y - y).powi(2)).sqrt();
+    if moved > r {
+        return Err(sources
+            .error(
+                "initial.contact_xy",
+                format!(
+                    "the surface has no point above or below ({x}, {y}); the nearest one is \
+                     ({:.3}, {:.3}, {:.3}), {moved:.3} m away",
+                    r_w.x, r_w.y, r_w.z
+                ),
+            )
+            .into());
+    }
+    if moved > 1e-9 * (1.0 + x.abs().max(y.abs())) && !quiet {
+        eprintln!(
+            "note: the surface is (nearly) vertical at ({x}, {y}): the contact point starts at \
+             ({:.6}, {:.6}, {:.6}), {moved:.3e} m away",
+            r_w.x, r_w.y, r_w.z
+        );
+    }
+    let terrain = surface.clone();
+    let dynamics = Dynamics::new(surface, scenario.rover, scenario.environment).map_err(|e| {
+        ScenarioError {
+            origin: Origin::File {
+                file: sources.file().to_owned(),
+                line: None,
+            },
+            key: Some(e.field.to_owned()),
+            message: e.reason.to_owned(),
+        }
+    })?;
+    Ok(Prepared {
+        info,
+        terrain,
+        dynamics,
+        initial,
+    })
+}
