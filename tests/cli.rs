@@ -781,3 +781,38 @@ fn sweep_runs_every_combination_and_reports_failures_as_rows() {
     assert!(stderr(&out).contains("m_paylod"), "{}", stderr(&out));
     assert_exit(&tumbleweed(&["sweep", "crater"]), 2);
 }
+
+/// The texts of an SVG's `<text>` elements.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("</text>")
+        .filter_map(|chunk| chunk.rfind('>').map(|i| chunk[i + 1..].trim().to_owned()))
+        .filter(|t| !t.is_empty())
+        .collect()
+}
+
+#[test]
+fn the_3d_view_covers_the_scenarios_plot_extent() {
+    let tmp = TempDir::new("extent");
+    let texts = |extra: &[&str]| {
+        let dir = tmp.path("out");
+        let mut args = vec![
+            "simulate",
+            "crater",
+            "--duration",
+            "1",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        assert_exit(&tumbleweed(&args), 0);
+        svg_texts(&std::fs::read_to_string(dir.join("trajectory_3d.svg")).unwrap())
+    };
+    // The crater scenario draws the whole bowl ([-55, 55]²), although in 1 s the rover only
+    // gets from x = −40 to about −33.
+    let whole = texts(&[]);
+    assert!(whole.iter().any(|t| t == "40"), "{whole:?}");
+    let narrow = texts(&["--set", "plot.extent=[-30, 30, -30, 30]"]);
+    assert!(narrow.iter().any(|t| t == "30"), "{narrow:?}");
+    assert!(!narrow.iter().any(|t| t == "40"), "{narrow:?}");
+}

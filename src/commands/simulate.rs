@@ -90,7 +90,7 @@ impl prepare::TerrainJob for &Job<'_> {
                 title: &title,
                 samples: &plot_samples,
                 height: &height,
-                extent: None,
+                extent: scenario.plot_extent,
             };
             written.extend(crate::plot::write_plots(self.out_dir, &input)?);
         }
