@@ -52,7 +52,8 @@ pub struct StepStats {
 pub struct RunResult {
     pub samples: Vec<Sample>,
     pub ending: Ending,
-    pub final_state: Option<State<f64>>,
+    /// The time and state where the run ended (the end, the event, or the last good step).
+    pub final_state: Option<(f64, State<f64>)>,
     pub stats: StepStats,
     pub residuals: Residuals<f64>,
     /// Largest `|E(t) + dissipated(t) − wind work(t) − E(0)|` over the samples (J).
@@ -99,7 +100,7 @@ pub fn run<S: Surface<f64>>(
     }
 }
 
-type Outcome = (Ending, Option<State<f64>>, StepStats, Residuals<f64>);
+type Outcome = (Ending, Option<(f64, State<f64>)>, StepStats, Residuals<f64>);
 
 fn run_dopri5<S: Surface<f64>>(
     dynamics: Dynamics<f64, S>,
@@ -190,7 +191,7 @@ fn run_dopri5<S: Surface<f64>>(
         Err(e) => failed(&e),
     };
     let ending = ledger.failure.clone().unwrap_or(ending);
-    (ending, Some(sim.state()), step_stats, residuals)
+    (ending, Some((sim.t(), sim.state())), step_stats, residuals)
 }
 
 fn run_rk4<S: Surface<f64>>(
@@ -253,7 +254,12 @@ fn run_rk4<S: Surface<f64>>(
         projections: rk4.system().projections(),
     };
     let residuals = rk4.system().max_residuals();
-    (ending, Some(State(*rk4.y())), step_stats, residuals)
+    (
+        ending,
+        Some((rk4.t(), State(*rk4.y()))),
+        step_stats,
+        residuals,
+    )
 }
 
 fn failed(e: &SimError<f64>) -> Ending {

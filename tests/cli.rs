@@ -816,3 +816,40 @@ fn the_3d_view_covers_the_scenarios_plot_extent() {
     assert!(narrow.iter().any(|t| t == "30"), "{narrow:?}");
     assert!(!narrow.iter().any(|t| t == "40"), "{narrow:?}");
 }
+
+#[test]
+fn a_run_that_comes_to_rest_ends_at_the_rest_event() {
+    let tmp = TempDir::new("rest");
+    let dir = tmp.path("out");
+    let out = tumbleweed(&[
+        "simulate",
+        "crater",
+        "--duration",
+        "120",
+        "--set",
+        "stop.at_rest_speed=0.05",
+        "--set",
+        "stop.at_rest_hold=2",
+        "--quiet",
+        "--no-plots",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_exit(&out, 0);
+    let summary = read_summary(&dir);
+    assert_eq!(summary["finish"], "at_rest");
+    let t_rest = summary["time_to_rest"].as_f64().unwrap();
+    // SPEC §7: still rocking at 60 s; the speed peaks halve about every 10 s.
+    assert!(t_rest > 60.0 && t_rest < 100.0, "{t_rest}");
+    assert_eq!(
+        summary["final_state"]["t"].as_f64(),
+        Some(t_rest),
+        "the final state is the event's"
+    );
+    let (header, rows) = read_csv(&dir.join("trajectory.csv"));
+    let last_t = rows.last().unwrap()[column(&header, "t")];
+    assert!(
+        last_t <= t_rest && t_rest - last_t < 0.05,
+        "samples up to the event: {last_t}"
+    );
+}

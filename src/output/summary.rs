@@ -64,9 +64,9 @@ pub fn summary(scenario: &Resolved, surface: &SurfaceInfo, result: &RunResult) -
         Ending::Failed { message, .. } => ("failed", Value::Null, json!(message)),
     };
     let last = samples.last();
-    let final_state = result.final_state.map(|s| {
+    let final_state = result.final_state.map(|(t, s)| {
         json!({
-            "t": last.map(|l| l.t),
+            "t": t,
             "r_s": vec3(&s.r_s()), "r_w": vec3(&s.r_w()),
             "q_si": [s.q_si()[0], s.q_si()[1], s.q_si()[2], s.q_si()[3]],
             "q_ps": [s.q_ps()[0], s.q_ps()[1]],
