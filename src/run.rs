@@ -128,14 +128,9 @@ fn run_dopri5<S: Surface<f64>>(
             y_min,
             y_max,
         });
-    let zero = Residuals {
-        quaternion: 0.0,
-        surface: 0.0,
-        offset: 0.0,
-    };
     let mut sim = match Simulation::new(dynamics, initial, &options) {
         Ok(sim) => sim,
-        Err(e) => return (failed(&e), None, StepStats::default(), zero),
+        Err(e) => return (failed(&e), None, StepStats::default(), Residuals::default()),
     };
     // Record on the quadrature grid t_k = k dt through the dense output of each step.
     let dt = scenario.integrator.sample / QUADRATURE as f64;
@@ -202,11 +197,6 @@ fn run_rk4<S: Surface<f64>>(
     progress: &mut dyn Progress,
 ) -> Outcome {
     use tumbleweed_runtime::integrate::Rk4;
-    let zero = Residuals {
-        quaternion: 0.0,
-        surface: 0.0,
-        offset: 0.0,
-    };
     let system = RoverSystem::new(dynamics, true, scenario.integrator.atol * 0.1);
     // The step divides the quadrature interval, so samples fall on steps.
     let dt = scenario.integrator.sample / QUADRATURE as f64;
@@ -222,7 +212,7 @@ fn run_rk4<S: Surface<f64>>(
                 },
                 None,
                 StepStats::default(),
-                zero,
+                Residuals::default(),
             )
         }
     };

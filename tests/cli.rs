@@ -567,62 +567,47 @@ fn bad_terrains_and_paths_are_clear_errors() {
     let dir = tmp.path("out");
     let out_dir = dir.to_str().unwrap().to_owned();
 
-    // A .surf file with a mistake: the compiler's diagnostics, with file:line:column.
-    let bad = tmp.write("bad.surf", "surface Bad {\n    f = z + sinn(x);\n}\n");
-    let out = tumbleweed(&[
-        "simulate",
-        "crater",
-        "--surface",
-        bad.to_str().unwrap(),
-        "--quiet",
-        "--out",
-        &out_dir,
-    ]);
-    assert_exit(&out, 1);
-    assert!(stderr(&out).contains("bad.surf:2:13"), "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("sin"),
-        "did you mean: {}",
-        stderr(&out)
-    );
-
-    // No surface under the starting point: a small ball far from (−40, 40).
-    let ball = tmp.write(
-        "ball.surf",
-        "surface Ball {\n    f = x^2 + y^2 + z^2 - 4;\n}\n",
-    );
-    let out = tumbleweed(&[
-        "simulate",
-        "crater",
-        "--surface",
-        ball.to_str().unwrap(),
-        "--quiet",
-        "--out",
-        &out_dir,
-    ]);
-    assert_exit(&out, 1);
-    assert!(
-        stderr(&out).contains("initial.contact_xy"),
-        "{}",
-        stderr(&out)
-    );
-
-    // A multi-surface file needs `:NAME`.
-    let two = tmp.write(
-        "two.surf",
-        "surface A { f = z; }\nsurface B { f = z - x / 10; }\n",
-    );
-    let out = tumbleweed(&[
-        "simulate",
-        "crater",
-        "--surface",
-        two.to_str().unwrap(),
-        "--quiet",
-        "--out",
-        &out_dir,
-    ]);
-    assert_exit(&out, 1);
-    assert!(stderr(&out).contains("A, B"), "{}", stderr(&out));
+    // (file, text, what the message must contain)
+    let cases: [(&str, &str, &[&str]); 3] = [
+        // A mistake: the compiler's diagnostics, with file:line:column and "did you mean".
+        (
+            "bad.surf",
+            "surface Bad {\n    f = z + sinn(x);\n}\n",
+            &["bad.surf:2:13", "sin"],
+        ),
+        // No surface under the starting point: a small ball far from (−40, 40).
+        (
+            "ball.surf",
+            "surface Ball {\n    f = x^2 + y^2 + z^2 - 4;\n}\n",
+            &["initial.contact_xy"],
+        ),
+        // A file with several surfaces needs `:NAME`.
+        (
+            "two.surf",
+            "surface A { f = z; }\nsurface B { f = z - x / 10; }\n",
+            &["A, B"],
+        ),
+    ];
+    for (file, text, expected) in cases {
+        let surf = tmp.write(file, text);
+        let out = tumbleweed(&[
+            "simulate",
+            "crater",
+            "--surface",
+            surf.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            &out_dir,
+        ]);
+        assert_exit(&out, 1);
+        for e in expected {
+            assert!(
+                stderr(&out).contains(e),
+                "{file}: expected {e:?} in {}",
+                stderr(&out)
+            );
+        }
+    }
 
     // An output directory that cannot be created.
     let file = tmp.write("not-a-dir", "");

@@ -5,7 +5,7 @@
 
 use nalgebra::{SVector, Vector3};
 use num_dual::{hessian, Dual2SVec64};
-/// The codegen tests' helpers; here for `eval_dual`, num-dual over any graph.
+/// The codegen tests' helpers: `eval_dual` (num-dual over any graph), `shipped_surfaces`.
 #[path = "../codegen/tests/common/mod.rs"]
 mod common;
 
@@ -16,21 +16,7 @@ use tumbleweed_runtime::{Surface, SurfaceParams};
 
 fn shipped() -> Vec<(String, SurfaceIr)> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("surfaces");
-    let files = tumbleweed_codegen::surf_files(&dir).expect("surfaces/ exists");
-    let mut out = Vec::new();
-    for path in files {
-        let name = path
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy()
-            .into_owned();
-        let src = std::fs::read_to_string(&path).expect("readable .surf");
-        let compiled = tumbleweed_codegen::compile(&src, &name)
-            .unwrap_or_else(|d| panic!("{name} does not compile: {d:?}"));
-        for ir in compiled.surfaces {
-            out.push((name.clone(), ir));
-        }
-    }
+    let out = common::shipped_surfaces(&dir);
     assert!(
         out.len() >= 7,
         "the shipped terrains: crater, wavefield, plane, incline, bowl, 2 more"

@@ -5,6 +5,7 @@
 //! `tests/surfaces_derivatives.rs`). Regenerate both with
 //! `UPDATE_SNAPSHOTS=1 cargo test -p tumbleweed-codegen --test snapshot`.
 
+mod common;
 #[path = "common/samples.rs"]
 mod samples;
 
@@ -20,19 +21,10 @@ fn samples_snapshot_is_up_to_date() {
 #[test]
 fn shipped_snapshot_is_up_to_date() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../surfaces");
-    let files = tumbleweed_codegen::surf_files(&dir).expect("the workspace's surfaces/ folder");
-    let mut surfaces = Vec::new();
-    for path in files {
-        let name = path
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy()
-            .into_owned();
-        let src = std::fs::read_to_string(&path).expect("a readable .surf file");
-        let compiled = tumbleweed_codegen::compile(&src, &name)
-            .unwrap_or_else(|d| panic!("{name} does not compile: {d:?}"));
-        surfaces.extend(compiled.surfaces);
-    }
+    let surfaces: Vec<SurfaceIr> = common::shipped_surfaces(&dir)
+        .into_iter()
+        .map(|(_, ir)| ir)
+        .collect();
     check_snapshot("tests/generated/shipped.rs", &surfaces);
 }
 

@@ -303,3 +303,22 @@ pub fn close(a: f64, b: f64, rel: f64, scale: f64, abs: f64) -> bool {
     }
     (a - b).abs() <= rel * scale + abs
 }
+
+/// Every surface of every `.surf` file in `dir` (the workspace's `surfaces/`), compiled, with
+/// the file's name; panics on a file that does not compile (the shipped ones must).
+pub fn shipped_surfaces(dir: &std::path::Path) -> Vec<(String, tumbleweed_codegen::ir::SurfaceIr)> {
+    let files = tumbleweed_codegen::surf_files(dir).expect("the workspace's surfaces/ folder");
+    let mut out = Vec::new();
+    for path in files {
+        let name = path
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        let src = std::fs::read_to_string(&path).expect("a readable .surf file");
+        let compiled = tumbleweed_codegen::compile(&src, &name)
+            .unwrap_or_else(|d| panic!("{name} does not compile: {d:?}"));
+        out.extend(compiled.surfaces.into_iter().map(|ir| (name.clone(), ir)));
+    }
+    out
+}
