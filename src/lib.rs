@@ -1,6 +1,7 @@
 //! The tumbleweed program as a library: scenarios, the compiled terrains, runs, outputs and
 //! plots. `src/main.rs` is the command-line shell over [`commands`].
 pub mod commands;
+pub mod input;
 pub mod output;
 pub mod plot;
 pub mod run;

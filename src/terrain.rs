@@ -12,9 +12,10 @@ pub enum TerrainError {
     #[error("cannot read {path}: {source}")]
     Read {
         path: String,
-        source: std::io::Error,
+        source: crate::input::ReadError,
     },
-    /// The compiler's diagnostics, rendered (file, line, column, what was expected).
+    /// The compiler's diagnostics, rendered (file, line, column, what was expected): a block
+    /// of `error: …` lines, printed as it is (without another `error: ` in front).
     #[error("{0}")]
     Compile(String),
     #[error("{path} defines no surface")]
@@ -45,11 +46,13 @@ pub struct SurfFile {
 /// Reads and compiles a `.surf` file.
 pub fn compile_file(path: &Path) -> Result<SurfFile, TerrainError> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| TerrainError::Read {
-        path: name.clone(),
-        source,
+    let bytes = crate::input::read_bounded(path, crate::input::SURF_LIMIT).map_err(|source| {
+        TerrainError::Read {
+            path: name.clone(),
+            source,
+        }
     })?;
-    match tumbleweed_codegen::compile(&text, &name) {
+    match tumbleweed_codegen::compile_bytes(&bytes, &name) {
         Ok(compiled) => {
             let warnings = if compiled.warnings.is_empty() {
                 String::new()
@@ -61,7 +64,9 @@ pub fn compile_file(path: &Path) -> Result<SurfFile, TerrainError> {
                 warnings,
             })
         }
-        Err(diagnostics) => Err(TerrainError::Compile(diagnostics.to_string())),
+        Err(diagnostics) => Err(TerrainError::Compile(
+            diagnostics.render(&String::from_utf8_lossy(&bytes)),
+        )),
     }
 }
 

@@ -4,7 +4,7 @@
 
 use proc_macro2::TokenStream;
 
-use crate::diagnostic::{Diagnostic, Diagnostics, Sink};
+use crate::diagnostic::{Diagnostic, Diagnostics, NoteExt, Sink};
 use crate::ir::SurfaceIr;
 use crate::{lower, parse, sema};
 
@@ -23,6 +23,20 @@ pub fn compile(src: &str, file_name: &str) -> Result<Compiled, Diagnostics> {
     match parse::lex::lex(src, &mut sink) {
         Some(tokens) => pipeline(tokens, sink),
         None => Err(sink.finish().err().unwrap_or_default()),
+    }
+}
+
+/// Compiles the bytes of a `.surf` file: as [`compile`], after checking that they are UTF-8
+/// text (an error at the line and column of the first byte that is not).
+pub fn compile_bytes(bytes: &[u8], file_name: &str) -> Result<Compiled, Diagnostics> {
+    match crate::diagnostic::utf8_text(bytes) {
+        Ok(src) => compile(src, file_name),
+        Err(bad) => {
+            let lossy = String::from_utf8_lossy(bytes);
+            Err(Diagnostics(vec![bad
+                .diagnostic(file_name)
+                .with_source(&lossy)]))
+        }
     }
 }
 
@@ -88,6 +102,21 @@ pub fn outline_tokens(tokens: TokenStream) -> Vec<Outline> {
 
 fn pipeline(tokens: TokenStream, mut sink: Sink) -> Result<Compiled, Diagnostics> {
     let file = parse::parse_file(tokens, &mut sink);
+    ascii_names(&file, &mut sink);
+    let has_surface = file
+        .items
+        .iter()
+        .any(|item| matches!(item, crate::ast::Item::Surface(_)));
+    if !has_surface && !sink.has_errors() {
+        let mut d = Diagnostic::error(
+            proc_macro2::Span::call_site(),
+            sink.file(),
+            "the file defines no surface",
+        )
+        .help("a terrain file holds at least one `surface Name { f = …; }`");
+        (d.line, d.column) = (1, 1);
+        sink.push(d);
+    }
     let program = sema::check(&file, &mut sink);
     let surfaces = if sink.has_errors() {
         Vec::new()
@@ -96,4 +125,34 @@ fn pipeline(tokens: TokenStream, mut sink: Sink) -> Result<Compiled, Diagnostics
     };
     let warnings = sink.finish()?;
     Ok(Compiled { surfaces, warnings })
+}
+
+/// Names are ASCII (letters, digits, `_`), as the language documents; proc-macro2's lexer
+/// accepts any Unicode identifier, so every name a file defines (surfaces, `fn`s and their
+/// arguments, `param`s and `let`s) is checked here, for files and the macro alike. A use of a
+/// non-ASCII name is then an unknown name (`π` gets its own help there).
+fn ascii_names(file: &crate::ast::File, sink: &mut Sink) {
+    use crate::ast::{Item, Stmt};
+    let mut names: Vec<&crate::ast::Name> = Vec::new();
+    for item in &file.items {
+        match item {
+            Item::Fn(def) => {
+                names.push(&def.name);
+                names.extend(&def.params);
+            }
+            Item::Surface(def) => {
+                names.push(&def.name);
+                names.extend(def.stmts.iter().filter_map(|stmt| match stmt {
+                    Stmt::Param { name, .. } | Stmt::Let { name, .. } => Some(name),
+                    Stmt::F { .. } => None,
+                }));
+            }
+        }
+    }
+    for name in names {
+        if !name.text.is_ascii() {
+            sink.error(name.span, format!("the name `{}` is not ASCII", name.text))
+                .add_help("names are made of ASCII letters, digits and `_`");
+        }
+    }
 }

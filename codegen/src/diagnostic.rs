@@ -133,7 +133,7 @@ impl fmt::Display for Diagnostic {
         writeln!(f, "{pad}--> {}:{}:{}", self.file, self.line, self.column)?;
         if !self.source_line.is_empty() {
             writeln!(f, "{pad} |")?;
-            writeln!(f, "{} | {}", self.line, self.source_line)?;
+            writeln!(f, "{} | {}", self.line, visible(&self.source_line))?;
             // Tabs are kept so that the caret lines up with the text above it.
             let lead: String = self
                 .source_line
@@ -148,6 +148,82 @@ impl fmt::Display for Diagnostic {
         }
         Ok(())
     }
+}
+
+/// `text` with its control characters (NUL, escape sequences, …) shown as the Unicode
+/// control pictures (`␀`, `␛`), one character for one, so that a snippet never sends raw
+/// control bytes to a terminal and the caret still lines up. Tabs are kept.
+pub fn visible(text: &str) -> String {
+    text.chars()
+        .map(|c| match c {
+            '\t' => c,
+            '\u{0}'..='\u{1f}' => char::from_u32(0x2400 + c as u32).unwrap_or('\u{fffd}'),
+            '\u{7f}' => '\u{2421}',
+            c if c.is_control() => '\u{fffd}',
+            c => c,
+        })
+        .collect()
+}
+
+/// How a character is named in a message: itself, or its code point when it is invisible
+/// (`U+0000`), so that no raw control character is ever printed.
+pub fn shown_char(c: char) -> String {
+    if c.is_control() || (c.is_whitespace() && c != ' ') || c == '\u{feff}' {
+        format!("U+{:04X}", c as u32)
+    } else {
+        format!("`{c}`")
+    }
+}
+
+/// Where a file stops being UTF-8 text.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InvalidUtf8 {
+    /// 1-based line of the first byte that is not UTF-8.
+    pub line: usize,
+    /// 1-based column, in characters, of that byte.
+    pub column: usize,
+    /// The byte.
+    pub byte: u8,
+}
+
+impl InvalidUtf8 {
+    /// The error a file with these bytes gets.
+    pub fn diagnostic(&self, file: &str) -> Diagnostic {
+        let mut d = Diagnostic::error(
+            Span::call_site(),
+            file,
+            format!("the file is not UTF-8 text: byte 0x{:02X} here", self.byte),
+        )
+        .help("save the file as UTF-8 (terrain files are text)");
+        (d.line, d.column) = (self.line, self.column);
+        d
+    }
+}
+
+impl fmt::Display for InvalidUtf8 {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "not UTF-8 text: byte 0x{:02X} at line {}, column {}",
+            self.byte, self.line, self.column
+        )
+    }
+}
+
+impl std::error::Error for InvalidUtf8 {}
+
+/// `bytes` as text, or the line and column of the first byte that is not UTF-8.
+pub fn utf8_text(bytes: &[u8]) -> Result<&str, InvalidUtf8> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let good = std::str::from_utf8(&bytes[..e.valid_up_to()])
+            .expect("the bytes up to valid_up_to are UTF-8");
+        let line_start = good.rfind('\n').map_or(0, |i| i + 1);
+        InvalidUtf8 {
+            line: good.matches('\n').count() + 1,
+            column: good[line_start..].chars().count() + 1,
+            byte: bytes[e.valid_up_to()],
+        }
+    })
 }
 
 /// All the diagnostics of one compilation (at least one of them an error when returned as

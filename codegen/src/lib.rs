@@ -60,7 +60,8 @@ pub mod graph;
 pub mod ir;
 
 pub use compile::{
-    compile, compile_tokens, outline_tokens, parse_only, surf_files, Compiled, Outline,
+    compile, compile_bytes, compile_tokens, outline_tokens, parse_only, surf_files, Compiled,
+    Outline,
 };
 pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 

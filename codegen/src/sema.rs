@@ -221,7 +221,9 @@ fn surface(
                 def.name.text
             ),
         );
-    } else if !def.name.text.starts_with(|c: char| c.is_ascii_uppercase()) {
+    } else if def.name.text.is_ascii()
+        && !def.name.text.starts_with(|c: char| c.is_ascii_uppercase())
+    {
         sink.warning(
             def.name.span,
             format!(

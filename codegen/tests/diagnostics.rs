@@ -14,7 +14,7 @@
 
 use std::path::{Path, PathBuf};
 
-use tumbleweed_codegen::{compile, Diagnostic, Severity};
+use tumbleweed_codegen::{compile_bytes, Diagnostic, Severity};
 
 /// One expected diagnostic.
 #[derive(Debug, PartialEq)]
@@ -99,9 +99,11 @@ fn bless(path: &Path, src: &str, actual: &[Diagnostic]) {
 
 fn run(kind: &str, name: &str) {
     let path = dir().join(kind).join(format!("{name}.surf"));
-    let src = std::fs::read_to_string(&path).expect("read the test file");
+    // Bytes, not text: some files are deliberately not UTF-8.
+    let bytes = std::fs::read(&path).expect("read the test file");
+    let src = String::from_utf8_lossy(&bytes).into_owned();
     let file_name = format!("{kind}/{name}.surf");
-    let actual: Vec<Diagnostic> = match compile(&src, &file_name) {
+    let actual: Vec<Diagnostic> = match compile_bytes(&bytes, &file_name) {
         Ok(compiled) => {
             assert_eq!(kind, "warn", "{file_name} compiled, but should fail");
             compiled.warnings
@@ -117,6 +119,10 @@ fn run(kind: &str, name: &str) {
         }
     };
     if std::env::var_os("TUMBLEWEED_BLESS").is_some() {
+        assert!(
+            std::str::from_utf8(&bytes).is_ok(),
+            "{file_name} is not UTF-8: write its header by hand"
+        );
         bless(&path, &src, &actual);
         return;
     }
@@ -177,6 +183,7 @@ mod fail {
         reserved_names, fn_sees_only_args, invalid_number, many_errors, keyword_param,
         domain, value_called, function_as_value, bad_item, unknown_statement, empty_parens,
         fn_arguments, builtin_fn_name, too_deep, unicode_pi, lex_superscript,
+        non_ascii_name, no_surface, lex_nul, not_utf8,
     );
 }
 

@@ -114,8 +114,10 @@ pub fn run(cli: Cli) -> Result<(), Error> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Scenarios => {
+            use std::io::Write;
+            let mut out = std::io::stdout().lock();
             for b in crate::scenario::BUILTIN_SCENARIOS {
-                println!("{:<22} {}", b.name, b.summary);
+                writeln!(out, "{:<22} {}", b.name, b.summary)?;
             }
             Ok(())
         }

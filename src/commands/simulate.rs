@@ -5,7 +5,7 @@ use super::{prepare, Error, SimulateArgs};
 use crate::output;
 use crate::run::{self, Ending, Progress};
 use crate::scenario::{self, Resolved};
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tumbleweed_runtime::nalgebra::Vector3;
@@ -13,7 +13,7 @@ use tumbleweed_runtime::{Surface, SurfaceParams};
 
 /// A run that failed part-way (its outputs were written).
 #[derive(Debug, thiserror::Error)]
-#[error("the run failed at t = {t} s: {message}\n(what was sampled so far is in {})", dir.display())]
+#[error("the run failed at t = {} s: {message}\n(what was sampled so far is in {})", time(*t), dir.display())]
 pub struct RunFailed {
     pub t: f64,
     pub message: String,
@@ -57,8 +57,8 @@ impl prepare::TerrainJob for &Job<'_> {
         let prepared =
             prepare::prepare(surface, evaluation, scenario, self.sources, self.args.quiet)?;
         let (info, terrain) = (prepared.info.clone(), prepared.terrain.clone());
-        std::fs::create_dir_all(self.out_dir)
-            .map_err(|e| format!("cannot create {}: {e}", self.out_dir.display()))?;
+        // Before the run: an unwritable place fails now, not after the simulation.
+        let mut out = output::OutputDir::create(self.out_dir)?;
 
         let mut bar = ProgressBar::new(!self.args.quiet && std::io::stderr().is_terminal());
         if !self.args.quiet {
@@ -69,15 +69,7 @@ impl prepare::TerrainJob for &Job<'_> {
         }
         let result = run::run(prepared.dynamics, prepared.initial, scenario, &mut bar);
 
-        let csv = self.out_dir.join("trajectory.csv");
-        output::write_atomic(&csv, |w| output::write_csv(w, &result.samples))?;
-        let summary = output::summary::summary(scenario, &info, &result);
-        let json = self.out_dir.join("summary.json");
-        output::write_atomic(&json, |w| {
-            serde_json::to_writer_pretty(&mut *w, &summary)?;
-            w.write_all(b"\n")
-        })?;
-        let mut written = vec![csv, json];
+        out.write("trajectory.csv", |w| output::write_csv(w, &result.samples))?;
         if !self.args.no_plots {
             let plot_samples: Vec<crate::plot::PlotSample> = result
                 .samples
@@ -92,9 +84,32 @@ impl prepare::TerrainJob for &Job<'_> {
                 height: &height,
                 extent: scenario.plot_extent,
             };
-            written.extend(crate::plot::write_plots(self.out_dir, &input)?);
+            for path in crate::plot::write_plots(out.staging(), &input)? {
+                out.add(path);
+            }
         }
-        print_report(&summary, &written, result.wall_time_s);
+        // The summary comes last and lists every file of the run, itself included.
+        out.add("summary.json");
+        let mut summary = output::summary::summary(scenario, &info, &result);
+        summary["files"] = serde_json::json!(out.files());
+        out.write("summary.json", |w| {
+            serde_json::to_writer_pretty(&mut *w, &summary)?;
+            w.write_all(b"\n")
+        })?;
+        let written: Vec<PathBuf> = out.files().iter().map(|f| out.path().join(f)).collect();
+        out.commit()?;
+        // The time the run ended, the same on stdout and (for a failure) stderr.
+        let ended = match &result.ending {
+            Ending::Failed { t, .. } | Ending::AtRest { t } | Ending::LeftRegion { t } => *t,
+            Ending::ReachedEnd => result.final_state.map_or(scenario.duration, |(t, _)| t),
+        };
+        let report = print_report(&summary, ended, &written, result.wall_time_s);
+        // A closed stdout does not hide a failed run.
+        if let Err(e) = report {
+            if !matches!(result.ending, Ending::Failed { .. }) {
+                return Err(e.into());
+            }
+        }
         match result.ending {
             Ending::Failed { t, message } => Err(RunFailed {
                 t,
@@ -127,57 +142,79 @@ pub fn height_at<S: Surface<f64>>(surface: &S, x: f64, y: f64) -> Option<f64> {
 }
 
 /// The lines a person reads after a run (stdout).
-pub(crate) fn print_report(summary: &serde_json::Value, written: &[PathBuf], wall: f64) {
+pub(crate) fn print_report(
+    summary: &serde_json::Value,
+    ended: f64,
+    written: &[PathBuf],
+    wall: f64,
+) -> std::io::Result<()> {
+    let mut out = std::io::stdout().lock();
     let s = summary;
-    println!("scenario        {}", s["scenario"].as_str().unwrap_or("?"));
-    println!(
+    writeln!(
+        out,
+        "scenario        {}",
+        s["scenario"].as_str().unwrap_or("?")
+    )?;
+    writeln!(
+        out,
         "finished        {} at t = {} s",
         s["finish"].as_str().unwrap_or("?"),
-        fmt(&s["final_state"]["t"])
-    );
-    println!(
-        "distance        {:.3} m",
-        s["distance"].as_f64().unwrap_or(f64::NAN)
-    );
+        time(ended)
+    )?;
+    writeln!(out, "distance        {} m", fmt(&s["distance"]))?;
     let rs = &s["final_state"]["r_s"];
-    println!(
+    writeln!(
+        out,
         "final centre    ({}, {}, {}) m",
         fmt(&rs[0]),
         fmt(&rs[1]),
         fmt(&rs[2])
-    );
-    println!("max |roll β|    {} deg", fmt(&s["max_abs_roll_deg"]));
-    println!(
+    )?;
+    writeln!(out, "max |roll β|    {} deg", fmt(&s["max_abs_roll_deg"]))?;
+    writeln!(
+        out,
         "swing range     [{}, {}] deg",
         fmt(&s["swing_range_deg"][0]),
         fmt(&s["swing_range_deg"][1])
-    );
-    println!("harvested       {} J", fmt(&s["harvested_energy"]));
-    println!(
+    )?;
+    writeln!(out, "harvested       {} J", fmt(&s["harvested_energy"]))?;
+    writeln!(
+        out,
         "min N / max μ   {} N / {}",
         fmt(&s["min_normal_force"]),
         fmt(&s["max_mu_req"])
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "energy balance  {} J (relative {})",
         fmt(&s["energy_balance_residual"]["absolute_j"]),
         fmt(&s["energy_balance_residual"]["relative"])
-    );
+    )?;
     let st = &s["steps"];
-    println!(
+    writeln!(
+        out,
         "steps           {} accepted, {} rejected, {} evaluations",
         st["accepted"], st["rejected"], st["evaluations"]
-    );
-    println!("wall time       {:.3} s", wall);
+    )?;
+    writeln!(out, "wall time       {:.3} s", wall)?;
     for path in written {
-        println!("wrote           {}", path.display());
+        writeln!(out, "wrote           {}", path.display())?;
     }
+    Ok(())
 }
 
+/// A time as both the report and a failure's message print it: every digit needed to tell
+/// it apart (the shortest text that reads back as the same number).
+pub(crate) fn time(t: f64) -> String {
+    output::unsigned_zero(t).to_string()
+}
+
+/// A number of the report: three decimals, or three significant digits in scientific
+/// notation when tiny or huge; never "-0.000".
 fn fmt(v: &serde_json::Value) -> String {
     match v.as_f64() {
         Some(x) if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e6) => format!("{x:.3e}"),
-        Some(x) => format!("{x:.3}"),
+        Some(x) => output::fixed(x, 3),
         None => "n/a".into(),
     }
 }

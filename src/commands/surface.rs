@@ -2,17 +2,19 @@
 
 use super::{Error, SurfaceCommand};
 use crate::terrain;
+use std::io::Write;
 use tumbleweed_codegen::interp::InterpretedSurface;
 use tumbleweed_runtime::nalgebra::Vector3;
 use tumbleweed_runtime::Surface;
 
 pub fn run(command: SurfaceCommand) -> Result<(), Error> {
+    let mut out = std::io::stdout().lock();
     match command {
         SurfaceCommand::Check { file } => {
             let compiled = terrain::compile_file(&file)?;
             eprint!("{}", compiled.warnings);
             let names: Vec<&str> = compiled.surfaces.iter().map(|s| s.name.as_str()).collect();
-            println!("{}: ok ({})", file.display(), names.join(", "));
+            writeln!(out, "{}: ok ({})", file.display(), names.join(", "))?;
             Ok(())
         }
         SurfaceCommand::Eval {
@@ -42,20 +44,26 @@ pub fn run(command: SurfaceCommand) -> Result<(), Error> {
                     "surface": ir.name, "at": point, "f": e.f,
                     "grad": [e.grad.x, e.grad.y, e.grad.z], "hessian": hessian,
                 });
-                println!("{}", serde_json::to_string_pretty(&value)?);
+                writeln!(out, "{}", serde_json::to_string_pretty(&value)?)?;
             } else {
-                println!(
+                writeln!(
+                    out,
                     "surface {} at ({}, {}, {})",
                     ir.name, point[0], point[1], point[2]
-                );
-                println!("f       = {:.17e}", e.f);
-                println!(
+                )?;
+                writeln!(out, "f       = {:.17e}", e.f)?;
+                writeln!(
+                    out,
                     "grad    = [{:.17e}, {:.17e}, {:.17e}]",
                     e.grad.x, e.grad.y, e.grad.z
-                );
+                )?;
                 for (i, row) in hessian.iter().enumerate() {
                     let label = if i == 0 { "hessian = " } else { "          " };
-                    println!("{label}[{:.17e}, {:.17e}, {:.17e}]", row[0], row[1], row[2]);
+                    writeln!(
+                        out,
+                        "{label}[{:.17e}, {:.17e}, {:.17e}]",
+                        row[0], row[1], row[2]
+                    )?;
                 }
             }
             Ok(())
@@ -64,10 +72,11 @@ pub fn run(command: SurfaceCommand) -> Result<(), Error> {
             let compiled = terrain::compile_file(&file)?;
             eprint!("{}", compiled.warnings);
             let options = tumbleweed_codegen::emit::EmitOptions::default();
-            print!(
+            write!(
+                out,
                 "{}",
                 tumbleweed_codegen::emit::emit_to_string(&compiled.surfaces, &options)
-            );
+            )?;
             Ok(())
         }
     }

@@ -1,13 +1,18 @@
 //! What a run writes: the trajectory (CSV), the summary (JSON) and, through [`crate::plot`],
-//! the figures. Every file is written whole or not at all ([`write_atomic`]).
+//! the figures, into an [`OutputDir`] that describes exactly one run. Every file is written
+//! whole or not at all ([`write_atomic`]). Also the program's other output layer: stdout, whose
+//! reader may go away ([`is_broken_pipe`]), and numbers as people read them ([`fixed`]).
 
+mod atomic;
+mod dir;
 pub mod summary;
 mod trajectory;
 
+pub use atomic::{clear_stale, write_atomic};
+pub use dir::{OutputDir, OutputDirError};
 pub use trajectory::{write_csv, Sample, COLUMNS};
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// A file that could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -18,42 +23,37 @@ pub struct WriteError {
     pub source: std::io::Error,
 }
 
-/// Writes a file whole or not at all: `write` fills a temporary file in the same directory,
-/// which is then renamed over `path` (a rename within one directory is atomic on POSIX).
-/// Readers never see a half-written file, and a failed write leaves the old file in place.
-pub fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<(), WriteError> {
-    let error = |source| WriteError {
-        path: path.to_owned(),
-        source,
-    };
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path.file_name().ok_or_else(|| {
-        error(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "not a file name",
-        ))
-    })?;
-    let tmp = dir.join(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut file = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-        write(&mut file)?;
-        file.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+/// Whether `error`, or any error behind it, is a write to a closed pipe (`tumbleweed … |
+/// head`): the reader has all it wanted, so the program ends quietly rather than reporting it.
+pub fn is_broken_pipe(error: &(dyn std::error::Error + 'static)) -> bool {
+    let mut next = Some(error);
+    while let Some(e) = next {
+        if e.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+        {
+            return true;
+        }
+        next = e.source();
     }
-    result.map_err(error)
+    false
+}
+
+/// `x` with `decimals` decimals, never "-0.000": a value that rounds to zero prints as zero.
+pub fn fixed(x: f64, decimals: usize) -> String {
+    let text = format!("{x:.decimals$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_owned(),
+        _ => text,
+    }
+}
+
+/// `x` without a negative zero (`-0.0` becomes `0.0`), for files people and programs read.
+pub fn unsigned_zero(x: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        x
+    }
 }
 
 #[cfg(test)]
@@ -61,26 +61,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn writes_whole_files_and_leaves_no_temporary() {
-        let dir = std::env::temp_dir().join(format!("tw-atomic-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("a.txt");
-        write_atomic(&path, |w| w.write_all(b"first")).unwrap();
-        let failed = write_atomic(&path, |w| {
-            w.write_all(b"half")?;
-            Err(std::io::Error::other("disk full"))
-        });
-        assert!(failed.is_err());
-        assert_eq!(
-            std::fs::read_to_string(&path).unwrap(),
-            "first",
-            "old file kept"
-        );
-        let names: Vec<_> = std::fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name())
-            .collect();
-        assert_eq!(names.len(), 1, "no temporary left behind: {names:?}");
-        std::fs::remove_dir_all(&dir).unwrap();
+    fn no_negative_zero_in_fixed_notation() {
+        assert_eq!(fixed(-0.0001, 3), "0.000");
+        assert_eq!(fixed(-0.0, 0), "0");
+        assert_eq!(fixed(-0.0006, 3), "-0.001");
+        assert_eq!(fixed(f64::NAN, 3), "NaN");
+        assert_eq!(format!("{}", unsigned_zero(-0.0)), "0");
+    }
+
+    #[test]
+    fn broken_pipes_are_found_behind_other_errors() {
+        let pipe = std::io::Error::from(std::io::ErrorKind::BrokenPipe);
+        let wrapped = WriteError {
+            path: "x".into(),
+            source: pipe,
+        };
+        assert!(is_broken_pipe(&wrapped));
+        assert!(!is_broken_pipe(&std::io::Error::other("disk full")));
     }
 }

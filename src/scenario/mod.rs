@@ -70,21 +70,28 @@ pub fn load(spec: &str, overrides: &[Override]) -> Result<Loaded, ScenarioError>
         ),
         None => {
             let path = std::path::Path::new(spec);
-            let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
-                origin: Origin::File {
-                    file: spec.to_owned(),
-                    line: None,
-                },
-                key: None,
-                message: if path.exists() {
-                    format!("cannot read the scenario file: {e}")
-                } else {
-                    let names: Vec<&str> = BUILTIN_SCENARIOS.iter().map(|b| b.name).collect();
-                    format!(
-                        "no such scenario file, and not a built-in scenario (built-ins: {})",
-                        names.join(", ")
-                    )
-                },
+            let text = crate::input::read_text(path, crate::input::SCENARIO_LIMIT).map_err(|e| {
+                ScenarioError {
+                    origin: Origin::File {
+                        file: spec.to_owned(),
+                        line: match &e {
+                            crate::input::ReadError::Utf8(bad) => Some(bad.line),
+                            _ => None,
+                        },
+                    },
+                    key: None,
+                    message: match e {
+                        crate::input::ReadError::NotFound => {
+                            let names: Vec<&str> =
+                                BUILTIN_SCENARIOS.iter().map(|b| b.name).collect();
+                            format!(
+                                "no such scenario file, and not a built-in scenario (built-ins: {})",
+                                names.join(", ")
+                            )
+                        }
+                        e => format!("cannot read the scenario file: {e}"),
+                    },
+                }
             })?;
             let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
             (

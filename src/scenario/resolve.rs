@@ -80,10 +80,80 @@ const COMPONENT_KEYS: [(&str, &str); 15] = [
     ("b_p", "b_p"),
 ];
 
+/// Checks that the scenario's name can name its output folder (`out/<name>`): one plain file
+/// name, so that no name writes outside `out/` or into a hidden or special place.
+fn check_name(name: &str) -> Result<(), String> {
+    let why = if name.is_empty() {
+        "is empty"
+    } else if name == "." || name == ".." {
+        "is `.` or `..`"
+    } else if name.contains(['/', '\\']) {
+        "contains a path separator"
+    } else if name.starts_with('.') {
+        "starts with `.` (a hidden file)"
+    } else if name.chars().any(char::is_control) {
+        "contains a control character"
+    } else if name.len() > 200 {
+        "is longer than 200 bytes"
+    } else if name.contains(':') || name.starts_with('-') || name.trim() != name {
+        "contains `:`, starts with `-`, or starts or ends with a space"
+    } else {
+        return Ok(());
+    };
+    Err(format!(
+        "the name {name:?} {why}: it names the output folder, so it must be one plain file name \
+         (letters, digits, `-`, `_`, `.`, spaces)"
+    ))
+}
+
+/// The most samples a run keeps (each is a row of trajectory.csv and a point of the plots).
+pub const MAX_SAMPLES: f64 = 2e6;
+
+/// Refuses, before the run, a sampling that would keep more than [`MAX_SAMPLES`] samples,
+/// saying what it would take.
+fn check_sample_count(duration: f64, sample: f64) -> Result<(), String> {
+    let count = (duration / sample).floor() + 1.0;
+    if count <= MAX_SAMPLES {
+        return Ok(());
+    }
+    let bytes = count * std::mem::size_of::<crate::output::Sample>() as f64;
+    // A CSV row holds 35 numbers of up to ~20 characters.
+    let csv = count * 35.0 * 20.0;
+    Err(format!(
+        "sampling every {sample} s for {duration} s makes {count:.0} samples ({} in memory, \
+         about {} of trajectory.csv); at most {MAX_SAMPLES:.0} are kept: sample every {} s or \
+         more, or shorten `duration`",
+        size_text(bytes),
+        size_text(csv),
+        round_up(duration / (MAX_SAMPLES - 1.0))
+    ))
+}
+
+/// `x > 0` rounded up to three significant digits, as text.
+fn round_up(x: f64) -> String {
+    let magnitude = x.log10().floor();
+    let unit = 10f64.powf(magnitude - 2.0);
+    let decimals = (2.0 - magnitude).max(0.0) as usize;
+    format!("{:.decimals$}", (x / unit).ceil() * unit)
+}
+
+/// A byte count as people read it (`3.2 GB`).
+fn size_text(bytes: f64) -> String {
+    let units = ["B", "kB", "MB", "GB", "TB", "PB", "EB"];
+    let mut value = bytes;
+    let mut unit = 0;
+    while value >= 1000.0 && unit + 1 < units.len() {
+        value /= 1000.0;
+        unit += 1;
+    }
+    format!("{value:.1} {}", units[unit])
+}
+
 /// Fills in defaults and checks every value.
 pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
     let file = &loaded.file;
     let src = &loaded.sources;
+    check_name(&loaded.name).map_err(|message| src.error("name", message))?;
 
     let surface_section = file.surface.clone().unwrap_or_default();
     let surface = surface_section
@@ -263,6 +333,9 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
             n => n,
         },
     };
+
+    check_sample_count(duration, integrator.sample)
+        .map_err(|message| src.error("integrator.sample", message))?;
 
     let stop_section = file.stop.clone().unwrap_or_default();
     if let Some([x0, x1, y0, y1]) = stop_section.region {

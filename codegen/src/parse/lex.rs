@@ -73,7 +73,10 @@ fn report(src: &str, span: Span, sink: &mut Sink) -> Option<String> {
                 .add_help("numbers are decimal, like `1`, `1.5` or `2e-3`");
         }
         Some(c) => {
-            let d = sink.error(span, format!("unexpected character `{c}`"));
+            let d = sink.error(
+                span,
+                format!("unexpected character {}", crate::diagnostic::shown_char(c)),
+            );
             if let Some(ascii) = ascii_for(c) {
                 d.add_help(format!("write `{ascii}`"));
                 if let (1, Some(at)) = (

@@ -1,0 +1,340 @@
+//! The program tried as a hostile user would (issue 10): one test per class of failure, each
+//! over several instances of its class. Every error is exit code 1 with a message naming the
+//! key and where it was written; nothing panics.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_tumbleweed"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+fn tumbleweed(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// Exit code 1, no panic, and stderr containing every one of `needles`.
+#[track_caller]
+fn assert_error(out: &Output, needles: &[&str]) {
+    let err = text(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "exit code\n--- stdout\n{}\n--- stderr\n{err}",
+        text(&out.stdout)
+    );
+    assert!(!err.contains("panicked"), "a panic: {err}");
+    assert!(err.starts_with("error: "), "{err}");
+    assert!(!err.contains("error: error:"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "stderr lacks {n:?}:\n{err}");
+    }
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("UTF-8 temp paths")
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Class 1: panics and aborts. A stdout whose reader is gone ends the program quietly;
+/// endless or special input files are refused before they are read; a sampling that would
+/// not fit in memory is refused up front, saying what it would take.
+#[test]
+fn class1_closed_stdout_endless_files_and_huge_runs_are_refused_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let commands: Vec<Vec<&str>> = vec![
+        vec!["scenarios"],
+        vec!["surface", "emit", "surfaces/crater.surf"],
+        vec!["surface", "check", "surfaces/crater.surf"],
+        vec!["surface", "eval", "surfaces/crater.surf", "--at", "1,2,3"],
+        vec![
+            "surface",
+            "eval",
+            "surfaces/crater.surf",
+            "--at",
+            "1,2,3",
+            "--json",
+        ],
+        vec![
+            "simulate",
+            "crater",
+            "--duration",
+            "0.1",
+            "--no-plots",
+            "-q",
+            "--out",
+            s(&out),
+        ],
+    ];
+    for args in &commands {
+        // A pipe whose reading end is closed before the program writes: every write fails
+        // with EPIPE.
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let result = bin()
+            .args(args)
+            .stdout(writer)
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        let err = text(&result.stderr);
+        assert_eq!(result.status.code(), Some(0), "{args:?}: {err}");
+        assert!(err.is_empty(), "{args:?} is not quiet: {err}");
+    }
+
+    // Endless and special files, as scenarios and as terrains.
+    #[cfg(unix)]
+    {
+        let zero_surf = dir.path().join("zero.surf");
+        std::os::unix::fs::symlink("/dev/zero", &zero_surf).unwrap();
+        let zero_toml = dir.path().join("zero.toml");
+        std::os::unix::fs::symlink("/dev/zero", &zero_toml).unwrap();
+        for args in [
+            vec!["simulate", "/dev/zero"],
+            vec!["simulate", s(&zero_toml)],
+            vec!["sweep", "/dev/zero", "--vary", "duration=1,2"],
+            vec!["surface", "check", s(&zero_surf)],
+            vec!["surface", "emit", "/dev/zero"],
+            vec!["simulate", "crater", "--surface", s(&zero_surf)],
+        ] {
+            assert_error(
+                &tumbleweed(&args),
+                &["not a regular file", "character device"],
+            );
+        }
+    }
+    assert_error(
+        &tumbleweed(&["simulate", s(dir.path())]),
+        &["not a regular file", "folder"],
+    );
+    let big = dir.path().join("big.toml");
+    std::fs::write(&big, " ".repeat(2 << 20)).unwrap();
+    assert_error(&tumbleweed(&["simulate", s(&big)]), &["too large"]);
+
+    // Too many samples: refused before anything runs or is written.
+    for args in [
+        vec!["--duration", "100000", "--sample", "1e-4"],
+        vec!["--set", "duration=1e9"],
+        vec!["--sample", "1e-300"],
+    ] {
+        let mut all = vec!["simulate", "crater", "--out", s(&out)];
+        all.extend(args);
+        let _ = std::fs::remove_dir_all(&out);
+        let result = tumbleweed(&all);
+        assert_error(&result, &["`integrator.sample`", "samples", "B in memory"]);
+        assert!(!out.exists(), "nothing written for a refused run");
+    }
+}
+
+/// Class 4: outputs. A folder describes exactly one run and its summary lists the files;
+/// temporaries of killed runs are cleared; names are plain file names; an unwritable place
+/// is found before the simulation; a folder of someone else's files is never replaced.
+#[test]
+fn class4_an_output_folder_describes_exactly_one_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "crater",
+            "--duration",
+            "0.2",
+            "-q",
+            "--out",
+            s(&out),
+        ];
+        args.extend(extra);
+        tumbleweed(&args)
+    };
+    assert_eq!(run(&[]).status.code(), Some(0));
+    assert!(names(&out).contains(&"energy.png".to_owned()));
+    // Leftovers of a run killed while writing: a temporary in the folder, a staging folder
+    // beside it (PIDs above any pid_max: their writers are gone).
+    std::fs::write(out.join(".trajectory.csv.tmp-4294967295"), "half").unwrap();
+    std::fs::create_dir(dir.path().join(".run.staging-4294967295-x")).unwrap();
+    std::fs::write(
+        dir.path().join(".run.staging-4294967295-x/summary.json"),
+        "{",
+    )
+    .unwrap();
+    let result = run(&["--no-plots"]);
+    assert_eq!(result.status.code(), Some(0), "{}", text(&result.stderr));
+    assert_eq!(
+        names(&out),
+        ["summary.json", "trajectory.csv"],
+        "no older plots"
+    );
+    assert_eq!(names(dir.path()), ["run"], "no staging folder left");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let mut files: Vec<String> = summary["files"]
+        .as_array()
+        .expect("summary.json lists its files")
+        .iter()
+        .map(|f| f.as_str().unwrap().to_owned())
+        .collect();
+    files.sort();
+    assert_eq!(
+        files,
+        names(&out),
+        "the summary lists exactly the folder's files"
+    );
+    // Every path written in the report is in the folder.
+    for line in text(&result.stdout).lines() {
+        if let Some(path) = line.strip_prefix("wrote           ") {
+            assert!(Path::new(path).is_file(), "{path}");
+        }
+    }
+
+    // Names that are not one plain file name.
+    for name in [
+        "../x",
+        "/tmp/abs",
+        ".",
+        "..",
+        "",
+        "a/b",
+        ".hidden",
+        "a\\b",
+        "tab\there",
+    ] {
+        let set = format!("name={name:?}");
+        assert_error(
+            &tumbleweed(&["simulate", "crater", "--set", &set]),
+            &["`name`", "plain file name"],
+        );
+    }
+    let scenario = dir.path().join("s.toml");
+    std::fs::write(&scenario, "name = \"../../escape\"\nsurface = \"crater\"\n").unwrap();
+    assert_error(
+        &tumbleweed(&["simulate", s(&scenario)]),
+        &["s.toml:1", "`name`"],
+    );
+
+    // An unwritable place is found before the simulation starts.
+    let file = dir.path().join("file.txt");
+    std::fs::write(&file, "x").unwrap();
+    let under_file = file.join("out");
+    let result = tumbleweed(&[
+        "simulate",
+        "crater",
+        "--duration",
+        "0.2",
+        "--out",
+        s(&under_file),
+    ]);
+    assert_error(&result, &["output folder"]);
+    assert!(
+        !text(&result.stderr).contains("simulating"),
+        "checked before the run"
+    );
+
+    // Someone's folder is not replaced by a run's.
+    let foreign = dir.path().join("thesis");
+    std::fs::create_dir(&foreign).unwrap();
+    std::fs::write(foreign.join("chapter1.tex"), "precious").unwrap();
+    let result = tumbleweed(&[
+        "simulate",
+        "crater",
+        "--duration",
+        "0.2",
+        "--out",
+        s(&foreign),
+    ]);
+    assert_error(&result, &["`chapter1.tex`", "not a run folder"]);
+    assert_eq!(names(&foreign), ["chapter1.tex"]);
+}
+
+/// Class 7: terrain files. Bytes that are not UTF-8 get the line and column of the first
+/// one; control characters are never echoed raw; a file without a surface fails `surface
+/// check` as it fails `simulate`; names are ASCII everywhere; no "error: error:".
+#[test]
+fn class7_terrain_files_fail_with_positions_and_printable_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, bytes: &[u8]| -> PathBuf {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        path
+    };
+    let cases: Vec<(PathBuf, Vec<&str>)> = vec![
+        (
+            write(
+                "latin1.surf",
+                b"surface Hill {\n  f = z - x; // h\xe9ight\n}\n",
+            ),
+            vec![":2:18", "not UTF-8", "0xE9"],
+        ),
+        (
+            write("bom16.surf", b"\xff\xfes\x00u\x00"),
+            vec![":1:1", "not UTF-8"],
+        ),
+        (
+            write("nul.surf", b"surface Hill { f = z - x + \x00; }"),
+            vec![":1:28", "U+0000"],
+        ),
+        (
+            write("esc.surf", b"surface Hill { f = z \x1b[31m; }"),
+            vec![":1:22", "U+001B"],
+        ),
+        (write("empty.surf", b""), vec!["defines no surface"]),
+        (
+            write("blank.surf", b"  \n// nothing\n"),
+            vec!["defines no surface"],
+        ),
+        (
+            write("fns.surf", b"fn bump(u) = exp(-u^2);\n"),
+            vec!["defines no surface"],
+        ),
+        (
+            write("greek.surf", "surface Hügel { f = z - x; }".as_bytes()),
+            vec![":1:9", "not ASCII"],
+        ),
+        (
+            write(
+                "param.surf",
+                "surface Hill { param höhe = 1; f = z - höhe * x; }".as_bytes(),
+            ),
+            vec![":1:22", "not ASCII"],
+        ),
+    ];
+    for (path, needles) in &cases {
+        for args in [
+            vec!["surface", "check", s(path)],
+            vec!["surface", "emit", s(path)],
+            vec![
+                "simulate",
+                "crater",
+                "--duration",
+                "0.1",
+                "--surface",
+                s(path),
+            ],
+        ] {
+            let result = tumbleweed(&args);
+            assert_error(&result, needles);
+            assert!(
+                !result
+                    .stderr
+                    .iter()
+                    .any(|&b| b < 0x20 && b != b'\n' && b != b'\t'),
+                "{args:?}: a raw control byte in {:?}",
+                text(&result.stderr)
+            );
+        }
+    }
+}
