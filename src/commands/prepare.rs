@@ -39,41 +39,34 @@ impl ScenarioArgs {
     /// The overrides these options make, in order: `--set`s, then the named options, then
     /// `extra` (a sweep's point).
     pub fn overrides(&self, extra: &[Override]) -> Result<Vec<Override>, ScenarioError> {
-        let option = |key: &str, value: String, flag: &str| Override {
-            key: key.to_owned(),
-            option: format!("{flag} {value}"),
-            value,
+        let number = |key: &str, value: f64, flag: &str| {
+            Override::number(key, value, Origin::Option(format!("{flag} {value}")))
         };
         let mut overrides = Vec::new();
         for set in &self.set {
             overrides.push(Override::parse_set(set)?);
         }
         if let Some(v) = self.duration {
-            overrides.push(option("duration", toml_number(v), "--duration"));
+            overrides.push(number("duration", v, "--duration"));
         }
         if let Some(v) = self.rtol {
-            overrides.push(option("integrator.rtol", toml_number(v), "--rtol"));
+            overrides.push(number("integrator.rtol", v, "--rtol"));
         }
         if let Some(v) = self.atol {
-            overrides.push(option("integrator.atol", toml_number(v), "--atol"));
+            overrides.push(number("integrator.atol", v, "--atol"));
         }
         if let Some(v) = self.sample {
-            overrides.push(option("integrator.sample", toml_number(v), "--sample"));
+            overrides.push(number("integrator.sample", v, "--sample"));
         }
         if let Some(spec) = &self.surface {
-            overrides.push(option("surface.source", format!("{spec:?}"), "--surface"));
+            overrides.push(Override {
+                key: "surface.source".into(),
+                value: toml::Value::String(spec.clone()),
+                origin: Origin::Option(format!("--surface {spec}")),
+            });
         }
         overrides.extend_from_slice(extra);
         Ok(overrides)
-    }
-}
-
-/// A number as TOML text (`1e-8` stays a float).
-pub fn toml_number(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
     }
 }
 

@@ -116,11 +116,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
     let overrides_at = |point: &[f64]| -> Vec<Override> {
         axes.iter()
             .zip(point)
-            .map(|(axis, &v)| Override {
-                key: axis.key.clone(),
-                value: prepare::toml_number(v),
-                option: axis.option.clone(),
-            })
+            .map(|(axis, &v)| Override::number(&axis.key, v, Origin::Option(axis.option.clone())))
             .collect()
     };
     // The first point is checked up front: a bad key or value is a user error before any run.

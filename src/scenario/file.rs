@@ -58,7 +58,12 @@ section! {
     /// `[environment]`.
     EnvironmentSection {
         g: f64,
+        /// The wind velocity (m/s) in F_i.
         wind: [f64; 3],
+        /// Derived key: the horizontal wind's speed (m/s); excludes `wind`.
+        wind_speed: f64,
+        /// Derived key: where the wind blows towards, degrees from +x towards +y.
+        wind_direction_deg: f64,
         air_density: f64,
         drag_coefficient: f64,
         frontal_area: f64,

@@ -2,7 +2,10 @@
 //! the key and where it came from (file and line, or the command-line option).
 
 use super::file::ScenarioFile;
+use super::keys::{self, KeyPath};
+use serde::Deserialize;
 use std::fmt;
+use std::sync::Arc;
 
 /// Where a scenario value came from, for error messages.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,26 +39,28 @@ pub struct ScenarioError {
     pub message: String,
 }
 
-/// One command-line override of a scenario key.
+/// One override of a scenario key: from `--set`, a named option, or a study's factor.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
-    /// The dotted key, `rover.m_payload`.
+    /// The key, `rover.m_payload`, `initial.omega_s[1]` or a derived key such as
+    /// `environment.wind_speed` (see [`super::keys`]).
     pub key: String,
-    /// The value as TOML text (`8`, `[1, 2, 3]`, `"rk4"`; a bare word is taken as a string).
-    pub value: String,
-    /// The option as the user wrote it, for messages.
-    pub option: String,
+    /// The value, already parsed.
+    pub value: toml::Value,
+    /// Where it was given, for messages.
+    pub origin: Origin,
 }
 
 impl Override {
-    /// Parses `KEY=VALUE` as given to `--set`.
+    /// Parses `KEY=VALUE` as given to `--set`: the value is TOML (`8`, `[1, 2, 3]`, `"rk4"`;
+    /// a bare word is taken as a string).
     pub fn parse_set(text: &str) -> Result<Override, ScenarioError> {
         let option = format!("--set {text}");
         match text.split_once('=') {
             Some((key, value)) if !key.trim().is_empty() => Ok(Override {
                 key: key.trim().to_owned(),
-                value: value.trim().to_owned(),
-                option,
+                value: parse_value(value.trim()),
+                origin: Origin::Option(option),
             }),
             _ => Err(ScenarioError {
                 origin: Origin::Option(option),
@@ -64,29 +69,48 @@ impl Override {
             }),
         }
     }
+
+    /// A number for `key` (integral values become TOML integers, see [`super::keys::number`]).
+    pub fn number(key: &str, value: f64, origin: Origin) -> Override {
+        Override {
+            key: key.to_owned(),
+            value: keys::number(value),
+            origin,
+        }
+    }
+}
+
+/// A value as written on the command line: TOML, else a bare string.
+fn parse_value(text: &str) -> toml::Value {
+    match toml::from_str::<toml::Table>(&format!("v = {text}")) {
+        Ok(mut t) => t.remove("v").expect("the table was parsed from `v = …`"),
+        // A bare word such as `rk4` or `my.surf:Hill` is a string.
+        Err(_) => toml::Value::String(text.to_owned()),
+    }
 }
 
 /// The merged scenario and where each key came from.
 #[derive(Debug, Clone)]
 pub struct Sources {
-    file: String,
-    text: String,
+    file: Arc<str>,
+    text: Arc<str>,
     overrides: Vec<Override>,
 }
 
 impl Sources {
     /// Where `key` (dotted) was last set: the last override of it, else its line in the file.
     pub fn origin(&self, key: &str) -> Origin {
-        if let Some(o) = self
-            .overrides
-            .iter()
-            .rev()
-            .find(|o| o.key == key || key.starts_with(&format!("{}.", o.key)))
-        {
-            return Origin::Option(o.option.clone());
+        if let Some(o) = self.overrides.iter().rev().find(|o| {
+            o.key == key
+                || key.starts_with(&format!("{}.", o.key))
+                || o.key.starts_with(&format!("{key}["))
+                || (key == keys::WIND
+                    && (o.key == keys::WIND_SPEED || o.key == keys::WIND_DIRECTION))
+        }) {
+            return o.origin.clone();
         }
         Origin::File {
-            file: self.file.clone(),
+            file: self.file.to_string(),
             line: line_of_key(&self.text, key),
         }
     }
@@ -106,55 +130,153 @@ impl Sources {
     }
 }
 
+/// A scenario file read and checked once, to which overrides are applied many times (a study
+/// applies each run's factor values to the same template).
+#[derive(Debug, Clone)]
+pub struct Template {
+    file: Arc<str>,
+    text: Arc<str>,
+    table: toml::Table,
+}
+
+impl Template {
+    /// Parses and checks a scenario file's text.
+    pub fn parse(file: &str, text: &str) -> Result<Template, ScenarioError> {
+        let file_error =
+            |line: Option<usize>, key: Option<String>, message: String| ScenarioError {
+                origin: Origin::File {
+                    file: file.to_owned(),
+                    line,
+                },
+                key,
+                message,
+            };
+        // The typed parse first: its errors carry the span of the offending key or value.
+        toml::from_str::<ScenarioFile>(text).map_err(|e| {
+            file_error(
+                e.span().map(|s| line_of_offset(text, s.start)),
+                None,
+                e.message().to_owned(),
+            )
+        })?;
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| {
+            file_error(
+                e.span().map(|s| line_of_offset(text, s.start)),
+                None,
+                e.message().to_owned(),
+            )
+        })?;
+        if let Some((derived, wind)) = keys::wind_conflict(&keys::keys_set_in(&table)) {
+            return Err(file_error(
+                line_of_key(text, &derived),
+                Some(derived.clone()),
+                format!("give either `{derived}` (with the other derived wind key) or `{wind}`, not both"),
+            ));
+        }
+        // `surface = "crater"` is short for `[surface] source = "crater"`; the table form
+        // lets `surface.params.NAME` overrides in.
+        if let Some(toml::Value::String(source)) = table.get("surface").cloned() {
+            let mut surface = toml::Table::new();
+            surface.insert("source".into(), toml::Value::String(source));
+            table.insert("surface".into(), toml::Value::Table(surface));
+        }
+        Ok(Template {
+            file: file.into(),
+            text: text.into(),
+            table,
+        })
+    }
+
+    /// The file name.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
+    /// The scenario with `overrides` applied in order.
+    pub fn apply(&self, overrides: &[Override]) -> Result<(ScenarioFile, Sources), ScenarioError> {
+        let mut table = self.table.clone();
+        let mut paths = Vec::with_capacity(overrides.len());
+        for o in overrides {
+            let error = |message: String| ScenarioError {
+                origin: o.origin.clone(),
+                key: Some(o.key.clone()),
+                message,
+            };
+            let path = KeyPath::parse(&o.key).map_err(error)?;
+            if path.index.is_none() {
+                check_alone(&path, &o.value).map_err(error)?;
+            } else if o.value.as_float().is_none() && o.value.as_integer().is_none() {
+                return Err(error("a vector component must be a number".into()));
+            }
+            paths.push(path);
+        }
+        if let Some((derived, wind)) = keys::wind_conflict(&paths) {
+            let o = overrides
+                .iter()
+                .find(|o| o.key == derived)
+                .expect("the conflict names a key given here");
+            return Err(ScenarioError {
+                origin: o.origin.clone(),
+                key: Some(derived.clone()),
+                message: format!("give either `{derived}` or `{wind}`, not both"),
+            });
+        }
+        for (o, path) in overrides.iter().zip(&paths) {
+            let error = |message: String| ScenarioError {
+                origin: o.origin.clone(),
+                key: Some(o.key.clone()),
+                message,
+            };
+            keys::prepare_wind_override(&mut table, path).map_err(error)?;
+            keys::set(&mut table, path, o.value.clone()).map_err(error)?;
+        }
+        let sources = Sources {
+            file: self.file.clone(),
+            text: self.text.clone(),
+            overrides: overrides.to_vec(),
+        };
+        let scenario = ScenarioFile::deserialize(toml::Value::Table(table)).map_err(|e| {
+            // Only a component can get here (whole keys were checked alone): name the last.
+            let key = paths
+                .iter()
+                .rev()
+                .find(|p| p.index.is_some())
+                .map(|p| p.base());
+            match &key {
+                Some(k) => sources.error(k, e.message().to_owned()),
+                None => ScenarioError {
+                    origin: Origin::File {
+                        file: self.file.to_string(),
+                        line: None,
+                    },
+                    key: None,
+                    message: e.message().to_owned(),
+                },
+            }
+        })?;
+        check_finite(&scenario, &sources)?;
+        Ok((scenario, sources))
+    }
+}
+
 /// Parses a scenario file's text and applies the overrides in order.
+#[cfg(test)]
 pub fn parse(
     file: &str,
     text: &str,
     overrides: &[Override],
 ) -> Result<(ScenarioFile, Sources), ScenarioError> {
-    let mut scenario: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError {
-        origin: Origin::File {
-            file: file.to_owned(),
-            line: e.span().map(|s| line_of_offset(text, s.start)),
-        },
-        key: None,
-        message: e.message().to_owned(),
-    })?;
-    for o in overrides {
-        scenario.merge(parse_override(o)?);
-    }
-    let sources = Sources {
-        file: file.to_owned(),
-        text: text.to_owned(),
-        overrides: overrides.to_vec(),
-    };
-    check_finite(&scenario, &sources)?;
-    Ok((scenario, sources))
+    Template::parse(file, text)?.apply(overrides)
 }
 
-/// Turns `a.b.c = value` into a scenario holding just that key.
-fn parse_override(o: &Override) -> Result<ScenarioFile, ScenarioError> {
-    let error = |message: String| ScenarioError {
-        origin: Origin::Option(o.option.clone()),
-        key: Some(o.key.clone()),
-        message,
-    };
-    let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {}", o.value)) {
-        Ok(mut t) => t.remove("v").expect("the table was parsed from `v = …`"),
-        // A bare word such as `rk4` or `my.surf:Hill` is a string.
-        Err(_) => toml::Value::String(o.value.clone()),
-    };
-    let mut parts: Vec<&str> = o.key.split('.').collect();
-    let last = parts.pop().expect("split yields at least one part");
+/// Checks a whole-key override on its own: a scenario holding just `key = value` must be
+/// valid (the key exists, the value has its type).
+fn check_alone(key: &KeyPath, value: &toml::Value) -> Result<(), String> {
     let mut table = toml::Table::new();
-    table.insert(last.to_owned(), value);
-    for part in parts.into_iter().rev() {
-        let mut outer = toml::Table::new();
-        outer.insert(part.to_owned(), toml::Value::Table(table));
-        table = outer;
-    }
-    let text = toml::to_string(&table).map_err(|e| error(e.to_string()))?;
-    toml::from_str(&text).map_err(|e| error(e.message().to_owned()))
+    keys::set(&mut table, key, value.clone())?;
+    ScenarioFile::deserialize(toml::Value::Table(table))
+        .map(|_| ())
+        .map_err(|e| e.message().to_owned())
 }
 
 /// Rejects NaN and infinite numbers anywhere (TOML can write `nan` and `inf`).

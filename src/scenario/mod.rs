@@ -4,6 +4,7 @@
 //! the surface, and defaults come from SPEC.md section 6 (through the runtime's defaults).
 
 mod file;
+pub mod keys;
 mod load;
 mod resolve;
 
@@ -11,7 +12,7 @@ pub use file::{
     EnvironmentSection, Inertia, InitialSection, IntegratorSection, PlotSection, RoverSection,
     ScenarioFile, StopSection, SurfaceSection,
 };
-pub use load::{Origin, Override, ScenarioError, Sources};
+pub use load::{Origin, Override, ScenarioError, Sources, Template};
 pub use resolve::{resolve, IntegratorSettings, Method, Resolved, StopSettings};
 
 /// A scenario that ships with the program.
@@ -62,6 +63,39 @@ pub struct Loaded {
 /// Reads the built-in scenario `spec`, or else the scenario file at path `spec`, and applies
 /// `overrides` in order.
 pub fn load(spec: &str, overrides: &[Override]) -> Result<Loaded, ScenarioError> {
+    read(spec)?.load(overrides)
+}
+
+/// A scenario read once, to be loaded with different overrides (the runs of a study).
+#[derive(Debug, Clone)]
+pub struct Base {
+    template: Template,
+    default_name: String,
+}
+
+impl Base {
+    /// The scenario with `overrides` applied in order.
+    pub fn load(&self, overrides: &[Override]) -> Result<Loaded, ScenarioError> {
+        let (file, sources) = self.template.apply(overrides)?;
+        let name = file
+            .name
+            .clone()
+            .unwrap_or_else(|| self.default_name.clone());
+        Ok(Loaded {
+            name,
+            file,
+            sources,
+        })
+    }
+
+    /// The file it was read from (`<built-in crater>` for a built-in).
+    pub fn file(&self) -> &str {
+        self.template.file()
+    }
+}
+
+/// Reads the built-in scenario `spec`, or else the scenario file at path `spec`.
+pub fn read(spec: &str) -> Result<Base, ScenarioError> {
     let (file_name, text, default_name) = match BUILTIN_SCENARIOS.iter().find(|b| b.name == spec) {
         Some(b) => (
             format!("<built-in {}>", b.name),
@@ -94,12 +128,9 @@ pub fn load(spec: &str, overrides: &[Override]) -> Result<Loaded, ScenarioError>
             )
         }
     };
-    let (file, sources) = load::parse(&file_name, &text, overrides)?;
-    let name = file.name.clone().unwrap_or(default_name);
-    Ok(Loaded {
-        name,
-        file,
-        sources,
+    Ok(Base {
+        template: Template::parse(&file_name, &text)?,
+        default_name,
     })
 }
 

@@ -208,6 +208,27 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
     if let Some(w) = env_section.wind {
         environment.wind = Vector3::from(w);
     }
+    let (speed, direction) = (env_section.wind_speed, env_section.wind_direction_deg);
+    if speed.is_some() || direction.is_some() {
+        let derived = if speed.is_some() {
+            super::keys::WIND_SPEED
+        } else {
+            super::keys::WIND_DIRECTION
+        };
+        if env_section.wind.is_some() {
+            return Err(src.error(
+                derived,
+                format!(
+                    "give either `{derived}` or `{}`, not both",
+                    super::keys::WIND
+                ),
+            ));
+        }
+        if let Some(s) = speed {
+            non_negative(super::keys::WIND_SPEED, s)?;
+        }
+        environment.wind = Vector3::from(super::keys::wind_vector(speed, direction));
+    }
     if let Some(v) = env_section.air_density {
         environment.air_density = v;
     }

@@ -197,3 +197,92 @@ fn the_readmes_complete_example_is_valid_and_sets_every_section() {
     assert_eq!(resolved.stop.region, Some([-100.0, 100.0, -100.0, 100.0]));
     assert_eq!(resolved.rover.total_mass(), 26.0);
 }
+
+#[test]
+fn vector_components_and_integer_keys_take_numbers() {
+    let r = resolved(
+        "crater",
+        &["initial.omega_s[1]=3.5", "integrator.max_steps=100"],
+    )
+    .unwrap();
+    assert_eq!(r.initial.omega_s.y, 3.5);
+    assert_eq!(r.initial.omega_s.x, 0.0, "the other components stay");
+    assert_eq!(r.integrator.max_steps, 100);
+    let o = Override::number("integrator.max_steps", 1000.0, Origin::Option("x".into()));
+    let r = resolve(&load("crater", &[o]).unwrap()).unwrap();
+    assert_eq!(r.integrator.max_steps, 1000);
+    let err = resolved("crater", &["integrator.max_steps=10.5"]).unwrap_err();
+    assert_eq!(err.key.as_deref(), Some("integrator.max_steps"), "{err}");
+    let err = resolved("crater", &["initial.omega_s[3]=1"]).unwrap_err();
+    assert!(err.message.contains("3 components"), "{err}");
+    assert_eq!(
+        err.origin,
+        Origin::Option("--set initial.omega_s[3]=1".into())
+    );
+}
+
+#[test]
+fn derived_wind_keys_work_in_files_and_overrides() {
+    let text = "surface = \"crater\"\n[environment]\nwind_speed = 6.0\nwind_direction_deg = 90.0\n";
+    let (file, sources) = load::parse("s.toml", text, &[]).unwrap();
+    let r = resolve(&Loaded {
+        name: "s".into(),
+        file,
+        sources,
+    })
+    .unwrap();
+    assert!(r.environment.wind.x.abs() < 1e-12 && (r.environment.wind.y - 6.0).abs() < 1e-12);
+    // Over a file's `wind`, an override of the direction keeps the file's speed.
+    let text = "surface = \"crater\"\n[environment]\nwind = [4.0, 0.0, 0.0]\n";
+    let (file, sources) =
+        load::parse("s.toml", text, &[set("environment.wind_direction_deg=180")]).unwrap();
+    let r = resolve(&Loaded {
+        name: "s".into(),
+        file,
+        sources,
+    })
+    .unwrap();
+    assert!(
+        (r.environment.wind.x + 4.0).abs() < 1e-12,
+        "{:?}",
+        r.environment.wind
+    );
+    let r = resolved("crater", &["environment.wind_speed=10"]).unwrap();
+    assert_eq!(
+        r.environment.wind.x, 10.0,
+        "direction from the default wind (+x)"
+    );
+}
+
+#[test]
+fn derived_wind_with_wind_is_an_error_naming_both() {
+    let text = "surface = \"crater\"\n[environment]\nwind = [4.0, 0.0, 0.0]\nwind_speed = 3.0\n";
+    let err = load::parse("s.toml", text, &[]).unwrap_err();
+    assert_eq!(
+        err.origin,
+        Origin::File {
+            file: "s.toml".into(),
+            line: Some(4)
+        }
+    );
+    assert!(
+        err.message.contains("environment.wind_speed")
+            && err.message.contains("`environment.wind`"),
+        "{err}"
+    );
+    let err = load(
+        "crater",
+        &[
+            set("environment.wind_speed=3"),
+            set("environment.wind=[1,0,0]"),
+        ],
+    )
+    .unwrap_err();
+    assert!(
+        err.message.contains("environment.wind_speed")
+            && err.message.contains("`environment.wind`"),
+        "{err}"
+    );
+    let err = resolved("crater", &["environment.wind_speed=-1"]).unwrap_err();
+    assert_eq!(err.key.as_deref(), Some("environment.wind_speed"));
+}
