@@ -27,7 +27,9 @@ pub struct Diagnostics<T: RealField + Copy> {
     pub power_generator: T,
     /// Power of the aerodynamic force on the rover `f_w·ṙ_s` (W, either sign).
     pub power_wind: T,
-    /// `dE/dt = −power_rolling − power_spin − power_generator + power_wind`.
+    /// Power of the hinge motor `τ_m θ̇` (W, either sign: positive when it drives).
+    pub power_motor: T,
+    /// `dE/dt = −power_rolling − power_spin − power_generator + power_wind + power_motor`.
     pub energy_rate: T,
     /// Contact force of the ground on the sphere `F_c` (F_i).
     pub contact_force: Vector3<T>,
@@ -95,6 +97,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         let power_spin = p.b_s * ns_w * ns_w;
         let power_generator = p.b_p * theta_dot * theta_dot;
         let power_wind = k.f_w.dot(&k.r_s_dot);
+        let power_motor = self.motor_torque() * theta_dot;
 
         let contact_force = contact_force(rover, env.g, &k);
         let normal_force = contact_force.dot(&k.n);
@@ -113,7 +116,8 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
             power_spin,
             power_generator,
             power_wind,
-            energy_rate: power_wind - power_rolling - power_spin - power_generator,
+            power_motor,
+            energy_rate: power_wind + power_motor - power_rolling - power_spin - power_generator,
             contact_force,
             normal_force,
             mu_required,

@@ -11,8 +11,26 @@
 //!   `a₃ = −θ̇ e2 × (C_ps ω_s)`, and `k = M ν̇₀ + h = [k₁; k₂; k₃]`:
 //!   `tau_non[ω] = Aᵀ k₁ + k₂ + C_psᵀ k₃ = r n_s × (C_si k₁) + k₂ + C_psᵀ k₃`,
 //!   `tau_non[θ] = e2ᵀ k₃`,
-//! - `tau_ext[ω] = r n_s × (C_si F) − b_s n_s (n_s·ω_s)` (`F = −b_r ṙ_s + f_w`; the generator
-//!   torques `±b_p θ̇ e2` on sphere and pendulum cancel here), `tau_ext[θ] = −b_p θ̇`.
+//! - `tau_ext[ω] = r n_s × (C_si F) − b_s n_s (n_s·ω_s)` (`F = −b_r ṙ_s + f_w`; the hinge
+//!   torques cancel here, see below), `tau_ext[θ] = τ_m − b_p θ̇`.
+//!
+//! **Hinge torques.** The generator's damping `b_p θ̇` and the motor's input torque `τ_m`
+//! ([`Dynamics::set_motor_torque`]) act as one action–reaction pair about the hinge axis
+//! `s2 = p2`: `(b_p θ̇ − τ_m) e2` on the sphere (F_s) and `(τ_m − b_p θ̇) e2` on the pendulum
+//! (F_p), so `f_ext = [F ; −b_s n_s n_sᵀ ω_s + (b_p θ̇ − τ_m) e2 ; (τ_m − b_p θ̇) e2]`. With
+//! `Πᵀ = [[Aᵀ, 1, C_psᵀ], [0, 0, e2ᵀ]]`, `τ̂_ext = Πᵀ f_ext` has
+//!
+//! - `ω` rows: `Aᵀ F − b_s n_s (n_s·ω_s) + (b_p θ̇ − τ_m) e2 + C_psᵀ (τ_m − b_p θ̇) e2`, and
+//!   `C_ps = C2(θ)` turns about `e2`, so `C_psᵀ e2 = e2` and the two hinge terms cancel:
+//!   an internal torque cannot turn the sphere about its centre directly — it acts through
+//!   the pendulum's inertial coupling in `M̂`;
+//! - `θ` row: `e2ᵀ (τ_m − b_p θ̇) e2 = τ_m − b_p θ̇`.
+//!
+//! The power of the pair is `ν·f_ext` restricted to it: `ω_s·(b_p θ̇ − τ_m) e2 + ω_p·(τ_m −
+//! b_p θ̇) e2 = (τ_m − b_p θ̇)(ω_p − C_ps ω_s)·e2 = (τ_m − b_p θ̇) θ̇`, so
+//! `dE/dt` gains the motor power `τ_m θ̇` beside the generator's `−b_p θ̇²`
+//! ([`crate::Diagnostics::power_motor`]). Positive τ_m drives θ̇ up; rolling forward
+//! (`ω_s2 > 0`) with the pendulum hanging makes `θ̇ < 0`, where a positive τ_m brakes.
 //!
 //! The 4×4 system is solved by a fixed-size Cholesky factorisation (square-root-free, `L D Lᵀ`). Everything lives on the
 //! stack; one surface evaluation per call.
@@ -97,6 +115,7 @@ pub struct Dynamics<T: RealField + Copy, S> {
     rover: Rover<T>,
     env: Environment<T>,
     curvature_threshold: T,
+    motor_torque: T,
 }
 
 /// The intermediate quantities of one right-hand-side evaluation (for diagnostics).
@@ -139,7 +158,22 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
             rover,
             env,
             curvature_threshold: lit(DEFAULT_CURVATURE_THRESHOLD),
+            motor_torque: T::zero(),
         })
+    }
+
+    /// Sets the motor's input torque `τ_m` on the hinge (N·m): `+τ_m e2` on the pendulum,
+    /// `−τ_m e2` on the sphere (module documentation). It stays until set again; 0 (the
+    /// default) is the passive rover. The caller (a controller) applies any limits.
+    #[inline]
+    pub fn set_motor_torque(&mut self, tau_m: T) {
+        self.motor_torque = tau_m;
+    }
+
+    /// The motor's input torque `τ_m` (N·m).
+    #[inline]
+    pub fn motor_torque(&self) -> T {
+        self.motor_torque
     }
 
     /// Replaces the threshold of the "surface too curved" check (see
@@ -276,7 +310,12 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         let f_w = self.env.drag_force(&r_s_dot);
         let force = f_w - r_s_dot * p.b_r;
         let tau_ext_w = n_s.cross(&(c_si * force)) * r - n_s * (p.b_s * n_s.dot(&omega));
-        let tau_ext = Vector4::new(tau_ext_w.x, tau_ext_w.y, tau_ext_w.z, -p.b_p * theta_dot);
+        let tau_ext = Vector4::new(
+            tau_ext_w.x,
+            tau_ext_w.y,
+            tau_ext_w.z,
+            self.motor_torque - p.b_p * theta_dot,
+        );
 
         let omega_hat_dot =
             cholesky_solve4(&m_hat, &(tau_ext - tau_non)).ok_or(DynamicsError::MassMatrix {

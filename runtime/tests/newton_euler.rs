@@ -7,7 +7,8 @@
 //! the accelerations `r̈_s`, `ω̇_s` (F_s) and `ω̇_p` (F_p): 17 unknowns, 17 equations
 //! (2 × 6 balance equations, 3 no-slip and 2 hinge constraints at acceleration level), solved
 //! by dense LU. Attitudes come from nalgebra's `UnitQuaternion` / `Rotation3` (`C = Rᵀ`), not
-//! from the runtime, and neither `Π` nor `M̂` appears.
+//! from the runtime, and neither `Π` nor `M̂` appears. The hinge motor's torque `τ_m` enters
+//! as `+τ_m e2` on the pendulum and `−τ_m e2` on the sphere, beside the generator's pair.
 
 mod common;
 
@@ -27,16 +28,18 @@ fn newton_euler<S: Surface<f64>>(
     surface: &S,
     rover: &Rover<f64>,
     env: &Environment<f64>,
+    tau_m: f64,
     y: &SVector<f64, STATE_LEN>,
 ) -> Vector4<f64> {
-    newton_euler_full(surface, rover, env, y).2
+    newton_euler_full(surface, rover, env, tau_m, y).2
 }
 
-/// `(ṙ_s, ṙ_w, (ω̇_s, θ̈))` by Newton–Euler.
+/// `(ṙ_s, ṙ_w, (ω̇_s, θ̈))` by Newton–Euler, with the motor torque `tau_m` on the hinge.
 fn newton_euler_full<S: Surface<f64>>(
     surface: &S,
     rover: &Rover<f64>,
     env: &Environment<f64>,
+    tau_m: f64,
     y: &SVector<f64, STATE_LEN>,
 ) -> (Vector3<f64>, Vector3<f64>, Vector4<f64>) {
     let p = rover.params();
@@ -72,15 +75,16 @@ fn newton_euler_full<S: Surface<f64>>(
         .expect("1 + r Dn invertible");
     let n_dot = dn * r_w_dot;
 
-    // External actions: damping and drag on the centre, spin damping, generator torque.
+    // External actions: damping and drag on the centre, spin damping, generator and motor
+    // torques (an action–reaction pair about the hinge axis).
     let v_rel = env.wind - r_s_dot;
     let f_ext = v_rel
         * (0.5 * env.air_density * env.frontal_area * env.drag_coefficient * v_rel.norm())
         - r_s_dot * p.b_r;
     let n_s = c_si * n;
     let tau_spin = -n_s * (p.b_s * n_s.dot(&w));
-    let tau_gen_s = e2 * (p.b_p * th_d); // on the sphere
-    let tau_gen_p = -e2 * (p.b_p * th_d); // on the pendulum
+    let tau_gen_s = e2 * (p.b_p * th_d - tau_m); // on the sphere
+    let tau_gen_p = e2 * (tau_m - p.b_p * th_d); // on the pendulum
 
     // Unknowns: r̈_s 0..3, ω̇_s 3..6, ω̇_p 6..9, F 9..12, R 12..15, τ_h (p1, p3) 15..17.
     let mut a = DMatrix::<f64>::zeros(17, 17);
@@ -218,7 +222,7 @@ fn compare<S: Surface<f64> + Copy>(
                 Err(e) => panic!("{e}"),
             }
             let reduced = State(dydt).omega_hat();
-            let reference = newton_euler(&surface, &rover, &env, &yv);
+            let reference = newton_euler(&surface, &rover, &env, 0.0, &yv);
             let rel = (reduced - reference).norm() / reference.norm();
             assert!(
                 rel < 1e-10,
@@ -251,6 +255,79 @@ fn reduced_equations_match_newton_euler_on_wavefield() {
         (-6.0, 6.0),
         0x0fed_cba9_8765_4321,
     );
+}
+
+/// The hinge motor: at 120 random states per surface (240 in all), each with its own
+/// non-zero torque `τ_m` in ±60 N·m (two thirds of the pendulum's largest gravity torque
+/// `g ‖c_p‖ ≈ 93 N·m`), the reduced `ω̂̇` equals Newton–Euler's to 1e-12 relative, and the
+/// torque's own effect (the difference from the same state without it) to 1e-10 of itself.
+#[test]
+fn motor_torque_matches_newton_euler() {
+    fn check<S: Surface<f64> + Copy>(
+        surface: S,
+        height: fn(f64, f64) -> f64,
+        xr: (f64, f64),
+        yr: (f64, f64),
+        seed: u64,
+    ) -> usize {
+        let mut rng = Rng(seed);
+        let rover = common::paper_rover();
+        let env = common::environment(true);
+        let passive = Dynamics::new(surface, rover, env).unwrap();
+        let (mut worst, mut worst_effect): (f64, f64) = (0.0, 0.0);
+        let mut checked = 0;
+        while checked < 120 {
+            let (x, y) = (rng.uniform(xr.0, xr.1), rng.uniform(yr.0, yr.1));
+            let yv = random_state(&mut rng, &surface, x, y, height(x, y), rover.params().r);
+            let mut tau_m = rng.uniform(-60.0, 60.0);
+            if tau_m.abs() < 0.5 {
+                tau_m = 0.5_f64.copysign(tau_m);
+            }
+            let mut driven = passive;
+            driven.set_motor_torque(tau_m);
+            assert_eq!(driven.motor_torque(), tau_m);
+            let (mut d1, mut d0) = (SVector::zeros(), SVector::zeros());
+            match driven.rhs(&yv, &mut d1) {
+                Ok(()) => {}
+                Err(tumbleweed_runtime::DynamicsError::TooCurved { .. }) => continue,
+                Err(e) => panic!("{e}"),
+            }
+            passive.rhs(&yv, &mut d0).unwrap();
+            let reduced = State(d1).omega_hat();
+            let reference = newton_euler(&surface, &rover, &env, tau_m, &yv);
+            let rel = (reduced - reference).norm() / reference.norm();
+            assert!(
+                rel <= 1e-12,
+                "τ_m {tau_m} at ({x}, {y}): reduced {reduced} vs Newton–Euler {reference}, rel {rel:e}"
+            );
+            let effect = reduced - State(d0).omega_hat();
+            let effect_ref = reference - newton_euler(&surface, &rover, &env, 0.0, &yv);
+            let rel_effect = (effect - effect_ref).norm() / effect_ref.norm();
+            assert!(
+                rel_effect <= 1e-10,
+                "τ_m {tau_m} at ({x}, {y}): effect {effect} vs {effect_ref}, rel {rel_effect:e}"
+            );
+            worst = worst.max(rel);
+            worst_effect = worst_effect.max(rel_effect);
+            checked += 1;
+        }
+        println!("worst relative difference {worst:e}, of the torque's effect {worst_effect:e}");
+        checked
+    }
+    let n = check(
+        Crater,
+        Crater::height,
+        (-50.0, 50.0),
+        (-50.0, 50.0),
+        0x6d6f_746f_7231,
+    ) + check(
+        WaveField,
+        WaveField::height,
+        (-5.0, 120.0),
+        (-6.0, 6.0),
+        0x6d6f_746f_7232,
+    );
+    assert!(n >= 200);
 }
 
 /// The hand-typed gradients and Hessians of the test surfaces equal central differences.
@@ -298,7 +375,7 @@ fn newton_euler_rhs<S: Surface<f64>>(
     env: &Environment<f64>,
     y: &SVector<f64, STATE_LEN>,
 ) -> SVector<f64, STATE_LEN> {
-    let (r_s_dot, r_w_dot, acc) = newton_euler_full(surface, rover, env, y);
+    let (r_s_dot, r_w_dot, acc) = newton_euler_full(surface, rover, env, 0.0, y);
     let s = State(*y);
     let q = s.q_si();
     let w = s.omega_s();
