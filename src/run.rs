@@ -7,6 +7,7 @@
 //! the steps), so their error, `O(h⁴)` in that grid, stays well below the integrator's, and
 //! `E(t) + dissipated − wind work` checks the exact energy balance.
 
+use crate::output::summary::{Finish as Reason, RunMetrics};
 use crate::output::Sample;
 use crate::scenario::{Method, Resolved};
 use std::time::Instant;
@@ -54,13 +55,8 @@ pub struct RunResult {
     pub ending: Ending,
     /// The time and state where the run ended (the end, the event, or the last good step).
     pub final_state: Option<(f64, State<f64>)>,
-    pub stats: StepStats,
-    pub residuals: Residuals<f64>,
-    /// Largest `|E(t) + dissipated(t) − wind work(t) − E(0)|` over the samples (J).
-    pub energy_balance_residual: f64,
-    /// The energy at t = 0 (J).
-    pub initial_energy: f64,
-    pub wall_time_s: f64,
+    /// Every summary figure of the run.
+    pub metrics: RunMetrics,
 }
 
 /// Reports progress as the run goes (`t` from 0 to the duration).
@@ -88,15 +84,86 @@ pub fn run<S: Surface<f64>>(
     };
     progress.finish();
     let (ending, final_state, stats, residuals) = outcome;
+    let wall_time_s = started.elapsed().as_secs_f64();
+    let metrics = sample_metrics(
+        &ledger,
+        &ending,
+        final_state.as_ref(),
+        stats,
+        residuals,
+        wall_time_s,
+    );
     RunResult {
         samples: ledger.samples,
         ending,
         final_state,
-        stats,
-        residuals,
+        metrics,
+    }
+}
+
+/// The summary figures from the samples.
+fn sample_metrics(
+    ledger: &Ledger,
+    ending: &Ending,
+    final_state: Option<&(f64, State<f64>)>,
+    stats: StepStats,
+    residuals: Residuals<f64>,
+    wall_time_s: f64,
+) -> RunMetrics {
+    let samples = &ledger.samples;
+    let fold = |f: fn(&Sample) -> f64, pick: fn(f64, f64) -> f64, start: f64| {
+        samples.iter().map(f).fold(start, pick)
+    };
+    let distance: f64 = samples
+        .windows(2)
+        .map(|w| {
+            let d: Vec<f64> = (0..3).map(|i| w[1].r_s[i] - w[0].r_s[i]).collect();
+            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+        })
+        .sum();
+    let (finish, time_to_rest, error) = match ending {
+        Ending::ReachedEnd => (Reason::ReachedEnd, None, None),
+        Ending::AtRest { t } => (Reason::AtRest, Some(*t), None),
+        Ending::LeftRegion { .. } => (Reason::LeftRegion, None, None),
+        Ending::Failed { message, .. } => (Reason::Failed, None, Some(message.clone())),
+    };
+    let nan = f64::NAN;
+    let last = samples.last();
+    let (t_end, r_s) = final_state.map_or((nan, [nan; 3]), |(t, s)| {
+        let r = s.r_s();
+        (*t, [r.x, r.y, r.z])
+    });
+    let e0 = ledger.e0;
+    RunMetrics {
+        finish,
+        t_end,
+        distance,
+        final_x: r_s[0],
+        final_y: r_s[1],
+        final_z: r_s[2],
+        time_to_rest,
+        max_abs_roll_deg: fold(|s| s.euler_deg[1].abs(), f64::max, 0.0),
+        swing_min_deg: fold(|s| s.swing_deg, f64::min, f64::INFINITY),
+        swing_max_deg: fold(|s| s.swing_deg, f64::max, f64::NEG_INFINITY),
+        max_speed: fold(|s| s.speed, f64::max, 0.0),
+        harvested_energy: last.map_or(nan, |l| l.harvested),
+        dissipated_energy: last.map_or(nan, |l| l.dissipated),
+        wind_work: last.map_or(nan, |l| l.wind_work),
+        initial_energy: e0,
+        final_energy: last.map_or(nan, |l| l.energy),
+        min_normal_force: fold(|s| s.normal_force, f64::min, f64::INFINITY),
+        max_mu_req: fold(|s| s.mu_req, f64::max, 0.0),
         energy_balance_residual: ledger.balance_residual,
-        initial_energy: ledger.e0,
-        wall_time_s: started.elapsed().as_secs_f64(),
+        energy_balance_relative: ledger.balance_residual / e0.abs().max(f64::MIN_POSITIVE),
+        max_quaternion_residual: residuals.quaternion,
+        max_surface_residual: residuals.surface,
+        max_offset_residual: residuals.offset,
+        steps_accepted: stats.accepted as u64,
+        steps_rejected: stats.rejected as u64,
+        evaluations: stats.evaluations as u64,
+        projections: stats.projections as u64,
+        wall_time_s,
+        error,
     }
 }
 

@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use tumbleweed::output::summary::{Finish, Summary};
 
 /// A fresh directory under the system's temp dir, removed when dropped.
 struct TempDir(PathBuf);
@@ -82,9 +83,10 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (header, rows)
 }
 
-fn read_summary(dir: &Path) -> serde_json::Value {
+/// `summary.json`, read into the program's own type (so every field is there and typed).
+fn read_summary(dir: &Path) -> Summary {
     let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    serde_json::from_str(&text).unwrap()
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("summary.json: {e}\n{text}"))
 }
 
 fn column(header: &[String], name: &str) -> usize {
@@ -117,29 +119,22 @@ fn check_outputs(
     assert_eq!(rows[0][t], 0.0);
     assert!((rows.last().unwrap()[t] - duration).abs() < 1e-9);
     let summary = read_summary(dir);
-    for key in [
-        "scenario",
-        "parameters",
-        "final_state",
-        "distance",
-        "time_to_rest",
-        "max_abs_roll_deg",
-        "swing_range_deg",
-        "harvested_energy",
-        "min_normal_force",
-        "max_mu_req",
-        "max_constraint_residuals",
-        "energy_balance_residual",
-        "steps",
-        "wall_time_s",
-        "error",
+    let m = &summary.metrics;
+    assert!(m.error.is_none(), "{m:?}");
+    assert_eq!(summary.samples, Some(rows.len() as u64));
+    assert_eq!(summary.final_state.map(|f| f.t), Some(m.t_end));
+    for (name, v) in [
+        ("distance", m.distance),
+        ("max_abs_roll_deg", m.max_abs_roll_deg),
+        ("swing_min_deg", m.swing_min_deg),
+        ("swing_max_deg", m.swing_max_deg),
+        ("harvested_energy", m.harvested_energy),
+        ("min_normal_force", m.min_normal_force),
+        ("energy_balance_residual", m.energy_balance_residual),
+        ("wall_time_s", m.wall_time_s),
     ] {
-        assert!(
-            summary.get(key).is_some(),
-            "summary.json has `{key}`: {summary:#}"
-        );
+        assert!(v.is_finite(), "summary.json's {name} is a number: {m:?}");
     }
-    assert!(summary["error"].is_null());
     if plots {
         for name in [
             "trajectory_3d",
@@ -193,11 +188,9 @@ fn every_builtin_scenario_runs_shortened_and_writes_complete_outputs() {
         let out = tumbleweed(&args);
         assert_exit(&out, 0);
         let summary = read_summary(&dir);
-        let sample = summary["parameters"]["integrator"]["sample"]
-            .as_f64()
-            .unwrap();
+        let sample = summary.parameters.integrator.sample;
         check_outputs(&dir, 2.0, sample, plots);
-        assert_eq!(summary["scenario"], name);
+        assert_eq!(summary.scenario, name);
     }
 }
 
@@ -276,12 +269,12 @@ sample = 0.1
     assert_exit(&out, 0);
     check_outputs(&dir, 1.5, 0.25, false);
     let summary = read_summary(&dir);
-    assert_eq!(summary["scenario"], "my-hill");
-    let p = &summary["parameters"];
-    assert_eq!(p["components"]["m_pa"], 8.0, "{p:#}");
-    assert_eq!(p["environment"]["wind"], serde_json::json!([0.0, 3.0, 0.0]));
-    assert_eq!(p["integrator"]["rtol"], 1e-8);
-    assert_eq!(p["duration"], 1.5);
+    assert_eq!(summary.scenario, "my-hill");
+    let p = &summary.parameters;
+    assert_eq!(p.components.m_pa, 8.0, "{p:?}");
+    assert_eq!(p.environment.wind, [0.0, 3.0, 0.0]);
+    assert_eq!(p.integrator.rtol, 1e-8);
+    assert_eq!(p.duration, 1.5);
 }
 
 #[test]
@@ -336,11 +329,9 @@ fn interpreted_surf_terrain_runs() {
         "rolls down the ramp towards +x"
     );
     let summary = read_summary(&dir);
-    assert_eq!(summary["parameters"]["surface"]["params"]["drop"], 3.0);
-    assert_eq!(
-        summary["parameters"]["surface"]["evaluation"],
-        "interpreted"
-    );
+    let surface = &summary.parameters.surface;
+    assert_eq!(surface.params.0, vec![("drop".to_owned(), 3.0)]);
+    assert_eq!(surface.evaluation, "interpreted");
 }
 
 #[test]
@@ -555,10 +546,8 @@ fn a_run_that_fails_keeps_what_it_sampled_and_says_why() {
     let (_, rows) = read_csv(&dir.join("trajectory.csv"));
     assert!(!rows.is_empty(), "the samples before the failure are kept");
     let summary = read_summary(&dir);
-    assert!(
-        summary["error"].as_str().unwrap().contains("curved"),
-        "{summary:#}"
-    );
+    let error = summary.metrics.error.unwrap_or_default();
+    assert!(error.contains("curved"), "{error}");
 }
 
 #[test]
@@ -659,11 +648,11 @@ fn lost_contact_stops_both_integrators_at_the_same_time() {
         let err = stderr(&out);
         assert!(err.contains("lost contact"), "{method}: {err}");
         let summary = read_summary(&dir);
-        assert_eq!(summary["finish"], "failed");
+        assert_eq!(summary.metrics.finish, Finish::Failed);
         let (header, rows) = read_csv(&dir.join("trajectory.csv"));
         let t = rows.last().unwrap()[column(&header, "t")];
         assert!(t > 6.0 && t < 7.0, "{method}: sampled up to {t}");
-        let message = summary["error"].as_str().unwrap();
+        let message = summary.metrics.error.as_deref().unwrap();
         let at: f64 = message
             .split("at t = ")
             .nth(1)
@@ -723,8 +712,7 @@ fn sweep_runs_every_combination_and_reports_failures_as_rows() {
         .parse()
         .unwrap();
     assert_eq!(
-        distance,
-        summary["distance"].as_f64().unwrap(),
+        distance, summary.metrics.distance,
         "m_payload = 10, b_p = 2"
     );
 
@@ -822,12 +810,12 @@ fn a_run_that_comes_to_rest_ends_at_the_rest_event() {
     ]);
     assert_exit(&out, 0);
     let summary = read_summary(&dir);
-    assert_eq!(summary["finish"], "at_rest");
-    let t_rest = summary["time_to_rest"].as_f64().unwrap();
+    assert_eq!(summary.metrics.finish, Finish::AtRest);
+    let t_rest = summary.metrics.time_to_rest.unwrap();
     // SPEC §7: still rocking at 60 s; the speed peaks halve about every 10 s.
     assert!(t_rest > 60.0 && t_rest < 100.0, "{t_rest}");
     assert_eq!(
-        summary["final_state"]["t"].as_f64(),
+        summary.final_state.map(|f| f.t),
         Some(t_rest),
         "the final state is the event's"
     );

@@ -3,7 +3,7 @@
 //! model and initial state of a run.
 
 use super::Error;
-use crate::output::summary::SurfaceInfo;
+use crate::output::summary::{Params, SurfaceInfo};
 use crate::scenario::{Origin, Override, Resolved, ScenarioError, Sources};
 use crate::surfaces::{with_builtin_surface, BUILTIN_SURFACES};
 use crate::terrain;
@@ -152,10 +152,12 @@ pub fn prepare<S: Surface<f64> + SurfaceParams + Clone>(
     let info = SurfaceInfo {
         source: scenario.surface.clone(),
         name: surface.surface_name().to_owned(),
-        evaluation,
-        params: (0..surface.param_count())
-            .map(|i| (surface.param_name(i).to_owned(), surface.param_value(i)))
-            .collect(),
+        evaluation: evaluation.to_owned(),
+        params: Params(
+            (0..surface.param_count())
+                .map(|i| (surface.param_name(i).to_owned(), surface.param_value(i)))
+                .collect(),
+        ),
     };
     let r = scenario.rover.params().r;
     let initial = scenario

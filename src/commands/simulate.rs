@@ -3,6 +3,7 @@
 
 use super::{prepare, Error, SimulateArgs};
 use crate::output;
+use crate::output::summary::Summary;
 use crate::run::{self, Ending, Progress};
 use crate::scenario::{self, Resolved};
 use std::io::IsTerminal;
@@ -71,7 +72,13 @@ impl prepare::TerrainJob for &Job<'_> {
 
         let csv = self.out_dir.join("trajectory.csv");
         output::write_atomic(&csv, |w| output::write_csv(w, &result.samples))?;
-        let summary = output::summary::summary(scenario, &info, &result);
+        let summary = Summary::new(
+            scenario,
+            &info,
+            result.metrics.clone(),
+            result.final_state,
+            Some(result.samples.len()),
+        );
         let json = self.out_dir.join("summary.json");
         output::write_atomic(&json, |w| {
             serde_json::to_writer_pretty(&mut *w, &summary)?;
@@ -94,7 +101,7 @@ impl prepare::TerrainJob for &Job<'_> {
             };
             written.extend(crate::plot::write_plots(self.out_dir, &input)?);
         }
-        print_report(&summary, &written, result.wall_time_s);
+        print_report(&summary, &written);
         match result.ending {
             Ending::Failed { t, message } => Err(RunFailed {
                 t,
@@ -127,58 +134,55 @@ pub fn height_at<S: Surface<f64>>(surface: &S, x: f64, y: f64) -> Option<f64> {
 }
 
 /// The lines a person reads after a run (stdout).
-pub(crate) fn print_report(summary: &serde_json::Value, written: &[PathBuf], wall: f64) {
-    let s = summary;
-    println!("scenario        {}", s["scenario"].as_str().unwrap_or("?"));
+pub(crate) fn print_report(summary: &Summary, written: &[PathBuf]) {
+    let m = &summary.metrics;
+    println!("scenario        {}", summary.scenario);
     println!(
         "finished        {} at t = {} s",
-        s["finish"].as_str().unwrap_or("?"),
-        fmt(&s["final_state"]["t"])
+        m.finish.as_str(),
+        fmt(m.t_end)
     );
-    println!(
-        "distance        {:.3} m",
-        s["distance"].as_f64().unwrap_or(f64::NAN)
-    );
-    let rs = &s["final_state"]["r_s"];
+    println!("distance        {:.3} m", m.distance);
     println!(
         "final centre    ({}, {}, {}) m",
-        fmt(&rs[0]),
-        fmt(&rs[1]),
-        fmt(&rs[2])
+        fmt(m.final_x),
+        fmt(m.final_y),
+        fmt(m.final_z)
     );
-    println!("max |roll β|    {} deg", fmt(&s["max_abs_roll_deg"]));
+    println!("max |roll β|    {} deg", fmt(m.max_abs_roll_deg));
     println!(
         "swing range     [{}, {}] deg",
-        fmt(&s["swing_range_deg"][0]),
-        fmt(&s["swing_range_deg"][1])
+        fmt(m.swing_min_deg),
+        fmt(m.swing_max_deg)
     );
-    println!("harvested       {} J", fmt(&s["harvested_energy"]));
+    println!("harvested       {} J", fmt(m.harvested_energy));
     println!(
         "min N / max μ   {} N / {}",
-        fmt(&s["min_normal_force"]),
-        fmt(&s["max_mu_req"])
+        fmt(m.min_normal_force),
+        fmt(m.max_mu_req)
     );
     println!(
         "energy balance  {} J (relative {})",
-        fmt(&s["energy_balance_residual"]["absolute_j"]),
-        fmt(&s["energy_balance_residual"]["relative"])
+        fmt(m.energy_balance_residual),
+        fmt(m.energy_balance_relative)
     );
-    let st = &s["steps"];
     println!(
         "steps           {} accepted, {} rejected, {} evaluations",
-        st["accepted"], st["rejected"], st["evaluations"]
+        m.steps_accepted, m.steps_rejected, m.evaluations
     );
-    println!("wall time       {:.3} s", wall);
+    println!("wall time       {:.3} s", m.wall_time_s);
     for path in written {
         println!("wrote           {}", path.display());
     }
 }
 
-fn fmt(v: &serde_json::Value) -> String {
-    match v.as_f64() {
-        Some(x) if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e6) => format!("{x:.3e}"),
-        Some(x) => format!("{x:.3}"),
-        None => "n/a".into(),
+fn fmt(x: f64) -> String {
+    if !x.is_finite() {
+        "n/a".into()
+    } else if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e6) {
+        format!("{x:.3e}")
+    } else {
+        format!("{x:.3}")
     }
 }
 

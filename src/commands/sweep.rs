@@ -4,6 +4,7 @@
 
 use super::{prepare, Error, SweepArgs};
 use crate::output;
+use crate::output::summary::{Finish, RunMetrics};
 use crate::run::{self, Progress};
 use crate::scenario::{self, Origin, Override, ScenarioError};
 use std::io::IsTerminal;
@@ -11,26 +12,6 @@ use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use tumbleweed_runtime::{Surface, SurfaceParams};
-
-/// The result columns of `sweep.csv`, after one column per varied key; each is the
-/// `summary.json` field of the same name (`final_x` etc. from `final_state.r_s`).
-pub const RESULT_COLUMNS: &[&str] = &[
-    "finish",
-    "distance",
-    "final_x",
-    "final_y",
-    "final_z",
-    "max_abs_roll_deg",
-    "swing_min_deg",
-    "swing_max_deg",
-    "harvested_energy",
-    "min_normal_force",
-    "max_mu_req",
-    "energy_balance_relative",
-    "steps",
-    "wall_time_s",
-    "error",
-];
 
 /// One varied key and its values.
 #[derive(Debug, Clone, PartialEq)]
@@ -144,16 +125,17 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
     let show_progress = !args.quiet && std::io::stderr().is_terminal();
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
-    let rows: Mutex<Vec<Option<Vec<String>>>> = Mutex::new(vec![None; points.len()]);
+    // Per point: the varied values as text and the run's results.
+    type Row = (Vec<String>, RunMetrics);
+    let rows: Mutex<Vec<Option<Row>>> = Mutex::new(vec![None; points.len()]);
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             scope.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(point) = points.get(i) else { break };
-                let row = run_point(args, &overrides_at(point));
-                let mut cells: Vec<String> = point.iter().map(|v| v.to_string()).collect();
-                cells.extend(row);
-                rows.lock().expect("a sweep worker panicked")[i] = Some(cells);
+                let metrics = run_point(args, &overrides_at(point));
+                let cells: Vec<String> = point.iter().map(|v| v.to_string()).collect();
+                rows.lock().expect("a sweep worker panicked")[i] = Some((cells, metrics));
                 let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                 if show_progress {
                     eprint!("\rrun {n} of {}", points.len());
@@ -168,11 +150,16 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         .into_inner()
         .expect("a sweep worker panicked")
         .into_iter()
-        .map(|r| r.expect("every point was run"))
+        .map(|r| {
+            let (mut cells, metrics) = r.expect("every point was run");
+            cells.extend(metrics.cells().iter().map(|c| c.text()));
+            cells
+        })
         .collect();
+    let finish = axes.len();
     let failed = rows
         .iter()
-        .filter(|r| r[axes.len()] == "failed" || r[axes.len()] == "error")
+        .filter(|r| r[finish] == Finish::Failed.as_str() || r[finish] == Finish::Error.as_str())
         .count();
 
     let path = out_dir.join("sweep.csv");
@@ -180,7 +167,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         let header: Vec<&str> = axes
             .iter()
             .map(|a| a.key.as_str())
-            .chain(RESULT_COLUMNS.iter().copied())
+            .chain(RunMetrics::COLUMNS.iter().map(|c| c.name))
             .collect();
         writeln!(w, "{}", header.join(","))?;
         for row in &rows {
@@ -221,15 +208,9 @@ fn csv_cell(cell: &str) -> String {
     }
 }
 
-/// One run of the sweep: its [`RESULT_COLUMNS`]. A failure is a row, not an abort.
-fn run_point(args: &SweepArgs, point: &[Override]) -> Vec<String> {
-    let error_row = |message: String| {
-        let mut row = vec!["error".to_owned()];
-        row.extend(std::iter::repeat_n(String::new(), RESULT_COLUMNS.len() - 2));
-        row.push(message);
-        row
-    };
-    let result = (|| -> Result<serde_json::Value, Error> {
+/// One run of the sweep: its results. A failure is a row, not an abort.
+fn run_point(args: &SweepArgs, point: &[Override]) -> RunMetrics {
+    let result = (|| -> Result<RunMetrics, Error> {
         let overrides = args.scenario.overrides(point)?;
         let loaded = scenario::load(&args.scenario.scenario, &overrides)?;
         let resolved = scenario::resolve(&loaded)?;
@@ -243,32 +224,7 @@ fn run_point(args: &SweepArgs, point: &[Override]) -> Vec<String> {
             },
         )
     })();
-    match result {
-        Ok(s) => {
-            let num = |v: &serde_json::Value| v.as_f64().map_or(String::new(), |x| x.to_string());
-            let r_s = &s["final_state"]["r_s"];
-            vec![
-                s["finish"].as_str().unwrap_or("").to_owned(),
-                num(&s["distance"]),
-                num(&r_s[0]),
-                num(&r_s[1]),
-                num(&r_s[2]),
-                num(&s["max_abs_roll_deg"]),
-                num(&s["swing_range_deg"][0]),
-                num(&s["swing_range_deg"][1]),
-                num(&s["harvested_energy"]),
-                num(&s["min_normal_force"]),
-                num(&s["max_mu_req"]),
-                num(&s["energy_balance_residual"]["relative"]),
-                s["steps"]["accepted"]
-                    .as_u64()
-                    .map_or(String::new(), |n| n.to_string()),
-                num(&s["wall_time_s"]),
-                s["error"].as_str().unwrap_or("").to_owned(),
-            ]
-        }
-        Err(e) => error_row(e.to_string()),
-    }
+    result.unwrap_or_else(|e| RunMetrics::not_run(e.to_string()))
 }
 
 struct SweepJob<'a> {
@@ -277,13 +233,13 @@ struct SweepJob<'a> {
 }
 
 impl prepare::TerrainJob for SweepJob<'_> {
-    type Output = serde_json::Value;
+    type Output = RunMetrics;
 
     fn run<S: Surface<f64> + SurfaceParams + Clone>(
         self,
         surface: S,
         evaluation: &'static str,
-    ) -> Result<serde_json::Value, Error> {
+    ) -> Result<RunMetrics, Error> {
         let prepared = prepare::prepare(surface, evaluation, self.scenario, self.sources, true)?;
         let result = run::run(
             prepared.dynamics,
@@ -291,11 +247,7 @@ impl prepare::TerrainJob for SweepJob<'_> {
             self.scenario,
             &mut Silent,
         );
-        Ok(output::summary::summary(
-            self.scenario,
-            &prepared.info,
-            &result,
-        ))
+        Ok(result.metrics)
     }
 }
 

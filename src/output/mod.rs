@@ -1,6 +1,7 @@
 //! What a run writes: the trajectory (CSV), the summary (JSON) and, through [`crate::plot`],
 //! the figures. Every file is written whole or not at all ([`write_atomic`]).
 
+pub mod row;
 pub mod summary;
 mod trajectory;
 

@@ -1,137 +1,448 @@
-//! `summary.json`: what was run (every parameter actually used) and what came out.
+//! `summary.json`, typed: what was run (every parameter actually used) and what came out.
+//!
+//! [`RunMetrics`] is the flat record of one run's results; it is both the top level of
+//! `summary.json` (flattened into [`Summary`]) and one row of a sweep or study, whose header is
+//! [`RunMetrics::COLUMNS`]. A new result is one new field there.
 
-use crate::output::Sample;
-use crate::run::{Ending, RunResult};
-use crate::scenario::Resolved;
-use serde_json::{json, Value};
+use super::row::{record, Cell, Field, Kind};
+use crate::scenario::{IntegratorSettings, Resolved, StopSettings};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use tumbleweed_runtime::nalgebra::{Matrix3, Vector3};
+use tumbleweed_runtime::State;
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Finish {
+    /// The duration was reached.
+    ReachedEnd,
+    /// The rover came to rest (`stop.at_rest_*`).
+    AtRest,
+    /// The centre left `stop.region`.
+    LeftRegion,
+    /// The integration failed part-way (`error` says why, with time and state).
+    Failed,
+    /// The run could not start (a bad value of a sweep or study point).
+    Error,
+}
+
+impl Finish {
+    /// The name written in `summary.json` and the `finish` column.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Finish::ReachedEnd => "reached_end",
+            Finish::AtRest => "at_rest",
+            Finish::LeftRegion => "left_region",
+            Finish::Failed => "failed",
+            Finish::Error => "error",
+        }
+    }
+}
+
+impl Field for Finish {
+    const KIND: Kind = Kind::Text;
+    fn cell(&self) -> Cell<'_> {
+        Cell::Text(Some(self.as_str()))
+    }
+    fn de<'de, D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Finish::deserialize(d)
+    }
+}
+
+record! {
+    /// The results of one run: the top-level fields of `summary.json` and one row of a sweep
+    /// or study (columns in this order). Every figure comes from the lean metrics computed
+    /// inside the integration (`tumbleweed_runtime::metrics`), never from output samples.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct RunMetrics {
+        /// How the run ended.
+        pub finish: Finish,
+        /// When it ended (s): the duration, the event, or the last good step.
+        pub t_end: f64,
+        /// Path length of the sphere centre, `∫ ‖ṙ_s‖ dt` (m).
+        pub distance: f64,
+        /// Final centre `r_s` (m).
+        pub final_x: f64,
+        pub final_y: f64,
+        pub final_z: f64,
+        /// When the rover came to rest (s), if it did.
+        pub time_to_rest: Option<f64>,
+        /// Largest `|β|`, the 3-1-2 roll angle (deg).
+        pub max_abs_roll_deg: f64,
+        /// Range of the pendulum's swing from its downright vertical (deg, unwrapped).
+        pub swing_min_deg: f64,
+        pub swing_max_deg: f64,
+        /// Largest speed of the centre `‖ṙ_s‖` (m/s).
+        pub max_speed: f64,
+        /// Energy harvested by the generator, `∫ b_p θ̇² dt` (J).
+        pub harvested_energy: f64,
+        /// Energy dissipated by all dampers, generator included (J).
+        pub dissipated_energy: f64,
+        /// Work of the aerodynamic force, `∫ f_w·ṙ_s dt` (J).
+        pub wind_work: f64,
+        /// Mechanical energy `E` at the start and at the end (J).
+        pub initial_energy: f64,
+        pub final_energy: f64,
+        /// Smallest normal force `N` (N).
+        pub min_normal_force: f64,
+        /// Largest friction coefficient rolling without slip needs.
+        pub max_mu_req: f64,
+        /// Largest `|E(t) + dissipated − wind work − E(0)|` (J), and relative to `|E(0)|`.
+        pub energy_balance_residual: f64,
+        pub energy_balance_relative: f64,
+        /// Largest constraint residuals after a step, before projection: quaternion norms,
+        /// `|f(r_w)|`, `‖r_s − r_w − r n‖`.
+        pub max_quaternion_residual: f64,
+        pub max_surface_residual: f64,
+        pub max_offset_residual: f64,
+        /// Integrator work.
+        pub steps_accepted: u64,
+        pub steps_rejected: u64,
+        pub evaluations: u64,
+        pub projections: u64,
+        /// Wall-clock time of the integration (s).
+        pub wall_time_s: f64,
+        /// Why the run failed, if it did.
+        pub error: Option<String>,
+    }
+}
+
+impl RunMetrics {
+    /// The row of a run that could not start: `finish = error`, `message` in `error`, every
+    /// figure absent.
+    pub fn not_run(message: String) -> Self {
+        let nan = f64::NAN;
+        RunMetrics {
+            finish: Finish::Error,
+            t_end: nan,
+            distance: nan,
+            final_x: nan,
+            final_y: nan,
+            final_z: nan,
+            time_to_rest: None,
+            max_abs_roll_deg: nan,
+            swing_min_deg: nan,
+            swing_max_deg: nan,
+            max_speed: nan,
+            harvested_energy: nan,
+            dissipated_energy: nan,
+            wind_work: nan,
+            initial_energy: nan,
+            final_energy: nan,
+            min_normal_force: nan,
+            max_mu_req: nan,
+            energy_balance_residual: nan,
+            energy_balance_relative: nan,
+            max_quaternion_residual: nan,
+            max_surface_residual: nan,
+            max_offset_residual: nan,
+            steps_accepted: 0,
+            steps_rejected: 0,
+            evaluations: 0,
+            projections: 0,
+            wall_time_s: 0.0,
+            error: Some(message),
+        }
+    }
+}
 
 /// The terrain of a run, as the summary reports it.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SurfaceInfo {
     /// The scenario's `surface.source`.
     pub source: String,
     /// The surface's name in its `.surf` file.
     pub name: String,
     /// `compiled` (a built-in, generated code) or `interpreted` (a `.surf` file read now).
-    pub evaluation: &'static str,
-    /// Every parameter's value as used.
-    pub params: Vec<(String, f64)>,
+    pub evaluation: String,
+    /// Every parameter's value as used, in declaration order (a JSON object).
+    pub params: Params,
 }
 
-fn vec3(v: &Vector3<f64>) -> Value {
-    json!([v.x, v.y, v.z])
-}
+/// Named values in order, written as a JSON object.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Params(pub Vec<(String, f64)>);
 
-fn mat3(m: &Matrix3<f64>) -> Value {
-    json!([
-        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
-        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
-        [m[(2, 0)], m[(2, 1)], m[(2, 2)]]
-    ])
-}
-
-/// A finite number, or null (JSON has no NaN or infinity).
-fn num(v: f64) -> Value {
-    if v.is_finite() {
-        json!(v)
-    } else {
-        Value::Null
+impl Serialize for Params {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (k, v)))
     }
 }
 
-/// The summary of a run.
-pub fn summary(scenario: &Resolved, surface: &SurfaceInfo, result: &RunResult) -> Value {
-    let c = &scenario.components;
-    let p = scenario.rover.params();
-    let env = &scenario.environment;
-    let init = &scenario.initial;
-    let samples = &result.samples;
-    let fold = |f: fn(&Sample) -> f64, pick: fn(f64, f64) -> f64, start: f64| {
-        samples.iter().map(f).fold(start, pick)
-    };
-    let distance: f64 = samples
-        .windows(2)
-        .map(|w| {
-            let d: Vec<f64> = (0..3).map(|i| w[1].r_s[i] - w[0].r_s[i]).collect();
-            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
-        })
-        .sum();
-    let (finish, time_to_rest, error) = match &result.ending {
-        Ending::ReachedEnd => ("reached_end", Value::Null, Value::Null),
-        Ending::AtRest { t } => ("at_rest", json!(t), Value::Null),
-        Ending::LeftRegion { .. } => ("left_region", Value::Null, Value::Null),
-        Ending::Failed { message, .. } => ("failed", Value::Null, json!(message)),
-    };
-    let last = samples.last();
-    let final_state = result.final_state.map(|(t, s)| {
-        json!({
-            "t": t,
-            "r_s": vec3(&s.r_s()), "r_w": vec3(&s.r_w()),
-            "q_si": [s.q_si()[0], s.q_si()[1], s.q_si()[2], s.q_si()[3]],
-            "q_ps": [s.q_ps()[0], s.q_ps()[1]],
-            "omega_s": vec3(&s.omega_s()), "theta_dot": s.theta_dot(),
-        })
-    });
-    let params: serde_json::Map<String, Value> = surface
-        .params
-        .iter()
-        .map(|(k, v)| (k.clone(), json!(v)))
-        .collect();
-    let e0 = result.initial_energy;
-    json!({
-        "scenario": scenario.name,
-        "parameters": {
-            "surface": {
-                "source": surface.source, "name": surface.name,
-                "evaluation": surface.evaluation, "params": params,
+impl<'de> Deserialize<'de> for Params {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = Params;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an object of numbers")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut m: A) -> Result<Params, A::Error> {
+                let mut v = Vec::new();
+                while let Some(entry) = m.next_entry::<String, f64>()? {
+                    v.push(entry);
+                }
+                Ok(Params(v))
+            }
+        }
+        d.deserialize_map(Visit)
+    }
+}
+
+/// The component table (SPEC section 6) as used.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ComponentValues {
+    pub m_is: f64,
+    pub m_cr: f64,
+    pub m_sa: f64,
+    pub m_pr: f64,
+    pub m_pa: f64,
+    pub l_pr: f64,
+    pub l_cr: f64,
+    pub w_pr: f64,
+    pub w_cr: f64,
+    pub w_sa: f64,
+    pub h_p: f64,
+    pub r: f64,
+    pub b_r: f64,
+    pub b_s: f64,
+    pub b_p: f64,
+}
+
+/// The rover's derived parameters as used.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RoverValues {
+    pub r: f64,
+    pub m_s: f64,
+    pub m_p: f64,
+    pub c_p: [f64; 3],
+    pub j_s: [[f64; 3]; 3],
+    pub j_p: [[f64; 3]; 3],
+    pub b_r: f64,
+    pub b_s: f64,
+    pub b_p: f64,
+}
+
+/// The environment as used.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EnvironmentValues {
+    pub g: f64,
+    pub wind: [f64; 3],
+    pub air_density: f64,
+    pub drag_coefficient: f64,
+    pub frontal_area: f64,
+}
+
+/// The initial conditions as given.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct InitialValues {
+    pub contact_xy: [f64; 2],
+    pub q_si: [f64; 4],
+    pub theta: f64,
+    pub omega_s: [f64; 3],
+    pub theta_dot: f64,
+}
+
+/// Every parameter of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Parameters {
+    pub surface: SurfaceInfo,
+    pub duration: f64,
+    pub components: ComponentValues,
+    pub rover: RoverValues,
+    pub environment: EnvironmentValues,
+    pub initial: InitialValues,
+    pub integrator: IntegratorSettings,
+    pub stop: StopSettings,
+}
+
+/// The state where the run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FinalState {
+    pub t: f64,
+    pub r_s: [f64; 3],
+    pub r_w: [f64; 3],
+    pub q_si: [f64; 4],
+    pub q_ps: [f64; 2],
+    pub omega_s: [f64; 3],
+    pub theta_dot: f64,
+}
+
+impl FinalState {
+    pub fn new(t: f64, s: &State<f64>) -> Self {
+        let (q, p) = (s.q_si(), s.q_ps());
+        FinalState {
+            t,
+            r_s: vec3(&s.r_s()),
+            r_w: vec3(&s.r_w()),
+            q_si: [q[0], q[1], q[2], q[3]],
+            q_ps: [p[0], p[1]],
+            omega_s: vec3(&s.omega_s()),
+            theta_dot: s.theta_dot(),
+        }
+    }
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub parameters: Parameters,
+    #[serde(flatten)]
+    pub metrics: RunMetrics,
+    pub final_state: Option<FinalState>,
+    /// Rows written to `trajectory.csv`; `null` for a run without output samples.
+    pub samples: Option<u64>,
+}
+
+fn vec3(v: &Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+fn mat3(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]])
+}
+
+impl Parameters {
+    /// Every parameter `scenario` ran with, on `surface`.
+    pub fn new(scenario: &Resolved, surface: &SurfaceInfo) -> Self {
+        let c = &scenario.components;
+        let p = scenario.rover.params();
+        let env = &scenario.environment;
+        let init = &scenario.initial;
+        Parameters {
+            surface: surface.clone(),
+            duration: scenario.duration,
+            components: ComponentValues {
+                m_is: c.m_is,
+                m_cr: c.m_cr,
+                m_sa: c.m_sa,
+                m_pr: c.m_pr,
+                m_pa: c.m_pa,
+                l_pr: c.l_pr,
+                l_cr: c.l_cr,
+                w_pr: c.w_pr,
+                w_cr: c.w_cr,
+                w_sa: c.w_sa,
+                h_p: c.h_p,
+                r: c.r,
+                b_r: c.b_r,
+                b_s: c.b_s,
+                b_p: c.b_p,
             },
-            "duration": scenario.duration,
-            "components": {
-                "m_is": c.m_is, "m_cr": c.m_cr, "m_sa": c.m_sa, "m_pr": c.m_pr, "m_pa": c.m_pa,
-                "l_pr": c.l_pr, "l_cr": c.l_cr, "w_pr": c.w_pr, "w_cr": c.w_cr, "w_sa": c.w_sa,
-                "h_p": c.h_p, "r": c.r, "b_r": c.b_r, "b_s": c.b_s, "b_p": c.b_p,
+            rover: RoverValues {
+                r: p.r,
+                m_s: p.m_s,
+                m_p: p.m_p,
+                c_p: vec3(&p.c_p),
+                j_s: mat3(&p.j_s),
+                j_p: mat3(&p.j_p),
+                b_r: p.b_r,
+                b_s: p.b_s,
+                b_p: p.b_p,
             },
-            "rover": {
-                "r": p.r, "m_s": p.m_s, "m_p": p.m_p, "c_p": vec3(&p.c_p),
-                "j_s": mat3(&p.j_s), "j_p": mat3(&p.j_p),
-                "b_r": p.b_r, "b_s": p.b_s, "b_p": p.b_p,
+            environment: EnvironmentValues {
+                g: env.g,
+                wind: vec3(&env.wind),
+                air_density: env.air_density,
+                drag_coefficient: env.drag_coefficient,
+                frontal_area: env.frontal_area,
             },
-            "environment": {
-                "g": env.g, "wind": vec3(&env.wind), "air_density": env.air_density,
-                "drag_coefficient": env.drag_coefficient, "frontal_area": env.frontal_area,
+            initial: InitialValues {
+                contact_xy: [init.x, init.y],
+                q_si: [init.q_si[0], init.q_si[1], init.q_si[2], init.q_si[3]],
+                theta: scenario.theta,
+                omega_s: vec3(&init.omega_s),
+                theta_dot: init.theta_dot,
             },
-            "initial": {
-                "contact_xy": [init.x, init.y], "q_si": [init.q_si[0], init.q_si[1], init.q_si[2], init.q_si[3]],
-                "theta": scenario.theta, "omega_s": vec3(&init.omega_s), "theta_dot": init.theta_dot,
-            },
-            "integrator": scenario.integrator,
-            "stop": scenario.stop,
-        },
-        "finish": finish,
-        "error": error,
-        "final_state": final_state,
-        "samples": samples.len(),
-        "distance": distance,
-        "time_to_rest": time_to_rest,
-        "max_abs_roll_deg": num(fold(|s| s.euler_deg[1].abs(), f64::max, 0.0)),
-        "swing_range_deg": [num(fold(|s| s.swing_deg, f64::min, f64::INFINITY)), num(fold(|s| s.swing_deg, f64::max, f64::NEG_INFINITY))],
-        "harvested_energy": last.map(|l| l.harvested),
-        "dissipated_energy": last.map(|l| l.dissipated),
-        "wind_work": last.map(|l| l.wind_work),
-        "initial_energy": num(e0),
-        "min_normal_force": num(fold(|s| s.normal_force, f64::min, f64::INFINITY)),
-        "max_mu_req": num(fold(|s| s.mu_req, f64::max, 0.0)),
-        "max_constraint_residuals": {
-            "quaternion_norm": result.residuals.quaternion,
-            "surface_f": result.residuals.surface,
-            "centre_offset": result.residuals.offset,
-        },
-        "energy_balance_residual": {
-            "absolute_j": num(result.energy_balance_residual),
-            "relative": num(result.energy_balance_residual / e0.abs().max(f64::MIN_POSITIVE)),
-        },
-        "steps": result.stats,
-        "wall_time_s": result.wall_time_s,
-    })
+            integrator: scenario.integrator,
+            stop: scenario.stop,
+        }
+    }
+}
+
+impl Summary {
+    /// The summary of a run of `scenario` on `surface` that produced `metrics` and ended in
+    /// `final_state`, having written `samples` output rows (if it wrote any).
+    pub fn new(
+        scenario: &Resolved,
+        surface: &SurfaceInfo,
+        metrics: RunMetrics,
+        final_state: Option<(f64, State<f64>)>,
+        samples: Option<usize>,
+    ) -> Self {
+        Summary {
+            scenario: scenario.name.clone(),
+            parameters: Parameters::new(scenario, surface),
+            metrics,
+            final_state: final_state.map(|(t, s)| FinalState::new(t, &s)),
+            samples: samples.map(|n| n as u64),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn metrics() -> RunMetrics {
+        RunMetrics {
+            finish: Finish::AtRest,
+            time_to_rest: Some(3.5),
+            distance: 12.25,
+            max_mu_req: f64::INFINITY,
+            steps_accepted: 42,
+            error: None,
+            ..RunMetrics::not_run("x".into())
+        }
+    }
+
+    #[test]
+    fn columns_come_from_the_fields_and_match_the_json_keys() {
+        let m = metrics();
+        assert_eq!(RunMetrics::COLUMNS.len(), m.cells().len());
+        let json = serde_json::to_value(&m).unwrap();
+        let keys: Vec<&str> = json
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(|k| k.as_str())
+            .collect();
+        let names: Vec<&str> = RunMetrics::COLUMNS.iter().map(|c| c.name).collect();
+        assert_eq!(keys, names);
+        assert_eq!(names[0], "finish");
+        assert_eq!(RunMetrics::COLUMNS[0].kind, Kind::Text);
+    }
+
+    #[test]
+    fn non_finite_numbers_are_null_and_read_back_as_missing() {
+        let m = metrics();
+        let text = serde_json::to_string(&m).unwrap();
+        assert!(text.contains("\"max_mu_req\":null"), "{text}");
+        assert!(text.contains("\"distance\":12.25"), "{text}");
+        assert!(text.contains("\"finish\":\"at_rest\""), "{text}");
+        let back: RunMetrics = serde_json::from_str(&text).unwrap();
+        assert!(back.max_mu_req.is_nan() && back.final_x.is_nan());
+        assert_eq!(back.time_to_rest, Some(3.5));
+        assert_eq!(back.steps_accepted, 42);
+        let cells = m.cells();
+        let at = |name: &str| {
+            RunMetrics::COLUMNS
+                .iter()
+                .position(|c| c.name == name)
+                .unwrap()
+        };
+        assert_eq!(cells[at("max_mu_req")], Cell::Float(None));
+        assert_eq!(cells[at("max_mu_req")].text(), "");
+        assert_eq!(cells[at("distance")].text(), "12.25");
+        assert_eq!(cells[at("finish")].text(), "at_rest");
+    }
+
+    #[test]
+    fn params_keep_their_order() {
+        let p = Params(vec![("z".into(), 1.0), ("a".into(), 2.0)]);
+        let text = serde_json::to_string(&p).unwrap();
+        assert_eq!(text, r#"{"z":1.0,"a":2.0}"#);
+        assert_eq!(serde_json::from_str::<Params>(&text).unwrap(), p);
+    }
 }

@@ -7,7 +7,7 @@ use tumbleweed_runtime::nalgebra::{Matrix3, Vector2, Vector3, Vector4};
 use tumbleweed_runtime::{Components, Environment, InitialState, Rover};
 
 /// The integration method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
     /// Adaptive Dormand–Prince 5(4), as ode45.
@@ -17,7 +17,7 @@ pub enum Method {
 }
 
 /// `[integrator]` with defaults.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IntegratorSettings {
     pub method: Method,
     pub rtol: f64,
@@ -30,7 +30,7 @@ pub struct IntegratorSettings {
 }
 
 /// `[stop]` with defaults.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct StopSettings {
     /// The rover is at rest once its speed stays below this (m/s)…
     pub at_rest_speed: f64,
