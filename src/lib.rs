@@ -5,5 +5,6 @@ pub mod output;
 pub mod plot;
 pub mod run;
 pub mod scenario;
+pub mod study;
 pub mod surfaces;
 pub mod terrain;

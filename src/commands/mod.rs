@@ -2,6 +2,7 @@
 
 mod prepare;
 mod simulate;
+mod study;
 mod surface;
 mod sweep;
 
@@ -25,6 +26,10 @@ pub enum Command {
     /// Run a scenario over a grid of values of some of its keys (a design sweep) and write
     /// one row of results per run.
     Sweep(SweepArgs),
+    /// Design studies: a scenario over a grid, Latin hypercube, Sobol or random design of
+    /// any of its keys, with Parquet/CSV results, resume, shards and Slurm, and a report.
+    #[command(subcommand)]
+    Study(study::StudyCommand),
     /// List the built-in scenarios.
     Scenarios,
     /// Check, evaluate or compile a terrain (`.surf`) file.
@@ -113,6 +118,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Simulate(args) => simulate::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Study(command) => study::run(command),
         Command::Scenarios => {
             for b in crate::scenario::BUILTIN_SCENARIOS {
                 println!("{:<22} {}", b.name, b.summary);

@@ -24,7 +24,17 @@ pub struct RunFailed {
 pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     let overrides = args.scenario.overrides(&[])?;
     let loaded = scenario::load(&args.scenario.scenario, &overrides)?;
-    let resolved = scenario::resolve(&loaded)?;
+    run_loaded(&loaded, args, true)
+}
+
+/// Runs an already loaded scenario with the outputs `args` ask for; `report`: print the
+/// report on stdout (a study keeping a run's outputs does not).
+pub(crate) fn run_loaded(
+    loaded: &scenario::Loaded,
+    args: &SimulateArgs,
+    report: bool,
+) -> Result<(), Error> {
+    let resolved = scenario::resolve(loaded)?;
     let out_dir = args
         .out
         .clone()
@@ -34,6 +44,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         sources: &loaded.sources,
         out_dir: &out_dir,
         args,
+        report,
     };
 
     prepare::on_terrain(&resolved, &loaded.sources, args.quiet, &job)
@@ -44,6 +55,7 @@ struct Job<'a> {
     sources: &'a scenario::Sources,
     out_dir: &'a Path,
     args: &'a SimulateArgs,
+    report: bool,
 }
 
 impl prepare::TerrainJob for &Job<'_> {
@@ -101,7 +113,9 @@ impl prepare::TerrainJob for &Job<'_> {
             };
             written.extend(crate::plot::write_plots(self.out_dir, &input)?);
         }
-        print_report(&summary, &written);
+        if self.report {
+            print_report(&summary, &written);
+        }
         match result.ending {
             Ending::Failed { t, message } => Err(RunFailed {
                 t,

@@ -20,7 +20,7 @@ mod raster;
 mod scene;
 mod series;
 mod side;
-mod style;
+pub(crate) mod style;
 
 use std::path::{Path, PathBuf};
 
@@ -140,7 +140,7 @@ pub(crate) fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKi
     e.to_string()
 }
 
-fn write_figure<F: Figure>(
+pub(crate) fn write_figure<F: Figure>(
     dir: &Path,
     name: &'static str,
     fig: &F,

@@ -192,6 +192,11 @@ impl Template {
         &self.file
     }
 
+    /// The scenario's content, without where it was read from.
+    pub fn table(&self) -> &toml::Table {
+        &self.table
+    }
+
     /// The scenario with `overrides` applied in order.
     pub fn apply(&self, overrides: &[Override]) -> Result<(ScenarioFile, Sources), ScenarioError> {
         let mut table = self.table.clone();

@@ -88,6 +88,11 @@ impl Base {
         })
     }
 
+    /// The scenario's content as read, without where it was read from (for a study's hash).
+    pub fn table(&self) -> &toml::Table {
+        self.template.table()
+    }
+
     /// The file it was read from (`<built-in crater>` for a built-in).
     pub fn file(&self) -> &str {
         self.template.file()

@@ -1,0 +1,356 @@
+//! Running a study's runs in parallel (rayon), streaming finished rows to chunks on disk,
+//! reporting progress, and stopping cleanly on Ctrl-C / SIGTERM with every finished run
+//! written.
+
+use super::store::{self, Store};
+use super::{Keep, Study};
+use crate::output::row::Kind;
+use crate::output::summary::{Finish, RunMetrics};
+use crate::scenario::Override;
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::io::{IsTerminal, Write};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+/// Runs per chunk file (a chunk is written once all its runs are done).
+pub const CHUNK: u64 = 4096;
+
+/// Set by Ctrl-C / SIGTERM: no new run starts.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// How progress is shown on stderr.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProgressMode {
+    /// Nothing.
+    Quiet,
+    /// A bar redrawn in place (stderr is a terminal).
+    Bar,
+    /// A line every so often (stderr is a file or pipe, e.g. a Slurm log).
+    Lines(Duration),
+}
+
+impl ProgressMode {
+    /// A bar on a terminal, else a line every 10 s (`TUMBLEWEED_PROGRESS_SECS` changes it).
+    pub fn detect(quiet: bool) -> ProgressMode {
+        if quiet {
+            ProgressMode::Quiet
+        } else if std::io::stderr().is_terminal() {
+            ProgressMode::Bar
+        } else {
+            let secs = std::env::var("TUMBLEWEED_PROGRESS_SECS")
+                .ok()
+                .and_then(|s| s.parse::<f64>().ok())
+                .filter(|s| *s > 0.0)
+                .unwrap_or(10.0);
+            ProgressMode::Lines(Duration::from_secs_f64(secs))
+        }
+    }
+}
+
+/// A shard: part `index` of `count` (0-based).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub index: u64,
+    pub count: u64,
+}
+
+impl Shard {
+    /// The runs of this shard: a contiguous block, `[I n / N, (I + 1) n / N)`.
+    pub fn range(self, runs: u64) -> (u64, u64) {
+        let at = |i: u64| ((i as u128 * runs as u128) / self.count as u128) as u64;
+        (at(self.index), at(self.index + 1))
+    }
+}
+
+/// Options of a study run.
+#[derive(Debug, Clone, Copy)]
+pub struct Options {
+    pub jobs: usize,
+    pub shard: Option<Shard>,
+    pub progress: ProgressMode,
+}
+
+/// How a study run went.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Outcome {
+    /// Runs this invocation ran.
+    pub ran: u64,
+    /// Of those, runs that failed or could not start.
+    pub failed: u64,
+    /// Runs of the range already on disk before (resume).
+    pub skipped: u64,
+    /// Stopped by a signal before the range was done.
+    pub stopped: bool,
+}
+
+/// What a run is: its metrics from its overrides.
+pub trait Runner: Sync {
+    fn run(&self, run: u64, overrides: &[Override]) -> RunMetrics;
+    /// Writes the full outputs of a kept run.
+    fn keep(&self, run: u64, overrides: &[Override]) -> Result<(), String>;
+}
+
+/// A row's cells as text, in the study's columns.
+fn row_cells(study: &Study, run: u64, values: &[f64], metrics: &RunMetrics) -> Vec<String> {
+    let cells = metrics.cells();
+    let mut row = Vec::with_capacity(1 + values.len() + study.metrics.len());
+    row.push(run.to_string());
+    row.extend(values.iter().map(|v| v.to_string()));
+    row.extend(study.metrics.iter().map(|&i| cells[i].text()));
+    row
+}
+
+fn kept(study: &Study, run: u64, row: &[String]) -> bool {
+    match &study.keep {
+        None => false,
+        Some(Keep::First(n)) => run < *n,
+        Some(Keep::Where(p)) => {
+            let columns = study.columns();
+            p.eval(|name| {
+                let i = columns
+                    .names
+                    .iter()
+                    .position(|c| c == name)
+                    .expect("checked when parsed");
+                let cell = row[i].as_str();
+                match columns.kinds[i] {
+                    Kind::Text => super::keep::Value::Text((!cell.is_empty()).then_some(cell)),
+                    _ => super::keep::Value::Number(cell.parse().ok()),
+                }
+            })
+        }
+    }
+}
+
+/// Runs the runs of `study` in `options.shard` (all by default) that `store` does not hold
+/// yet.
+pub fn run(
+    study: &Study,
+    store: &Store,
+    options: Options,
+    runner: &dyn Runner,
+) -> Result<Outcome, String> {
+    let runs = study.design.runs();
+    let range = options.shard.map_or((0, runs), |s| s.range(runs));
+    let todo = store::missing(range, &store.chunks()?);
+    let n_todo: u64 = todo.iter().map(|(a, b)| b - a).sum();
+    let skipped = (range.1 - range.0) - n_todo;
+    // Run k of the to-do list is `todo_run(k)`.
+    let starts: Vec<u64> = todo
+        .iter()
+        .scan(0u64, |acc, (a, b)| {
+            let s = *acc;
+            *acc += b - a;
+            Some(s)
+        })
+        .collect();
+    let todo_run = |k: u64| {
+        let i = starts.partition_point(|&s| s <= k) - 1;
+        todo[i].0 + (k - starts[i])
+    };
+
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
+    STOP.store(false, Ordering::SeqCst);
+    let done = AtomicU64::new(0);
+    let failed = AtomicU64::new(0);
+    let finished = AtomicBool::new(false);
+    let (tx, rx) = mpsc::channel::<(u64, Vec<String>)>();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs)
+        .build()
+        .map_err(|e| format!("cannot start {} threads: {e}", options.jobs))?;
+    let started = Instant::now();
+    let mut keep_errors = Vec::new();
+
+    let write_result = std::thread::scope(|scope| {
+        let writer = scope.spawn(|| write_rows(store, &todo, rx));
+        let progress = scope
+            .spawn(|| show_progress(options.progress, n_todo, &done, &failed, &finished, started));
+        let keep_error = std::sync::Mutex::new(Vec::new());
+        pool.install(|| {
+            (0..n_todo).into_par_iter().for_each_with(tx, |tx, k| {
+                if STOP.load(Ordering::Relaxed) {
+                    return;
+                }
+                let run = todo_run(k);
+                let overrides = study.overrides(run);
+                let values = study.design.values(run);
+                let metrics = runner.run(run, &overrides);
+                if matches!(metrics.finish, Finish::Failed | Finish::Error) {
+                    failed.fetch_add(1, Ordering::Relaxed);
+                }
+                let row = row_cells(study, run, &values, &metrics);
+                if kept(study, run, &row) {
+                    if let Err(e) = runner.keep(run, &overrides) {
+                        keep_error
+                            .lock()
+                            .expect("no panics while held")
+                            .push(format!("run {run}: {e}"));
+                    }
+                }
+                // The writer only goes away when every sender has.
+                let _ = tx.send((run, row));
+                done.fetch_add(1, Ordering::Relaxed);
+            });
+        });
+        let written = writer.join().expect("the row writer does not panic");
+        finished.store(true, Ordering::SeqCst);
+        progress
+            .join()
+            .expect("the progress reporter does not panic");
+        keep_errors = keep_error.into_inner().expect("no panics while held");
+        written
+    });
+    write_result?;
+    if !keep_errors.is_empty() {
+        eprintln!(
+            "warning: could not keep the outputs of {} runs: {}",
+            keep_errors.len(),
+            keep_errors.join("; ")
+        );
+    }
+    let ran = done.load(Ordering::SeqCst);
+    Ok(Outcome {
+        ran,
+        failed: failed.load(Ordering::SeqCst),
+        skipped,
+        stopped: ran < n_todo,
+    })
+}
+
+/// Receives finished rows and writes them in chunks: a chunk of aligned runs
+/// `[k CHUNK, (k + 1) CHUNK)` (cut to the to-do ranges) as soon as all its runs are in; at the
+/// end (all done, or stopped), what is left as chunks of consecutive finished runs.
+fn write_rows(
+    store: &Store,
+    todo: &[(u64, u64)],
+    rx: mpsc::Receiver<(u64, Vec<String>)>,
+) -> Result<(), String> {
+    // Pending blocks: (start, rows).
+    let mut pending: BTreeMap<u64, (u64, Vec<Option<Vec<String>>>, usize)> = BTreeMap::new();
+    let mut error = None;
+    for (run, row) in rx {
+        let segment = todo[todo.partition_point(|&(a, _)| a <= run) - 1];
+        let block_start = (run / CHUNK * CHUNK).max(segment.0);
+        let block_end = ((run / CHUNK + 1) * CHUNK).min(segment.1);
+        let entry = pending.entry(block_start).or_insert_with(|| {
+            (
+                block_start,
+                vec![None; (block_end - block_start) as usize],
+                0,
+            )
+        });
+        entry.1[(run - block_start) as usize] = Some(row);
+        entry.2 += 1;
+        if entry.2 == entry.1.len() {
+            let (start, rows, _) = pending.remove(&block_start).expect("just found");
+            let rows: Vec<Vec<String>> = rows.into_iter().map(|r| r.expect("all in")).collect();
+            if let Err(e) = store.write_chunk(start, &rows) {
+                error.get_or_insert(e);
+            }
+        }
+    }
+    for (_, (start, rows, _)) in pending {
+        let mut i = 0;
+        while i < rows.len() {
+            if rows[i].is_none() {
+                i += 1;
+                continue;
+            }
+            let j = (i..rows.len())
+                .find(|&j| rows[j].is_none())
+                .unwrap_or(rows.len());
+            let run_rows: Vec<Vec<String>> = rows[i..j]
+                .iter()
+                .map(|r| r.clone().expect("some"))
+                .collect();
+            if let Err(e) = store.write_chunk(start + i as u64, &run_rows) {
+                error.get_or_insert(e);
+            }
+            i = j;
+        }
+    }
+    error.map_or(Ok(()), Err)
+}
+
+fn show_progress(
+    mode: ProgressMode,
+    total: u64,
+    done: &AtomicU64,
+    failed: &AtomicU64,
+    finished: &AtomicBool,
+    started: Instant,
+) {
+    let line = |done: u64| {
+        let elapsed = started.elapsed().as_secs_f64();
+        let rate = done as f64 / elapsed.max(1e-9);
+        let eta = if done > 0 {
+            (total - done) as f64 / rate
+        } else {
+            f64::NAN
+        };
+        let eta = if eta.is_finite() {
+            format!("{:.0} s", eta)
+        } else {
+            "?".into()
+        };
+        format!(
+            "{done}/{total} runs, {} failed, {rate:.0} runs/s, ETA {eta}",
+            failed.load(Ordering::Relaxed)
+        )
+    };
+    let (tick, bar) = match mode {
+        ProgressMode::Quiet => return,
+        ProgressMode::Bar => (Duration::from_millis(200), true),
+        ProgressMode::Lines(every) => (every, false),
+    };
+    let mut last = Instant::now();
+    let mut stderr = std::io::stderr();
+    while !finished.load(Ordering::SeqCst) {
+        std::thread::sleep(Duration::from_millis(50).min(tick));
+        if last.elapsed() < tick {
+            continue;
+        }
+        last = Instant::now();
+        let d = done.load(Ordering::Relaxed);
+        if bar {
+            let width = 30;
+            let filled = (d as f64 / total.max(1) as f64 * width as f64) as usize;
+            let _ = write!(
+                stderr,
+                "\r[{}{}] {}",
+                "#".repeat(filled),
+                " ".repeat(width - filled.min(width)),
+                line(d)
+            );
+        } else {
+            let _ = writeln!(stderr, "study: {}", line(d));
+        }
+    }
+    let d = done.load(Ordering::Relaxed);
+    if bar {
+        let _ = writeln!(stderr, "\r{}{}", line(d), " ".repeat(20));
+    } else {
+        let _ = writeln!(stderr, "study: {}", line(d));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Shard;
+
+    #[test]
+    fn shards_cover_the_runs_once() {
+        for (runs, count) in [(10u64, 3u64), (4, 4), (3, 5), (1_000_000_000, 7)] {
+            let mut at = 0;
+            for index in 0..count {
+                let (a, b) = Shard { index, count }.range(runs);
+                assert_eq!(a, at);
+                at = b;
+            }
+            assert_eq!(at, runs);
+        }
+    }
+}
