@@ -683,15 +683,19 @@ fn sweep_runs_every_combination_and_reports_failures_as_rows() {
         dir.to_str().unwrap(),
     ]);
     assert_exit(&out, 0);
-    let text = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let text = std::fs::read_to_string(dir.join("results.csv")).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 1 + 6, "a header and one row per combination");
     let header: Vec<&str> = lines[0].split(',').collect();
-    assert_eq!(&header[..3], &["rover.m_payload", "rover.b_p", "finish"]);
+    assert_eq!(
+        &header[..4],
+        &["run", "rover.m_payload", "rover.b_p", "finish"]
+    );
     let rows: Vec<Vec<&str>> = lines[1..].iter().map(|l| l.split(',').collect()).collect();
-    assert_eq!((rows[0][0], rows[0][1]), ("8", "1"));
-    assert_eq!((rows[5][0], rows[5][1]), ("12", "2"));
-    assert!(rows.iter().all(|r| r[2] == "reached_end"), "{text}");
+    assert_eq!((rows[0][1], rows[0][2]), ("8", "1"));
+    assert_eq!((rows[5][1], rows[5][2]), ("12", "2"));
+    assert!(rows.iter().all(|r| r[3] == "reached_end"), "{text}");
+    assert!(dir.join("results.parquet").exists());
     // The run with the paper's payload and damping agrees with `simulate`.
     let single = tmp.path("single");
     let out = tumbleweed(&[
@@ -729,7 +733,7 @@ fn sweep_runs_every_combination_and_reports_failures_as_rows() {
         dir.to_str().unwrap(),
     ]);
     assert_exit(&out, 1);
-    let text = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let text = std::fs::read_to_string(dir.join("results.csv")).unwrap();
     assert_eq!(text.lines().count(), 3);
     assert!(
         text.lines().nth(2).unwrap().contains("rover.radius"),
@@ -752,6 +756,44 @@ fn sweep_runs_every_combination_and_reports_failures_as_rows() {
     let out = tumbleweed(&["sweep", "crater", "--vary", "rover.m_paylod=1,2", "--quiet"]);
     assert_exit(&out, 1);
     assert!(stderr(&out).contains("m_paylod"), "{}", stderr(&out));
+    // A key varied twice is an error naming both options; integer keys take integral values.
+    let out = tumbleweed(&[
+        "sweep",
+        "crater",
+        "--vary",
+        "rover.b_p=1,2",
+        "--vary",
+        "rover.b_p=3",
+        "--quiet",
+    ]);
+    assert_exit(&out, 1);
+    assert!(
+        stderr(&out).contains("--vary rover.b_p=1,2")
+            && stderr(&out).contains("--vary rover.b_p=3"),
+        "{}",
+        stderr(&out)
+    );
+    let out = tumbleweed(&[
+        "sweep",
+        "crater",
+        "--vary",
+        "integrator.max_steps=5,100000",
+        "--duration",
+        "0.5",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    assert!(
+        text.lines().nth(1).unwrap().contains(",failed,"),
+        "5 steps are too few: {text}"
+    );
+    assert!(
+        text.lines().nth(2).unwrap().contains(",reached_end,"),
+        "{text}"
+    );
+    assert_exit(&out, 1);
     assert_exit(&tumbleweed(&["sweep", "crater"]), 2);
 }
 

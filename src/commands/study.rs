@@ -208,6 +208,7 @@ fn run_study(args: &RunArgs) -> Result<(), Error> {
         progress,
         !args.no_report,
     )
+    .map(|_| ())
 }
 
 /// Runs `study` into `out` and, when all its runs are on disk, assembles the results (and
@@ -220,7 +221,7 @@ pub(crate) fn execute(
     resume: bool,
     progress: ProgressMode,
     with_report: bool,
-) -> Result<(), Error> {
+) -> Result<exec::Outcome, Error> {
     let store = Store::open(out, study)?;
     let range = shard.map_or((0, study.design.runs()), |s| s.range(study.design.runs()));
     let on_disk = store.chunks()?;
@@ -284,7 +285,7 @@ pub(crate) fn execute(
             out.join("parts").display(),
             out.display()
         );
-        return Ok(());
+        return Ok(outcome);
     }
     let assembled = store::assemble(out)?;
     println!(
@@ -295,7 +296,7 @@ pub(crate) fn execute(
     if with_report {
         report(out, &[])?;
     }
-    Ok(())
+    Ok(outcome)
 }
 
 /// A run of a study: the scenario with the run's overrides, on its terrain.

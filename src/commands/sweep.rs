@@ -1,17 +1,15 @@
 //! `tumbleweed sweep`: a scenario run over every combination of values of some of its keys
 //! (payload mass, damping, wind, surface parameters, initial speed…), the runs spread over the
-//! machine's cores, one row of results per run in `sweep.csv`.
+//! machine's cores. It is the quick form of a grid study (`tumbleweed study run`), on the same
+//! machinery: `results.parquet` and `results.csv` with a `run` column, one column per varied
+//! key, then the run's results.
 
-use super::{prepare, Error, SweepArgs};
-use crate::output;
-use crate::output::summary::{Finish, RunMetrics};
-use crate::run::{self, Progress};
-use crate::scenario::{self, Origin, Override, ScenarioError};
-use std::io::IsTerminal;
+use super::{study, Error, SweepArgs};
+use crate::scenario::{self, Origin, ScenarioError};
+use crate::study::exec::ProgressMode;
+use crate::study::factor::{Dist, Factor};
+use crate::study::Study;
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
-use tumbleweed_runtime::{Surface, SurfaceParams};
 
 /// One varied key and its values.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,193 +64,73 @@ fn parse_axis(text: &str) -> Result<Axis, ScenarioError> {
     })
 }
 
-/// Every combination of the axes' values (the last axis varying fastest).
-fn grid(axes: &[Axis]) -> Vec<Vec<f64>> {
-    axes.iter().fold(vec![Vec::new()], |points, axis| {
-        points
-            .iter()
-            .flat_map(|p| {
-                axis.values.iter().map(move |&v| {
-                    let mut q = p.clone();
-                    q.push(v);
-                    q
-                })
-            })
-            .collect()
-    })
-}
-
-/// Runs the sweep.
+/// Runs the sweep: a grid study of the axes, on the study machinery.
 pub fn run(args: &SweepArgs) -> Result<(), Error> {
     let axes: Vec<Axis> = args
         .vary
         .iter()
         .map(|v| parse_axis(v))
         .collect::<Result<_, _>>()?;
-    let points = grid(&axes);
-    const MAX_RUNS: usize = 1_000_000;
-    if points.len() > MAX_RUNS {
-        return Err(format!("the sweep has {} runs, more than {MAX_RUNS}", points.len()).into());
+    for (i, a) in axes.iter().enumerate() {
+        if let Some(b) = axes[..i].iter().find(|b| b.key == a.key) {
+            return Err(ScenarioError {
+                origin: Origin::Option(a.option.clone()),
+                key: Some(a.key.clone()),
+                message: format!("varied twice (also by `{}`)", b.option),
+            }
+            .into());
+        }
     }
-    let overrides_at = |point: &[f64]| -> Vec<Override> {
-        axes.iter()
-            .zip(point)
-            .map(|(axis, &v)| Override::number(&axis.key, v, Origin::Option(axis.option.clone())))
-            .collect()
-    };
-    // The first point is checked up front: a bad key or value is a user error before any run.
-    let first = scenario::load(
-        &args.scenario.scenario,
-        &args.scenario.overrides(&overrides_at(&points[0]))?,
+    let base = scenario::read(&args.scenario.scenario)?;
+    let fixed = args.scenario.overrides(&[])?;
+    let name = base.load(&fixed)?.name;
+    let factors = axes
+        .iter()
+        .map(|a| Factor {
+            key: a.key.clone(),
+            dist: Dist::Values(a.values.clone()),
+            line: None,
+        })
+        .collect();
+    let study = Study::grid(
+        format!("{name}-sweep"),
+        "--vary".into(),
+        base,
+        fixed,
+        factors,
     )?;
-    scenario::resolve(&first)?;
     let out_dir = args
         .out
         .clone()
-        .unwrap_or_else(|| Path::new("out").join(format!("{}-sweep", first.name)));
-    std::fs::create_dir_all(&out_dir)
-        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
-
+        .unwrap_or_else(|| Path::new("out").join(&study.name));
+    // The quick form starts afresh: what an earlier sweep wrote here goes.
+    for stale in ["study.json", "results.csv", "results.parquet"] {
+        let _ = std::fs::remove_file(out_dir.join(stale));
+    }
+    let _ = std::fs::remove_dir_all(out_dir.join("parts"));
     let jobs = args
         .jobs
         .map(|n| n.get())
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .min(points.len());
-    let show_progress = !args.quiet && std::io::stderr().is_terminal();
-    let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
-    // Per point: the varied values as text and the run's results.
-    type Row = (Vec<String>, RunMetrics);
-    let rows: Mutex<Vec<Option<Row>>> = Mutex::new(vec![None; points.len()]);
-    std::thread::scope(|scope| {
-        for _ in 0..jobs {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(point) = points.get(i) else { break };
-                let metrics = run_point(args, &overrides_at(point));
-                let cells: Vec<String> = point.iter().map(|v| v.to_string()).collect();
-                rows.lock().expect("a sweep worker panicked")[i] = Some((cells, metrics));
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if show_progress {
-                    eprint!("\rrun {n} of {}", points.len());
-                }
-            });
-        }
-    });
-    if show_progress {
-        eprintln!();
-    }
-    let rows: Vec<Vec<String>> = rows
-        .into_inner()
-        .expect("a sweep worker panicked")
-        .into_iter()
-        .map(|r| {
-            let (mut cells, metrics) = r.expect("every point was run");
-            cells.extend(metrics.cells().iter().map(|c| c.text()));
-            cells
-        })
-        .collect();
-    let finish = axes.len();
-    let failed = rows
-        .iter()
-        .filter(|r| r[finish] == Finish::Failed.as_str() || r[finish] == Finish::Error.as_str())
-        .count();
-
-    let path = out_dir.join("sweep.csv");
-    output::write_atomic(&path, |w| {
-        let header: Vec<&str> = axes
-            .iter()
-            .map(|a| a.key.as_str())
-            .chain(RunMetrics::COLUMNS.iter().map(|c| c.name))
-            .collect();
-        writeln!(w, "{}", header.join(","))?;
-        for row in &rows {
-            writeln!(
-                w,
-                "{}",
-                row.iter()
-                    .map(|c| csv_cell(c))
-                    .collect::<Vec<_>>()
-                    .join(",")
-            )?;
-        }
-        Ok(())
-    })?;
-    println!(
-        "{} runs ({} failed) on {jobs} threads; wrote {}",
-        rows.len(),
-        failed,
-        path.display()
-    );
-    if failed > 0 {
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let outcome = study::execute(
+        &study,
+        &out_dir,
+        jobs,
+        None,
+        false,
+        ProgressMode::detect(args.quiet),
+        false,
+    )?;
+    if outcome.failed > 0 {
         return Err(format!(
-            "{failed} of {} runs failed; see the `error` column of {}",
-            rows.len(),
-            path.display()
+            "{} of {} runs failed; see the `error` column of {}",
+            outcome.failed,
+            outcome.ran,
+            out_dir.join("results.csv").display()
         )
         .into());
     }
     Ok(())
-}
-
-/// Quotes a CSV cell that needs it.
-fn csv_cell(cell: &str) -> String {
-    if cell.contains([',', '"', '\n']) {
-        format!("\"{}\"", cell.replace('"', "\"\""))
-    } else {
-        cell.to_owned()
-    }
-}
-
-/// One run of the sweep: its results. A failure is a row, not an abort.
-fn run_point(args: &SweepArgs, point: &[Override]) -> RunMetrics {
-    let result = (|| -> Result<RunMetrics, Error> {
-        let overrides = args.scenario.overrides(point)?;
-        let loaded = scenario::load(&args.scenario.scenario, &overrides)?;
-        let resolved = scenario::resolve(&loaded)?;
-        prepare::on_terrain(
-            &resolved,
-            &loaded.sources,
-            true,
-            SweepJob {
-                scenario: &resolved,
-                sources: &loaded.sources,
-            },
-        )
-    })();
-    result.unwrap_or_else(|e| RunMetrics::not_run(e.to_string()))
-}
-
-struct SweepJob<'a> {
-    scenario: &'a scenario::Resolved,
-    sources: &'a scenario::Sources,
-}
-
-impl prepare::TerrainJob for SweepJob<'_> {
-    type Output = RunMetrics;
-
-    fn run<S: Surface<f64> + SurfaceParams + Clone>(
-        self,
-        surface: S,
-        evaluation: &'static str,
-    ) -> Result<RunMetrics, Error> {
-        let prepared = prepare::prepare(surface, evaluation, self.scenario, self.sources, true)?;
-        let result = run::run(
-            prepared.dynamics,
-            prepared.initial,
-            self.scenario,
-            &mut Silent,
-        );
-        Ok(result.metrics)
-    }
-}
-
-/// No progress reporting for the runs of a sweep (the sweep reports runs done).
-struct Silent;
-
-impl Progress for Silent {
-    fn update(&mut self, _t: f64, _duration: f64) {}
-    fn finish(&mut self) {}
 }
 
 #[cfg(test)]
@@ -277,23 +155,5 @@ mod tests {
         ] {
             assert!(parse_axis(bad).is_err(), "{bad}");
         }
-    }
-
-    #[test]
-    fn the_grid_is_every_combination() {
-        let axes = [
-            parse_axis("a=1,2").unwrap(),
-            parse_axis("b=10,20,30").unwrap(),
-        ];
-        let g = grid(&axes);
-        assert_eq!(g.len(), 6);
-        assert_eq!(g[0], vec![1.0, 10.0]);
-        assert_eq!(g[5], vec![2.0, 30.0]);
-    }
-
-    #[test]
-    fn csv_cells_are_quoted_when_needed() {
-        assert_eq!(csv_cell("plain"), "plain");
-        assert_eq!(csv_cell("a, \"b\""), "\"a, \"\"b\"\"\"");
     }
 }
