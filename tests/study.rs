@@ -348,7 +348,7 @@ keep_trajectories = { where = "rover.b_p >= 2 and finish == 'reached_end'" }
 "rover.b_p" = { values = [1.0, 2.0, 3.0] }
 "rover.m_payload" = { linspace = [5.0, 15.0, 2] }
 "#;
-    let study = write(tmp.path(), "grid.toml", &body);
+    let study = write(tmp.path(), "grid.toml", body);
     let dir = tmp.path().join("out");
     let o = tumbleweed(&[
         "study",

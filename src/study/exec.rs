@@ -228,8 +228,9 @@ fn write_rows(
     todo: &[(u64, u64)],
     rx: mpsc::Receiver<(u64, Vec<String>)>,
 ) -> Result<(), String> {
-    // Pending blocks: (start, rows).
-    let mut pending: BTreeMap<u64, (u64, Vec<Option<Vec<String>>>, usize)> = BTreeMap::new();
+    // Pending blocks by start: (start, rows so far, how many are in).
+    type Block = (u64, Vec<Option<Vec<String>>>, usize);
+    let mut pending: BTreeMap<u64, Block> = BTreeMap::new();
     let mut error = None;
     for (run, row) in rx {
         let segment = todo[todo.partition_point(|&(a, _)| a <= run) - 1];

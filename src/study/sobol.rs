@@ -26,8 +26,8 @@ fn directions(d: usize) -> [u32; BITS] {
     }
     let poly = table::POLY[d];
     let s = (32 - poly.leading_zeros() - 1) as usize;
-    for j in 0..s.min(BITS) {
-        v[j] = table::M_INIT[d][j] << (BITS - 1 - j);
+    for (j, vj) in v.iter_mut().enumerate().take(s) {
+        *vj = table::M_INIT[d][j] << (BITS - 1 - j);
     }
     for j in s..BITS {
         // v_j = a_1 v_{j-1} ⊕ … ⊕ a_{s-1} v_{j-s+1} ⊕ v_{j-s} ⊕ (v_{j-s} >> s), with a_k the
