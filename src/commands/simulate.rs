@@ -3,6 +3,7 @@
 
 use super::{prepare, Error, SimulateArgs};
 use crate::output;
+use crate::output::summary::Summary;
 use crate::run::{self, Ending, Progress};
 use crate::scenario::{self, Resolved};
 use std::io::{IsTerminal, Write};
@@ -23,7 +24,17 @@ pub struct RunFailed {
 pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     let overrides = args.scenario.overrides(&[])?;
     let loaded = scenario::load(&args.scenario.scenario, &overrides)?;
-    let resolved = scenario::resolve(&loaded)?;
+    run_loaded(&loaded, args, true)
+}
+
+/// Runs an already loaded scenario with the outputs `args` ask for; `report`: print the
+/// report on stdout (a study keeping a run's outputs does not).
+pub(crate) fn run_loaded(
+    loaded: &scenario::Loaded,
+    args: &SimulateArgs,
+    report: bool,
+) -> Result<(), Error> {
+    let resolved = scenario::resolve(loaded)?;
     let out_dir = args
         .out
         .clone()
@@ -33,6 +44,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         sources: &loaded.sources,
         out_dir: &out_dir,
         args,
+        report,
     };
 
     prepare::on_terrain(&resolved, &loaded.sources, args.quiet, &job)
@@ -43,6 +55,7 @@ struct Job<'a> {
     sources: &'a scenario::Sources,
     out_dir: &'a Path,
     args: &'a SimulateArgs,
+    report: bool,
 }
 
 impl prepare::TerrainJob for &Job<'_> {
@@ -90,8 +103,14 @@ impl prepare::TerrainJob for &Job<'_> {
         }
         // The summary comes last and lists every file of the run, itself included.
         out.add("summary.json");
-        let mut summary = output::summary::summary(scenario, &info, &result);
-        summary["files"] = serde_json::json!(out.files());
+        let mut summary = Summary::new(
+            scenario,
+            &info,
+            result.metrics.clone(),
+            result.final_state,
+            Some(result.samples.len()),
+        );
+        summary.files = out.files().to_vec();
         out.write("summary.json", |w| {
             serde_json::to_writer_pretty(&mut *w, &summary)?;
             w.write_all(b"\n")
@@ -101,13 +120,14 @@ impl prepare::TerrainJob for &Job<'_> {
         // The time the run ended, the same on stdout and (for a failure) stderr.
         let ended = match &result.ending {
             Ending::Failed { t, .. } | Ending::AtRest { t } | Ending::LeftRegion { t } => *t,
-            Ending::ReachedEnd => result.final_state.map_or(scenario.duration, |(t, _)| t),
+            Ending::ReachedEnd => summary.metrics.t_end,
         };
-        let report = print_report(&summary, ended, &written, result.wall_time_s);
-        // A closed stdout does not hide a failed run.
-        if let Err(e) = report {
-            if !matches!(result.ending, Ending::Failed { .. }) {
-                return Err(e.into());
+        if self.report {
+            // A closed stdout does not hide a failed run.
+            if let Err(e) = print_report(&summary, ended, &written) {
+                if !matches!(result.ending, Ending::Failed { .. }) {
+                    return Err(e.into());
+                }
             }
         }
         match result.ending {
@@ -143,60 +163,53 @@ pub fn height_at<S: Surface<f64>>(surface: &S, x: f64, y: f64) -> Option<f64> {
 
 /// The lines a person reads after a run (stdout).
 pub(crate) fn print_report(
-    summary: &serde_json::Value,
+    summary: &Summary,
     ended: f64,
     written: &[PathBuf],
-    wall: f64,
 ) -> std::io::Result<()> {
     let mut out = std::io::stdout().lock();
-    let s = summary;
-    writeln!(
-        out,
-        "scenario        {}",
-        s["scenario"].as_str().unwrap_or("?")
-    )?;
+    let m = &summary.metrics;
+    writeln!(out, "scenario        {}", summary.scenario)?;
     writeln!(
         out,
         "finished        {} at t = {} s",
-        s["finish"].as_str().unwrap_or("?"),
+        m.finish.as_str(),
         time(ended)
     )?;
-    writeln!(out, "distance        {} m", fmt(&s["distance"]))?;
-    let rs = &s["final_state"]["r_s"];
+    writeln!(out, "distance        {} m", fmt(m.distance))?;
     writeln!(
         out,
         "final centre    ({}, {}, {}) m",
-        fmt(&rs[0]),
-        fmt(&rs[1]),
-        fmt(&rs[2])
+        fmt(m.final_x),
+        fmt(m.final_y),
+        fmt(m.final_z)
     )?;
-    writeln!(out, "max |roll β|    {} deg", fmt(&s["max_abs_roll_deg"]))?;
+    writeln!(out, "max |roll β|    {} deg", fmt(m.max_abs_roll_deg))?;
     writeln!(
         out,
         "swing range     [{}, {}] deg",
-        fmt(&s["swing_range_deg"][0]),
-        fmt(&s["swing_range_deg"][1])
+        fmt(m.swing_min_deg),
+        fmt(m.swing_max_deg)
     )?;
-    writeln!(out, "harvested       {} J", fmt(&s["harvested_energy"]))?;
+    writeln!(out, "harvested       {} J", fmt(m.harvested_energy))?;
     writeln!(
         out,
         "min N / max μ   {} N / {}",
-        fmt(&s["min_normal_force"]),
-        fmt(&s["max_mu_req"])
+        fmt(m.min_normal_force),
+        fmt(m.max_mu_req)
     )?;
     writeln!(
         out,
         "energy balance  {} J (relative {})",
-        fmt(&s["energy_balance_residual"]["absolute_j"]),
-        fmt(&s["energy_balance_residual"]["relative"])
+        fmt(m.energy_balance_residual),
+        fmt(m.energy_balance_relative)
     )?;
-    let st = &s["steps"];
     writeln!(
         out,
         "steps           {} accepted, {} rejected, {} evaluations",
-        st["accepted"], st["rejected"], st["evaluations"]
+        m.steps_accepted, m.steps_rejected, m.evaluations
     )?;
-    writeln!(out, "wall time       {:.3} s", wall)?;
+    writeln!(out, "wall time       {:.3} s", m.wall_time_s)?;
     for path in written {
         writeln!(out, "wrote           {}", path.display())?;
     }
@@ -211,11 +224,13 @@ pub(crate) fn time(t: f64) -> String {
 
 /// A number of the report: three decimals, or three significant digits in scientific
 /// notation when tiny or huge; never "-0.000".
-fn fmt(v: &serde_json::Value) -> String {
-    match v.as_f64() {
-        Some(x) if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e6) => format!("{x:.3e}"),
-        Some(x) => output::fixed(x, 3),
-        None => "n/a".into(),
+fn fmt(x: f64) -> String {
+    if !x.is_finite() {
+        "n/a".into()
+    } else if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e6) {
+        format!("{x:.3e}")
+    } else {
+        output::fixed(x, 3)
     }
 }
 

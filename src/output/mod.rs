@@ -5,6 +5,7 @@
 
 mod atomic;
 mod dir;
+pub mod row;
 pub mod summary;
 mod trajectory;
 
