@@ -31,6 +31,10 @@ pub enum Ending {
     LeftRegion {
         t: f64,
     },
+    /// The contact point left the terrain model's grid.
+    LeftTerrain {
+        t: f64,
+    },
     /// The run failed part-way; the samples up to here are kept.
     Failed {
         t: f64,
@@ -139,14 +143,7 @@ fn run_dopri5<S: Surface<f64>>(
     let result = loop {
         let (t_reached, finish) = match sim.step() {
             Ok(SimProgress::Stepped { t }) => (t, None),
-            Ok(SimProgress::Finished(f)) => {
-                let t = match f {
-                    Finish::ReachedEnd { t }
-                    | Finish::AtRest { t }
-                    | Finish::LeftRegion { t, .. } => t,
-                };
-                (t, Some(f))
-            }
+            Ok(SimProgress::Finished(f)) => (f.t(), Some(f)),
             Err(e) => break Err(e),
         };
         // Grid points up to the step's end; the last one snaps onto the end time.
@@ -183,6 +180,7 @@ fn run_dopri5<S: Surface<f64>>(
         Ok(Finish::ReachedEnd { .. }) => Ending::ReachedEnd,
         Ok(Finish::AtRest { t }) => Ending::AtRest { t },
         Ok(Finish::LeftRegion { t, .. }) => Ending::LeftRegion { t },
+        Ok(Finish::LeftTerrain { t, .. }) => Ending::LeftTerrain { t },
         Err(e) => failed(&e),
     };
     let ending = ledger.failure.clone().unwrap_or(ending);
@@ -231,6 +229,11 @@ fn run_rk4<S: Surface<f64>>(
         let state = State(*rk4.y());
         progress.update(t_k, scenario.duration);
         ledger.record(rk4.system().dynamics(), t_k, &state);
+        let domain = rk4.system().dynamics().surface().domain();
+        if domain.is_some_and(|d| !(d.margin(state.r_w().x, state.r_w().y) >= 0.0)) {
+            ending = Ending::LeftTerrain { t: t_k };
+            break;
+        }
         if let Some(failure) = &ledger.failure {
             ending = failure.clone();
             break;

@@ -15,6 +15,7 @@ pub mod rover;
 pub mod simulation;
 pub mod state;
 pub mod surface;
+pub mod terrain;
 
 /// Re-exported so that generated surfaces and users name the same nalgebra.
 pub use nalgebra;
@@ -27,4 +28,4 @@ pub use simulation::{
     Finish, Progress, Region, RestCriterion, RoverSystem, SimError, Simulation, SimulationOptions,
 };
 pub use state::{InitialState, State, StateError, STATE_LEN};
-pub use surface::{Surface, SurfaceEval, SurfaceParams};
+pub use surface::{Domain, Surface, SurfaceEval, SurfaceParams};

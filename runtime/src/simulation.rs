@@ -11,6 +11,8 @@
 //!   `t − t_below − hold` (terminal, while armed).
 //! - **left the region**: the centre leaves an `x`–`y` box (`min` of the four signed
 //!   distances falls through zero).
+//! - **left the terrain**: the contact point leaves the surface's [`Surface::domain`] (a
+//!   terrain model's grid), likewise; always on when the surface has a domain.
 //!
 //! Nothing allocates after [`Simulation::new`].
 
@@ -27,14 +29,15 @@ use crate::integrate::{
 use crate::kinematics::lit;
 use crate::projection::project;
 use crate::state::{State, STATE_LEN};
-use crate::surface::Surface;
+use crate::surface::{Domain, Surface};
 
 /// Number of built-in event functions.
-pub const EVENT_COUNT: usize = 4;
+pub const EVENT_COUNT: usize = 5;
 const LOST_CONTACT: usize = 0;
 const SPEED: usize = 1;
 const HOLD: usize = 2;
 const REGION: usize = 3;
+const TERRAIN: usize = 4;
 
 /// "At rest": speed below `speed` (m/s) for `hold` seconds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -127,6 +130,25 @@ pub enum Finish<T: RealField + Copy> {
         /// Where the centre crossed the boundary.
         r_s: Vector3<T>,
     },
+    /// The contact point left the surface's domain (the terrain model's grid).
+    LeftTerrain {
+        /// When.
+        t: T,
+        /// Where the contact point crossed the grid's edge.
+        r_w: Vector3<T>,
+    },
+}
+
+impl<T: RealField + Copy> Finish<T> {
+    /// The time the run ended.
+    pub fn t(&self) -> T {
+        match *self {
+            Finish::ReachedEnd { t }
+            | Finish::AtRest { t }
+            | Finish::LeftRegion { t, .. }
+            | Finish::LeftTerrain { t, .. } => t,
+        }
+    }
 }
 
 /// What [`Simulation::step`] did.
@@ -331,6 +353,7 @@ pub struct RoverEvents<T: RealField + Copy> {
     lost_contact: bool,
     rest: Option<RestCriterion<T>>,
     region: Option<Region<T>>,
+    terrain: Option<Domain<T>>,
     below_since: Option<T>,
 }
 
@@ -373,6 +396,10 @@ impl<T: RealField + Copy, S: Surface<T>> EventSet<T, RoverSystem<T, S>, STATE_LE
                         .min(yy - b.y_min)
                         .min(b.y_max - yy))
                 }
+                None => Ok(one),
+            },
+            TERRAIN => match self.terrain {
+                Some(d) => Ok(d.margin(y[3], y[4])),
                 None => Ok(one),
             },
             _ => Ok(one),
@@ -440,6 +467,15 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
                 });
             }
         }
+        let terrain = dynamics.surface().domain();
+        if let Some(d) = terrain {
+            if !(d.margin(initial.0[3], initial.0[4]) >= T::zero()) {
+                return Err(SimError::InvalidInput {
+                    field: "initial",
+                    reason: "the contact point is off the terrain (outside the surface's domain)",
+                });
+            }
+        }
         let mut system =
             RoverSystem::new(dynamics, options.projection, options.projection_tolerance);
         system.keep_terms = options.lost_contact;
@@ -447,6 +483,7 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
             lost_contact: options.lost_contact,
             rest: options.rest,
             region: options.region,
+            terrain,
             below_since: None,
         };
         let solver = Dopri5::with_events(system, events, T::zero(), initial.0, options.t_end, opts)
@@ -513,6 +550,10 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
                     });
                 }
                 HOLD => Some(Progress::Finished(Finish::AtRest { t: hit.t })),
+                TERRAIN => Some(Progress::Finished(Finish::LeftTerrain {
+                    t: hit.t,
+                    r_w: State(hit.y).r_w(),
+                })),
                 _ => Some(Progress::Finished(Finish::LeftRegion {
                     t: hit.t,
                     r_s: State(hit.y).r_s(),

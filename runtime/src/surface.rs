@@ -22,6 +22,36 @@ pub trait Surface<T: RealField + Copy> {
 
     /// `f(p)` alone, for projections and root finding where derivatives are not needed.
     fn value(&self, p: &Vector3<T>) -> T;
+
+    /// Where in the `x`–`y` plane the surface is defined (a terrain model's grid), or `None`
+    /// for everywhere. A run stops when the contact point leaves it ("left the terrain").
+    fn domain(&self) -> Option<Domain<T>> {
+        None
+    }
+}
+
+/// The box of the `x`–`y` plane a surface is defined on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Domain<T> {
+    /// Smallest x.
+    pub x_min: T,
+    /// Largest x.
+    pub x_max: T,
+    /// Smallest y.
+    pub y_min: T,
+    /// Largest y.
+    pub y_max: T,
+}
+
+impl<T: RealField + Copy> Domain<T> {
+    /// The smallest signed distance from `(x, y)` to the box's sides: positive inside.
+    #[inline]
+    pub fn margin(&self, x: T, y: T) -> T {
+        (x - self.x_min)
+            .min(self.x_max - x)
+            .min(y - self.y_min)
+            .min(self.y_max - y)
+    }
 }
 
 impl<T: RealField + Copy, S: Surface<T> + ?Sized> Surface<T> for &S {
@@ -32,6 +62,9 @@ impl<T: RealField + Copy, S: Surface<T> + ?Sized> Surface<T> for &S {
     #[inline]
     fn value(&self, p: &Vector3<T>) -> T {
         (**self).value(p)
+    }
+    fn domain(&self) -> Option<Domain<T>> {
+        (**self).domain()
     }
 }
 

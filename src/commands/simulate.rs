@@ -108,8 +108,13 @@ impl prepare::TerrainJob for &Job<'_> {
 }
 
 /// The height `z` of the surface above `(x, y)`: Newton on `f` along the vertical, from `z = 0`.
-/// `None` where it does not converge (no surface above that point, or a vertical wall).
+/// `None` where it does not converge (no surface above that point, or a vertical wall) and off
+/// the surface's domain.
 pub fn height_at<S: Surface<f64>>(surface: &S, x: f64, y: f64) -> Option<f64> {
+    // Off a terrain model's grid there is no ground.
+    if surface.domain().is_some_and(|d| !(d.margin(x, y) >= 0.0)) {
+        return None;
+    }
     let mut z = 0.0;
     for _ in 0..50 {
         let e = surface.eval(&Vector3::new(x, y, z));

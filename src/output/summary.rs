@@ -61,6 +61,7 @@ pub fn summary(scenario: &Resolved, surface: &SurfaceInfo, result: &RunResult) -
         Ending::ReachedEnd => ("reached_end", Value::Null, Value::Null),
         Ending::AtRest { t } => ("at_rest", json!(t), Value::Null),
         Ending::LeftRegion { .. } => ("left_region", Value::Null, Value::Null),
+        Ending::LeftTerrain { .. } => ("left_terrain", Value::Null, Value::Null),
         Ending::Failed { message, .. } => ("failed", Value::Null, json!(message)),
     };
     let last = samples.last();

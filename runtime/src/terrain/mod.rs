@@ -1,0 +1,112 @@
+//! Terrain models: an elevation grid as an exact C² surface `f = z − s·h(x, y)`, `h` the
+//! interpolating bicubic spline with not-a-knot ends (the tensor product of 1-D not-a-knot
+//! cubic interpolants — what SciPy's `RectBivariateSpline(x, y, h, kx=3, ky=3, s=0)`
+//! computes).
+//!
+//! Coordinates: x east, y north, metres, from the centre of the south-west pixel; node
+//! `(i, j)` — column `i` from the west, row `j` from the south — at `(i·dx, j·dy)`. The
+//! spline stores one B-spline coefficient per node and evaluates `h`, `∇h` and the Hessian in
+//! O(1) without allocating. The surface is defined on the grid only: [`Surface::domain`] is
+//! the grid, and a run stops when the contact point leaves it ("left the terrain").
+//!
+//! ```
+//! use tumbleweed_runtime::nalgebra::Vector3;
+//! use tumbleweed_runtime::terrain::{fit_in_place, BicubicSpline, HeightField};
+//! use tumbleweed_runtime::Surface;
+//!
+//! // A 6 × 5 grid of heights at 2 m spacing, a plane tilted towards +x: h = 0.1 x.
+//! let (nx, ny) = (6, 5);
+//! let mut c: Vec<f64> = (0..nx * ny).map(|k| 0.1 * 2.0 * (k % nx) as f64).collect();
+//! fit_in_place(&mut c, nx, ny);
+//! let ground = HeightField::new(BicubicSpline::new(nx, ny, 2.0, 2.0, c).unwrap(), 1.0);
+//! let e = ground.eval(&Vector3::new(3.3, 4.1, 0.0));
+//! assert!((e.f + 0.33).abs() < 1e-12 && (e.grad.x + 0.1).abs() < 1e-12);
+//! ```
+
+mod basis;
+#[cfg(feature = "std")]
+mod fit;
+mod spline;
+
+pub use basis::{basis, cox_de_boor, knot, span, uniform, Basis};
+#[cfg(feature = "std")]
+pub use fit::{fit_in_place, Collocation};
+pub use spline::{BicubicSpline, GridError, HeightEval};
+
+use nalgebra::{Matrix3, RealField, Vector3};
+
+use crate::surface::{Domain, Surface, SurfaceEval, SurfaceParams};
+
+/// The terrain model as a surface: `f = z − s·h(x, y)` with the vertical scale `s` (the
+/// parameter `relief`, 1 by default).
+#[derive(Clone, Copy, Debug)]
+pub struct HeightField<T, C> {
+    spline: BicubicSpline<T, C>,
+    relief: T,
+}
+
+impl<T: RealField + Copy, C: AsRef<[T]>> HeightField<T, C> {
+    /// `f = z − relief · h(x, y)`.
+    pub fn new(spline: BicubicSpline<T, C>, relief: T) -> Self {
+        HeightField { spline, relief }
+    }
+    /// The spline `h`.
+    pub fn spline(&self) -> &BicubicSpline<T, C> {
+        &self.spline
+    }
+    /// The vertical scale `s`.
+    pub fn relief(&self) -> T {
+        self.relief
+    }
+}
+
+impl<T: RealField + Copy, C: AsRef<[T]>> Surface<T> for HeightField<T, C> {
+    #[inline]
+    fn eval(&self, p: &Vector3<T>) -> SurfaceEval<T> {
+        let e = self.spline.eval(p.x, p.y);
+        let s = self.relief;
+        let zero = T::zero();
+        let (hxx, hxy, hyy) = (-s * e.hxx, -s * e.hxy, -s * e.hyy);
+        SurfaceEval {
+            f: p.z - s * e.h,
+            grad: Vector3::new(-s * e.hx, -s * e.hy, T::one()),
+            hessian: Matrix3::new(hxx, hxy, zero, hxy, hyy, zero, zero, zero, zero),
+        }
+    }
+
+    #[inline]
+    fn value(&self, p: &Vector3<T>) -> T {
+        p.z - self.relief * self.spline.value(p.x, p.y)
+    }
+
+    fn domain(&self) -> Option<Domain<T>> {
+        let (x_max, y_max) = self.spline.extent();
+        Some(Domain {
+            x_min: T::zero(),
+            x_max,
+            y_min: T::zero(),
+            y_max,
+        })
+    }
+}
+
+impl<T: RealField + Copy, C> SurfaceParams for HeightField<T, C> {
+    fn surface_name(&self) -> &str {
+        "Terrain"
+    }
+    fn param_count(&self) -> usize {
+        1
+    }
+    fn param_name(&self, index: usize) -> &str {
+        match index {
+            0 => "relief",
+            _ => panic!("HeightField has one parameter, not {}", index + 1),
+        }
+    }
+    fn param_value(&self, _index: usize) -> f64 {
+        nalgebra::try_convert(self.relief).unwrap_or(f64::NAN)
+    }
+    fn set_param_value(&mut self, _index: usize, value: f64) {
+        self.relief = nalgebra::convert(value);
+    }
+}
