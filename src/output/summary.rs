@@ -20,6 +20,8 @@ pub enum Finish {
     AtRest,
     /// The centre left `stop.region`.
     LeftRegion,
+    /// The contact point left the terrain model's grid.
+    LeftTerrain,
     /// The integration failed part-way (`error` says why, with time and state).
     Failed,
     /// The run could not start (a bad value of a sweep or study point).
@@ -33,6 +35,7 @@ impl Finish {
             Finish::ReachedEnd => "reached_end",
             Finish::AtRest => "at_rest",
             Finish::LeftRegion => "left_region",
+            Finish::LeftTerrain => "left_terrain",
             Finish::Failed => "failed",
             Finish::Error => "error",
         }
