@@ -119,8 +119,8 @@ impl prepare::TerrainJob for &Job<'_> {
         out.commit()?;
         // The time the run ended, the same on stdout and (for a failure) stderr.
         let ended = match &result.ending {
-            Ending::Failed { t, .. } | Ending::AtRest { t } | Ending::LeftRegion { t } => *t,
-            Ending::ReachedEnd => summary.metrics.t_end,
+            Ending::Failed { t, .. } => *t,
+            _ => summary.metrics.t_end,
         };
         if self.report {
             // A closed stdout does not hide a failed run.
