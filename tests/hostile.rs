@@ -338,3 +338,194 @@ fn class7_terrain_files_fail_with_positions_and_printable_messages() {
         }
     }
 }
+
+/// Class 5: silent acceptance. Vectors of the wrong length, `--set` values hiding more keys,
+/// and tolerances no integrator can meet are errors naming the key and where it was written.
+#[test]
+fn class5_wrong_lengths_hidden_keys_and_absurd_tolerances_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    for (key, value, expected) in [
+        (
+            "environment.wind",
+            "[1, 2, 3, 4, 5]",
+            "expected 3 numbers, got 5",
+        ),
+        ("environment.wind", "[1, 2]", "expected 3 numbers, got 2"),
+        (
+            "initial.contact_xy",
+            "[1, 2, 3]",
+            "expected 2 numbers, got 3",
+        ),
+        (
+            "initial.q_si",
+            "[0, 0, 0, 1, 5]",
+            "expected 4 numbers, got 5",
+        ),
+        (
+            "initial.omega_s",
+            "[1, 2, 3, 4]",
+            "expected 3 numbers, got 4",
+        ),
+        ("stop.region", "[0, 1, 0]", "expected 4 numbers, got 3"),
+        ("rover.c_p", "[0, 0, 0, 0]", "expected 3 numbers, got 4"),
+    ] {
+        // In a file: the key and its line.
+        let (section, name) = key.split_once('.').unwrap();
+        let path = dir.path().join("v.toml");
+        std::fs::write(
+            &path,
+            format!("surface = \"crater\"\n\n[{section}]\n{name} = {value}\n"),
+        )
+        .unwrap();
+        assert_error(
+            &tumbleweed(&["simulate", s(&path)]),
+            &[&format!("v.toml:4: `{key}`"), expected],
+        );
+        // On the command line: the key and the option.
+        let set = format!("{key}={value}");
+        assert_error(
+            &tumbleweed(&["simulate", "crater", "--set", &set]),
+            &[&format!("`{key}`"), "--set", expected],
+        );
+    }
+    for set in [
+        "rover.m_payload=8\nname=\"other\"",
+        "duration=1\rintegrator.method=\"rk4\"",
+        "rover.m_payload=8\u{1b}[0m",
+    ] {
+        assert_error(
+            &tumbleweed(&["simulate", "crater", "--set", set]),
+            &["one line"],
+        );
+    }
+    for (option, value, key) in [
+        ("--rtol", "1e-200", "integrator.rtol"),
+        ("--rtol", "1e308", "integrator.rtol"),
+        ("--rtol", "0", "integrator.rtol"),
+        ("--atol", "0", "integrator.atol"),
+        ("--atol", "1e300", "integrator.atol"),
+    ] {
+        assert_error(
+            &tumbleweed(&["simulate", "crater", option, value]),
+            &[
+                &format!("`{key}`"),
+                "must be in [",
+                &format!("{option} {value}"),
+            ],
+        );
+    }
+}
+
+/// Class 6: errors blaming the wrong thing. The message names the actual cause and key.
+#[test]
+fn class6_errors_name_the_real_cause_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    assert_error(
+        &tumbleweed(&["simulate", "crater", "--duration", "nan"]),
+        &["`duration`", "finite", "--duration"],
+    );
+    assert_error(
+        &tumbleweed(&["simulate", "crater", "--set", "initial.q_si=[0,0,0,0]"]),
+        &["`initial.q_si`"],
+    );
+    // A huge but valid quaternion is normalised, not an overflow blamed on contact_xy.
+    let huge = tumbleweed(&[
+        "simulate",
+        "crater",
+        "--duration",
+        "0.1",
+        "--no-plots",
+        "-q",
+        "--out",
+        s(&out),
+        "--set",
+        "initial.q_si=[0,0,0,1e308]",
+    ]);
+    assert_eq!(huge.status.code(), Some(0), "{}", text(&huge.stderr));
+    // Integral floats for integer keys, in files and options.
+    for set in ["integrator.max_steps=100.0", "integrator.max_steps=1e6"] {
+        let result = tumbleweed(&[
+            "simulate",
+            "crater",
+            "--duration",
+            "0.1",
+            "--no-plots",
+            "-q",
+            "--out",
+            s(&out),
+            "--set",
+            set,
+        ]);
+        assert_eq!(
+            result.status.code(),
+            Some(0),
+            "{set}: {}",
+            text(&result.stderr)
+        );
+    }
+    assert_error(
+        &tumbleweed(&["simulate", "crater", "--set", "integrator.max_steps=1.5"]),
+        &["`integrator.max_steps`", "whole number"],
+    );
+    // A failure's time is the same on stdout and stderr.
+    let failed = tumbleweed(&[
+        "simulate",
+        "crater",
+        "--duration",
+        "5",
+        "--no-plots",
+        "-q",
+        "--out",
+        s(&out),
+        "--set",
+        "integrator.max_steps=3",
+    ]);
+    let (stdout, stderr) = (text(&failed.stdout), text(&failed.stderr));
+    let t_out = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("finished        failed at t = "))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    let t_err = stderr
+        .strip_prefix("error: the run failed at t = ")
+        .unwrap_or_else(|| panic!("{stderr}"));
+    let number = |s: &str| s.split(' ').next().unwrap().to_owned();
+    assert_eq!(number(t_out), number(t_err));
+}
+
+/// Class 8: no "-0" or "-0.000" in what the program writes.
+#[test]
+fn class8_no_negative_zero_in_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    // From rest on a flat plane: many quantities stay at (signed) zero.
+    let surf = dir.path().join("flat.surf");
+    std::fs::write(&surf, "surface Flat { f = z; }\n").unwrap();
+    let scenario = dir.path().join("flat.toml");
+    let toml = format!(
+        "surface = {:?}\n[initial]\nomega_s = [0, -0.0, 0]\n",
+        s(&surf)
+    );
+    std::fs::write(&scenario, toml).unwrap();
+    let args = [
+        "simulate",
+        s(&scenario),
+        "--duration",
+        "0.5",
+        "--no-plots",
+        "-q",
+    ];
+    let result = bin().args(args).arg("--out").arg(&out).output().unwrap();
+    assert_eq!(result.status.code(), Some(0), "{}", text(&result.stderr));
+    let report = text(&result.stdout);
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    for (what, body) in [("report", &report), ("trajectory.csv", &csv)] {
+        for token in body.split([',', ' ', '(', '[', '\n']) {
+            let t = token.trim_end_matches([',', ')', ']']);
+            assert!(
+                !(t.starts_with("-0") && t.trim_start_matches('-').parse::<f64>() == Ok(0.0)),
+                "{what} has {t:?}"
+            );
+        }
+    }
+}

@@ -40,7 +40,13 @@ impl ScenarioArgs {
     /// `extra` (a sweep's point).
     pub fn overrides(&self, extra: &[Override]) -> Result<Vec<Override>, ScenarioError> {
         let number = |key: &str, value: f64, flag: &str| {
-            Override::number(key, value, Origin::Option(format!("{flag} {value}")))
+            // As short as the user likely wrote it: `--rtol 1e-200`, not 200 zeros.
+            let text = if value != 0.0 && (value.abs() < 1e-4 || value.abs() >= 1e6) {
+                format!("{value:e}")
+            } else {
+                value.to_string()
+            };
+            Override::number(key, value, Origin::Option(format!("{flag} {text}")))
         };
         let mut overrides = Vec::new();
         for set in &self.set {

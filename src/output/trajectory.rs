@@ -139,7 +139,8 @@ pub fn write_csv(out: &mut dyn Write, samples: &[Sample]) -> std::io::Result<()>
                 out.write_all(b",")?;
             }
             first = false;
-            write!(out, "{v}")?;
+            // No "-0": a zero is a zero.
+            write!(out, "{}", super::unsigned_zero(v))?;
         }
         out.write_all(b"\n")?;
     }

@@ -89,6 +89,8 @@ section! {
         atol: f64,
         step: f64,
         sample: f64,
+        /// A count: an integer, or a float with an integral value (`1e6`).
+        #[serde(default, deserialize_with = "integral")]
         max_steps: u64,
     }
 }
@@ -238,4 +240,28 @@ fn surface_field<'de, D: serde::Deserializer<'de>>(
         }
     }
     deserializer.deserialize_any(Visitor).map(Some)
+}
+
+/// A count written as an integer or as an integral float (`100.0`, `1e6`).
+fn integral<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Option<u64>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Count {
+        Int(u64),
+        Float(f64),
+    }
+    match Count::deserialize(deserializer) {
+        Ok(Count::Int(n)) => Ok(Some(n)),
+        Ok(Count::Float(v))
+            if v.fract() == 0.0 && (0.0..=9.007_199_254_740_992e15).contains(&v) =>
+        {
+            Ok(Some(v as u64))
+        }
+        Ok(Count::Float(v)) => Err(serde::de::Error::custom(format!(
+            "expected a whole number of steps, got {v}"
+        ))),
+        Err(_) => Err(serde::de::Error::custom(
+            "expected a whole number (an integer, or a float such as 1e6)",
+        )),
+    }
 }

@@ -56,6 +56,17 @@ impl Override {
     /// a bare word is taken as a string).
     pub fn parse_set(text: &str) -> Result<Override, ScenarioError> {
         let option = format!("--set {text}");
+        if text.chars().any(char::is_control) {
+            return Err(ScenarioError {
+                origin: Origin::Option(option.escape_debug().to_string()),
+                key: text
+                    .split_once('=')
+                    .map(|(k, _)| k.trim().escape_debug().to_string()),
+                message: "a `--set` is one KEY=VALUE on one line: it holds a newline or another \
+                          control character"
+                    .into(),
+            });
+        }
         match text.split_once('=') {
             Some((key, value)) if !key.trim().is_empty() => Ok(Override {
                 key: key.trim().to_owned(),
@@ -80,10 +91,13 @@ impl Override {
     }
 }
 
-/// A value as written on the command line: TOML, else a bare string.
+/// A value as written on the command line: TOML, else a bare string. (It is one line with no
+/// control character, see [`Override::parse_set`], so it can hold no other key.)
 fn parse_value(text: &str) -> toml::Value {
     match toml::from_str::<toml::Table>(&format!("v = {text}")) {
-        Ok(mut t) => t.remove("v").expect("the table was parsed from `v = …`"),
+        Ok(mut t) if t.len() == 1 => t.remove("v").expect("the table was parsed from `v = …`"),
+        // `a = 1 b = 2` and the like: not one value; left to fail as the string it is.
+        Ok(_) => toml::Value::String(text.to_owned()),
         // A bare word such as `rk4` or `my.surf:Hill` is a string.
         Err(_) => toml::Value::String(text.to_owned()),
     }
@@ -152,12 +166,20 @@ impl Template {
                 message,
             };
         // The typed parse first: its errors carry the span of the offending key or value.
+        // Where they do not name the key (a vector of the wrong length), the key that fails
+        // on its own is found and named, with its line.
         toml::from_str::<ScenarioFile>(text).map_err(|e| {
-            file_error(
-                e.span().map(|s| line_of_offset(text, s.start)),
-                None,
-                e.message().to_owned(),
-            )
+            let culprit = toml::from_str::<toml::Table>(text)
+                .ok()
+                .and_then(|table| failing_key(&table, ""));
+            match culprit {
+                Some((key, message)) => file_error(line_of_key(text, &key), Some(key), message),
+                None => file_error(
+                    e.span().map(|s| line_of_offset(text, s.start)),
+                    None,
+                    e.message().to_owned(),
+                ),
+            }
         })?;
         let mut table: toml::Table = toml::from_str(text).map_err(|e| {
             file_error(
@@ -240,28 +262,89 @@ impl Template {
             text: self.text.clone(),
             overrides: overrides.to_vec(),
         };
-        let scenario = ScenarioFile::deserialize(toml::Value::Table(table)).map_err(|e| {
-            // Only a component can get here (whole keys were checked alone): name the last.
-            let key = paths
-                .iter()
-                .rev()
-                .find(|p| p.index.is_some())
-                .map(|p| p.base());
-            match &key {
-                Some(k) => sources.error(k, e.message().to_owned()),
-                None => ScenarioError {
-                    origin: Origin::File {
-                        file: self.file.to_string(),
-                        line: None,
+        let scenario =
+            ScenarioFile::deserialize(toml::Value::Table(table.clone())).map_err(|e| {
+                // Only a component can get here (whole keys were checked alone): name the last.
+                let key = paths
+                    .iter()
+                    .rev()
+                    .find(|p| p.index.is_some())
+                    .map(|p| p.base());
+                // Else a key of the file itself: the one that fails on its own (a vector of the
+                // wrong length, which the text parser lets through).
+                match (&key, failing_key(&table, "")) {
+                    (Some(k), _) => sources.error(k, e.message().to_owned()),
+                    (None, Some((k, message))) => sources.error(&k, message),
+                    (None, None) => ScenarioError {
+                        origin: Origin::File {
+                            file: self.file.to_string(),
+                            line: None,
+                        },
+                        key: None,
+                        message: e.message().to_owned(),
                     },
-                    key: None,
-                    message: e.message().to_owned(),
-                },
-            }
-        })?;
+                }
+            })?;
         check_finite(&scenario, &sources)?;
+        check_lengths(&table, &scenario, &sources)?;
         Ok((scenario, sources))
     }
+}
+
+/// Rejects vectors of the wrong length (serde fills a `[f64; 3]` from the first three items
+/// of a longer array and drops the rest): every array of the merged table must have the
+/// length it has in the typed scenario, read back.
+fn check_lengths(
+    table: &toml::Table,
+    scenario: &ScenarioFile,
+    sources: &Sources,
+) -> Result<(), ScenarioError> {
+    fn walk(
+        given: &toml::Value,
+        typed: Option<&toml::Value>,
+        key: &str,
+        sources: &Sources,
+    ) -> Result<(), ScenarioError> {
+        match (given, typed) {
+            (toml::Value::Table(given), Some(toml::Value::Table(typed))) => {
+                for (k, v) in given {
+                    let key = if key.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{key}.{k}")
+                    };
+                    walk(v, typed.get(k), &key, sources)?;
+                }
+                Ok(())
+            }
+            (toml::Value::Array(given), Some(toml::Value::Array(typed))) => {
+                if given.len() != typed.len() {
+                    let what = if typed.iter().all(toml::Value::is_array) {
+                        "rows"
+                    } else {
+                        "numbers"
+                    };
+                    return Err(sources.error(
+                        key,
+                        format!("expected {} {what}, got {}", typed.len(), given.len()),
+                    ));
+                }
+                for (g, t) in given.iter().zip(typed) {
+                    walk(g, Some(t), key, sources)?;
+                }
+                Ok(())
+            }
+            _ => Ok(()),
+        }
+    }
+    let typed =
+        toml::Value::try_from(scenario).expect("a scenario always serialises to TOML values");
+    walk(
+        &toml::Value::Table(table.clone()),
+        Some(&typed),
+        "",
+        sources,
+    )
 }
 
 /// Parses a scenario file's text and applies the overrides in order.
@@ -275,13 +358,66 @@ pub fn parse(
 }
 
 /// Checks a whole-key override on its own: a scenario holding just `key = value` must be
-/// valid (the key exists, the value has its type).
+/// valid (the key exists, the value has its type; a vector, its length).
 fn check_alone(key: &KeyPath, value: &toml::Value) -> Result<(), String> {
-    let mut table = toml::Table::new();
-    keys::set(&mut table, key, value.clone())?;
-    ScenarioFile::deserialize(toml::Value::Table(table))
-        .map(|_| ())
-        .map_err(|e| e.message().to_owned())
+    let alone = |value: &toml::Value| {
+        let mut table = toml::Table::new();
+        keys::set(&mut table, key, value.clone())?;
+        ScenarioFile::deserialize(toml::Value::Table(table))
+            .map(|_| ())
+            .map_err(|e| e.message().to_owned())
+    };
+    let message = match alone(value) {
+        Ok(()) => return Ok(()),
+        Err(message) => message,
+    };
+    // A vector of the wrong length: find the length that would do.
+    if let toml::Value::Array(items) = value {
+        for n in (1..=4).chain(std::iter::once(9)) {
+            if n != items.len()
+                && alone(&toml::Value::Array(vec![toml::Value::Float(0.0); n])).is_ok()
+            {
+                return Err(format!("expected {n} numbers, got {}", items.len()));
+            }
+        }
+        if let Some(toml::Value::Array(_)) = items.first() {
+            let row = toml::Value::Array(vec![toml::Value::Float(0.0); 3]);
+            let rows = toml::Value::Array(vec![row; 3]);
+            if alone(&rows).is_ok() {
+                return Err(format!(
+                    "expected 3 rows of 3 numbers (or a diagonal of 3), got {} rows of {}",
+                    items.len(),
+                    items
+                        .first()
+                        .and_then(toml::Value::as_array)
+                        .map_or(0, |r| r.len())
+                ));
+            }
+        }
+    }
+    Err(message)
+}
+
+/// The first dotted key of `table` whose value is not valid on its own, with why.
+fn failing_key(table: &toml::Table, prefix: &str) -> Option<(String, String)> {
+    for (k, v) in table {
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        let found = match v {
+            toml::Value::Table(inner) if key != "surface.params" => failing_key(inner, &key),
+            _ => KeyPath::parse(&key)
+                .ok()
+                .and_then(|path| check_alone(&path, v).err())
+                .map(|message| (key, message)),
+        };
+        if found.is_some() {
+            return found;
+        }
+    }
+    None
 }
 
 /// Rejects NaN and infinite numbers anywhere (TOML can write `nan` and `inf`).

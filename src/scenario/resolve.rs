@@ -106,6 +106,12 @@ fn check_name(name: &str) -> Result<(), String> {
     ))
 }
 
+/// The relative tolerances Dormand–Prince can meet: above 10⁻¹⁴ (a few ulps of the state)
+/// and at most 1 (larger is no control at all).
+pub const RTOL_RANGE: (f64, f64) = (1e-14, 1.0);
+/// The absolute tolerances accepted (m, rad, m/s, rad/s; the state is of order one).
+pub const ATOL_RANGE: (f64, f64) = (1e-16, 1.0);
+
 /// The most samples a run keeps (each is a row of trajectory.csv and a point of the plots).
 pub const MAX_SAMPLES: f64 = 2e6;
 
@@ -191,6 +197,13 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         }
     };
 
+    let within = |key: &str, v: f64, (lo, hi): (f64, f64)| {
+        if (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(src.error(key, format!("must be in [{lo:e}, {hi:e}], got {v:e}")))
+        }
+    };
     let duration = positive("duration", file.duration.unwrap_or(60.0))?;
 
     // The rover: the component table, then direct overrides of derived quantities.
@@ -315,6 +328,13 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
     let init = file.initial.clone().unwrap_or_default();
     let [x, y] = init.contact_xy.unwrap_or([0.0, 0.0]);
     let q_si = init.q_si.unwrap_or([0.0, 0.0, 0.0, 1.0]);
+    // Scaled before the norm, so that huge components do not overflow it.
+    let scale = q_si.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let q_si = if scale > 0.0 {
+        q_si.map(|v| v / scale)
+    } else {
+        q_si
+    };
     if Vector4::from(q_si).norm() == 0.0 {
         return Err(src.error(
             "initial.q_si",
@@ -345,9 +365,13 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
     };
     let integrator = IntegratorSettings {
         method,
-        rtol: positive("integrator.rtol", int.rtol.unwrap_or(1e-6))?,
-        atol: positive("integrator.atol", int.atol.unwrap_or(1e-6))?,
-        step: positive("integrator.step", int.step.unwrap_or(1e-3))?,
+        rtol: within("integrator.rtol", int.rtol.unwrap_or(1e-6), RTOL_RANGE)?,
+        atol: within("integrator.atol", int.atol.unwrap_or(1e-6), ATOL_RANGE)?,
+        step: within(
+            "integrator.step",
+            int.step.unwrap_or(1e-3),
+            (f64::MIN_POSITIVE, duration),
+        )?,
         sample: positive("integrator.sample", int.sample.unwrap_or(0.05))?,
         max_steps: match int.max_steps.unwrap_or(10_000_000) {
             0 => return Err(src.error("integrator.max_steps", "must be positive")),
