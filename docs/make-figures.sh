@@ -11,3 +11,11 @@ for scenario in crater wavefield wavefield-no-annulus; do
     cp "out/$scenario/$plot.png" "docs/img/${scenario}_$plot.png"
   done
 done
+# The design-study example (README, "Design studies").
+echo "== studies/crater-payload-damping.toml"
+rm -rf out/crater-payload-damping
+"${CARGO_TARGET_DIR:-target}/release/tumbleweed" study run studies/crater-payload-damping.toml \
+  --out out/crater-payload-damping --quiet
+for plot in heatmap_not_failed heatmap_harvested_energy scatter_harvested_energy; do
+  cp "out/crater-payload-damping/report/$plot.png" "docs/img/study_$plot.png"
+done

@@ -1,7 +1,8 @@
 //! The report's figures, in the simulate plots' style (`crate::plot::style`): for each metric,
 //! one panel per factor with the runs as dots (failed runs in red) and the trend (mean of the
 //! metric in up to 20 bins of the factor, about ten runs per bin); for a two-factor grid, a heatmap of each metric's mean
-//! per grid cell.
+//! per grid cell over the runs that did not fail (grey: every run of the cell failed), the
+//! other factors, if any, averaged over.
 
 use crate::plot::style::{self, Range, FONT};
 use crate::plot::{draw_err, write_figure, Figure};
@@ -176,20 +177,28 @@ impl Figure for Heatmap<'_> {
             .margin(12)
             .x_label_area_size(60)
             .y_label_area_size(90)
-            .build_cartesian_2d(0.0..n1 as f64, 0.0..n0 as f64)
+            .build_cartesian_2d(
+                (0..n1 as i32 - 1).into_segmented(),
+                (0..n0 as i32 - 1).into_segmented(),
+            )
             .map_err(draw_err)?;
-        let l0 = self.levels[0].clone();
-        let l1 = self.levels[1].clone();
+        let label = |levels: &[f64], v: &SegmentValue<i32>| match v {
+            SegmentValue::CenterOf(k) if *k >= 0 && (*k as usize) < levels.len() => {
+                format!("{}", levels[*k as usize])
+            }
+            _ => String::new(),
+        };
+        let (l0, l1) = (&self.levels[0], &self.levels[1]);
         chart
             .configure_mesh()
             .disable_mesh()
             .axis_style(style::AXIS)
             .label_style((FONT, style::TICK_SIZE))
             .axis_desc_style((FONT, style::LABEL_SIZE))
-            .x_labels(n1.min(12))
-            .y_labels(n0.min(12))
-            .x_label_formatter(&|v| level_label(&l1, *v))
-            .y_label_formatter(&|v| level_label(&l0, *v))
+            .x_labels(n1 + 1)
+            .y_labels(n0 + 1)
+            .x_label_formatter(&|v| label(l1, v))
+            .y_label_formatter(&|v| label(l0, v))
             .x_desc(self.names[1])
             .y_desc(self.names[0])
             .draw()
@@ -200,9 +209,13 @@ impl Figure for Heatmap<'_> {
                     Some(v) => colour_of((v - vr.lo) / vr.span()),
                     None => RGBColor(200, 200, 200),
                 };
+                let (i, j) = (i as i32, j as i32);
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
-                        [(j as f64, i as f64), (j as f64 + 1.0, i as f64 + 1.0)],
+                        [
+                            (SegmentValue::Exact(j), SegmentValue::Exact(i)),
+                            (SegmentValue::Exact(j + 1), SegmentValue::Exact(i + 1)),
+                        ],
                         colour.filled(),
                     )))
                     .map_err(draw_err)?;
@@ -233,15 +246,6 @@ impl Figure for Heatmap<'_> {
                 .map_err(draw_err)?;
         }
         Ok(())
-    }
-}
-
-fn level_label(levels: &[f64], v: f64) -> String {
-    let k = (v - 0.5).round();
-    if (v - 0.5 - k).abs() < 0.25 && k >= 0.0 && (k as usize) < levels.len() {
-        format!("{}", levels[k as usize])
-    } else {
-        String::new()
     }
 }
 
@@ -292,12 +296,40 @@ pub fn write(
         let name: &'static str = Box::leak(format!("scatter_{metric}").into_boxed_str());
         write_figure(dir, name, &fig, &mut written).map_err(|e| e.to_string())?;
     }
-    let grid2 = meta.design == crate::study::design::Kind::Grid
-        && meta.levels.len() == 2
-        && meta.levels.iter().all(|l| l.is_some());
-    if grid2 {
-        for (m, metric) in metrics.iter().enumerate() {
-            let levels: [Vec<f64>; 2] = std::array::from_fn(|f| {
+    // A grid of two lists of values (other factors drawn at random): a heatmap per metric,
+    // and one of the share of runs that did not fail.
+    let listed: Vec<usize> = (0..meta.levels.len())
+        .filter(|&f| meta.levels[f].is_some())
+        .collect();
+    if meta.design == crate::study::design::Kind::Grid && listed.len() == 2 {
+        let (f0, f1) = (listed[0], listed[1]);
+        let ok: Vec<f64> = points
+            .failed
+            .iter()
+            .map(|&f| if f { 0.0 } else { 1.0 })
+            .collect();
+        let share = "share of runs that did not fail".to_owned();
+        let all = vec![false; ok.len()];
+        let series: Vec<(&String, &[f64], &[bool], String)> = metrics
+            .iter()
+            .enumerate()
+            .map(|(m, metric)| {
+                (
+                    metric,
+                    points.y[m].as_slice(),
+                    points.failed.as_slice(),
+                    format!("heatmap_{metric}"),
+                )
+            })
+            .chain(std::iter::once((
+                &share,
+                ok.as_slice(),
+                all.as_slice(),
+                "heatmap_not_failed".to_owned(),
+            )))
+            .collect();
+        for (metric, ys, failed, file) in series {
+            let levels: [Vec<f64>; 2] = [f0, f1].map(|f| {
                 let mut v: Vec<f64> = points.x[f]
                     .iter()
                     .copied()
@@ -309,8 +341,8 @@ pub fn write(
             });
             let mut sums = vec![vec![(0.0, 0usize); levels[1].len()]; levels[0].len()];
             for r in 0..points.failed.len() {
-                let (a, b, y) = (points.x[0][r], points.x[1][r], points.y[m][r]);
-                if points.failed[r] || !y.is_finite() {
+                let (a, b, y) = (points.x[f0][r], points.x[f1][r], ys[r]);
+                if failed[r] || !y.is_finite() {
                     continue;
                 }
                 let i = levels[0].partition_point(|v| *v < a);
@@ -330,11 +362,11 @@ pub fn write(
                 .collect();
             let fig = Heatmap {
                 metric,
-                names: [&factors[0], &factors[1]],
+                names: [&factors[f0], &factors[f1]],
                 levels,
                 cells,
             };
-            let name: &'static str = Box::leak(format!("heatmap_{metric}").into_boxed_str());
+            let name: &'static str = Box::leak(file.into_boxed_str());
             write_figure(dir, name, &fig, &mut written).map_err(|e| e.to_string())?;
         }
     }
