@@ -6,7 +6,7 @@ use crate::output;
 use crate::output::summary::Summary;
 use crate::run::{self, Ending, Progress};
 use crate::scenario::{self, Resolved};
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tumbleweed_runtime::nalgebra::Vector3;
@@ -14,7 +14,7 @@ use tumbleweed_runtime::{Surface, SurfaceParams};
 
 /// A run that failed part-way (its outputs were written).
 #[derive(Debug, thiserror::Error)]
-#[error("the run failed at t = {t} s: {message}\n(what was sampled so far is in {})", dir.display())]
+#[error("the run failed at t = {} s: {message}\n(what was sampled so far is in {})", time(*t), dir.display())]
 pub struct RunFailed {
     pub t: f64,
     pub message: String,
@@ -70,8 +70,8 @@ impl prepare::TerrainJob for &Job<'_> {
         let prepared =
             prepare::prepare(surface, evaluation, scenario, self.sources, self.args.quiet)?;
         let (info, terrain) = (prepared.info.clone(), prepared.terrain.clone());
-        std::fs::create_dir_all(self.out_dir)
-            .map_err(|e| format!("cannot create {}: {e}", self.out_dir.display()))?;
+        // Before the run: an unwritable place fails now, not after the simulation.
+        let mut out = output::OutputDir::create(self.out_dir)?;
 
         let mut bar = ProgressBar::new(!self.args.quiet && std::io::stderr().is_terminal());
         if !self.args.quiet {
@@ -82,21 +82,7 @@ impl prepare::TerrainJob for &Job<'_> {
         }
         let result = run::run(prepared.dynamics, prepared.initial, scenario, &mut bar);
 
-        let csv = self.out_dir.join("trajectory.csv");
-        output::write_atomic(&csv, |w| output::write_csv(w, &result.samples))?;
-        let summary = Summary::new(
-            scenario,
-            &info,
-            result.metrics.clone(),
-            result.final_state,
-            Some(result.samples.len()),
-        );
-        let json = self.out_dir.join("summary.json");
-        output::write_atomic(&json, |w| {
-            serde_json::to_writer_pretty(&mut *w, &summary)?;
-            w.write_all(b"\n")
-        })?;
-        let mut written = vec![csv, json];
+        out.write("trajectory.csv", |w| output::write_csv(w, &result.samples))?;
         if !self.args.no_plots {
             let plot_samples: Vec<crate::plot::PlotSample> = result
                 .samples
@@ -111,10 +97,38 @@ impl prepare::TerrainJob for &Job<'_> {
                 height: &height,
                 extent: scenario.plot_extent,
             };
-            written.extend(crate::plot::write_plots(self.out_dir, &input)?);
+            for path in crate::plot::write_plots(out.staging(), &input)? {
+                out.add(path);
+            }
         }
+        // The summary comes last and lists every file of the run, itself included.
+        out.add("summary.json");
+        let mut summary = Summary::new(
+            scenario,
+            &info,
+            result.metrics.clone(),
+            result.final_state,
+            Some(result.samples.len()),
+        );
+        summary.files = out.files().to_vec();
+        out.write("summary.json", |w| {
+            serde_json::to_writer_pretty(&mut *w, &summary)?;
+            w.write_all(b"\n")
+        })?;
+        let written: Vec<PathBuf> = out.files().iter().map(|f| out.path().join(f)).collect();
+        out.commit()?;
+        // The time the run ended, the same on stdout and (for a failure) stderr.
+        let ended = match &result.ending {
+            Ending::Failed { t, .. } | Ending::AtRest { t } | Ending::LeftRegion { t } => *t,
+            Ending::ReachedEnd => summary.metrics.t_end,
+        };
         if self.report {
-            print_report(&summary, &written);
+            // A closed stdout does not hide a failed run.
+            if let Err(e) = print_report(&summary, ended, &written) {
+                if !matches!(result.ending, Ending::Failed { .. }) {
+                    return Err(e.into());
+                }
+            }
         }
         match result.ending {
             Ending::Failed { t, message } => Err(RunFailed {
@@ -129,8 +143,13 @@ impl prepare::TerrainJob for &Job<'_> {
 }
 
 /// The height `z` of the surface above `(x, y)`: Newton on `f` along the vertical, from `z = 0`.
-/// `None` where it does not converge (no surface above that point, or a vertical wall).
+/// `None` where it does not converge (no surface above that point, or a vertical wall) and off
+/// the surface's domain.
 pub fn height_at<S: Surface<f64>>(surface: &S, x: f64, y: f64) -> Option<f64> {
+    // Off a terrain model's grid there is no ground.
+    if surface.domain().is_some_and(|d| !(d.margin(x, y) >= 0.0)) {
+        return None;
+    }
     let mut z = 0.0;
     for _ in 0..50 {
         let e = surface.eval(&Vector3::new(x, y, z));
@@ -148,55 +167,75 @@ pub fn height_at<S: Surface<f64>>(surface: &S, x: f64, y: f64) -> Option<f64> {
 }
 
 /// The lines a person reads after a run (stdout).
-pub(crate) fn print_report(summary: &Summary, written: &[PathBuf]) {
+pub(crate) fn print_report(
+    summary: &Summary,
+    ended: f64,
+    written: &[PathBuf],
+) -> std::io::Result<()> {
+    let mut out = std::io::stdout().lock();
     let m = &summary.metrics;
-    println!("scenario        {}", summary.scenario);
-    println!(
+    writeln!(out, "scenario        {}", summary.scenario)?;
+    writeln!(
+        out,
         "finished        {} at t = {} s",
         m.finish.as_str(),
-        fmt(m.t_end)
-    );
-    println!("distance        {:.3} m", m.distance);
-    println!(
+        time(ended)
+    )?;
+    writeln!(out, "distance        {} m", fmt(m.distance))?;
+    writeln!(
+        out,
         "final centre    ({}, {}, {}) m",
         fmt(m.final_x),
         fmt(m.final_y),
         fmt(m.final_z)
-    );
-    println!("max |roll β|    {} deg", fmt(m.max_abs_roll_deg));
-    println!(
+    )?;
+    writeln!(out, "max |roll β|    {} deg", fmt(m.max_abs_roll_deg))?;
+    writeln!(
+        out,
         "swing range     [{}, {}] deg",
         fmt(m.swing_min_deg),
         fmt(m.swing_max_deg)
-    );
-    println!("harvested       {} J", fmt(m.harvested_energy));
-    println!(
+    )?;
+    writeln!(out, "harvested       {} J", fmt(m.harvested_energy))?;
+    writeln!(
+        out,
         "min N / max μ   {} N / {}",
         fmt(m.min_normal_force),
         fmt(m.max_mu_req)
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "energy balance  {} J (relative {})",
         fmt(m.energy_balance_residual),
         fmt(m.energy_balance_relative)
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "steps           {} accepted, {} rejected, {} evaluations",
         m.steps_accepted, m.steps_rejected, m.evaluations
-    );
-    println!("wall time       {:.3} s", m.wall_time_s);
+    )?;
+    writeln!(out, "wall time       {:.3} s", m.wall_time_s)?;
     for path in written {
-        println!("wrote           {}", path.display());
+        writeln!(out, "wrote           {}", path.display())?;
     }
+    Ok(())
 }
 
+/// A time as both the report and a failure's message print it: every digit needed to tell
+/// it apart (the shortest text that reads back as the same number).
+pub(crate) fn time(t: f64) -> String {
+    output::unsigned_zero(t).to_string()
+}
+
+/// A number of the report: three decimals, or three significant digits in scientific
+/// notation when tiny or huge; never "-0.000".
 fn fmt(x: f64) -> String {
     if !x.is_finite() {
         "n/a".into()
     } else if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e6) {
         format!("{x:.3e}")
     } else {
-        format!("{x:.3}")
+        output::fixed(x, 3)
     }
 }
 
