@@ -14,16 +14,18 @@
 //! - `tau_ext[ω] = r n_s × (C_si F) − b_s n_s (n_s·ω_s)` (`F = −b_r ṙ_s + f_w`; the generator
 //!   torques `±b_p θ̇ e2` on sphere and pendulum cancel here), `tau_ext[θ] = −b_p θ̇`.
 //!
-//! The 4×4 system is solved by a fixed-size Cholesky factorisation (square-root-free, `L D Lᵀ`). Everything lives on the
-//! stack; one surface evaluation per call.
+//! The right-hand side itself is straight-line scalar code over these formulas (module
+//! `reduced`): `C_ps` as its two numbers, `e2 ×` as a permutation, the symmetric `M̂` as ten
+//! entries, solved by a square-root-free `L D Lᵀ` that takes the constant `θ θ` pivot first.
+//! Everything lives on the stack; one surface evaluation per call.
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
 
 use nalgebra::{Matrix3, Matrix4, RealField, SVector, Vector3, Vector4};
 
+mod reduced;
+
 use crate::environment::Environment;
-use crate::kinematics::{
-    dcm, hinge_dcm, hinge_quaternion_rate, lit, quaternion_rate, ContactGeometry, GeometryFailure,
-};
+use crate::kinematics::{dcm, hinge_dcm, lit, ContactGeometry};
 use crate::rover::{ParamError, Rover};
 use crate::state::{State, STATE_LEN};
 use crate::surface::Surface;
@@ -88,6 +90,31 @@ pub enum DynamicsError<T: RealField + Copy> {
         /// Contact point z.
         z: T,
     },
+}
+
+/// The terms of one evaluation that the normal force ([`Dynamics::normal_force_of`]) and the
+/// constraint residuals need, kept by the integration between the last stage of a step and
+/// its end-of-step checks (frames as in [`Terms`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactTerms<T: RealField + Copy> {
+    /// `f(r_w)`.
+    pub f: T,
+    /// `n(r_w)` (F_i).
+    pub n: Vector3<T>,
+    /// `n_s = C_si n` (F_s).
+    pub n_s: Vector3<T>,
+    /// `C_ps = C2(θ)` as `(1 − 2ε2², 2ηε2)`.
+    pub hinge: (T, T),
+    /// `a₁` (F_i).
+    pub a1: Vector3<T>,
+    /// `a₃` (F_p).
+    pub a3: Vector3<T>,
+    /// `ω_p` (F_p).
+    pub omega_p: Vector3<T>,
+    /// `F = −b_r ṙ_s + f_w` (F_i).
+    pub force: Vector3<T>,
+    /// `ω̂̇`.
+    pub omega_hat_dot: Vector4<T>,
 }
 
 /// A rover on a surface in an environment: the system whose right-hand side is Eq. 28.
@@ -183,7 +210,52 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), DynamicsError<T>> {
-        self.rhs_terms(y, dydt).map(|_| ())
+        *dydt = reduced::evaluate(self, y)?.dydt;
+        Ok(())
+    }
+
+    /// As [`Dynamics::rhs`], also returning the few terms the normal force and the
+    /// constraint residuals at `y` need ([`ContactTerms`]), which costs a few stores.
+    #[inline(always)]
+    pub fn rhs_contact(
+        &self,
+        y: &SVector<T, STATE_LEN>,
+        dydt: &mut SVector<T, STATE_LEN>,
+    ) -> Result<ContactTerms<T>, DynamicsError<T>> {
+        let k = reduced::evaluate(self, y)?;
+        *dydt = k.dydt;
+        Ok(ContactTerms {
+            f: k.f,
+            n: k.n,
+            n_s: k.n_s,
+            hinge: (k.hinge.c, k.hinge.s),
+            a1: k.a1,
+            a3: k.a3,
+            omega_p: k.omega_p,
+            force: k.force,
+            omega_hat_dot: Vector4::new(k.dydt[12], k.dydt[13], k.dydt[14], k.dydt[15]),
+        })
+    }
+
+    /// The normal force `N = F_c·n` from the [`ContactTerms`] of an evaluation:
+    /// `N = m n·a₁ + (C_ps n_s)·(ω̇_p × c_p + ω_p × (ω_p × c_p)) + m g n₃ − n·F`
+    /// (`F_c` of the module [`crate::diagnostics`] dotted with `n`; its `r (C_siᵀ ω̇_s) × n`
+    /// part is normal to `n`), with `ω̇_p = a₃ + C_ps ω̇_s + e2 θ̈`.
+    #[inline]
+    pub fn normal_force_of(&self, k: &ContactTerms<T>) -> T {
+        let p = self.rover.params();
+        let m = p.m_s + p.m_p;
+        let hinge = reduced::Hinge {
+            c: k.hinge.0,
+            s: k.hinge.1,
+        };
+        let n_p = hinge.rotate(&k.n_s);
+        let w = hinge.rotate(&k.omega_hat_dot.xyz());
+        let omega_p_dot =
+            Vector3::new(k.a3.x + w.x, k.a3.y + w.y + k.omega_hat_dot.w, k.a3.z + w.z);
+        let c_p = &p.c_p;
+        let rot = omega_p_dot.cross(c_p) + k.omega_p.cross(&k.omega_p.cross(c_p));
+        m * k.n.dot(&k.a1) + n_p.dot(&rot) + m * self.env.g * k.n.z - k.n.dot(&k.force)
     }
 
     /// As [`Dynamics::rhs`], also returning the intermediate [`Terms`].
@@ -193,117 +265,19 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<Terms<T>, DynamicsError<T>> {
-        let k = self.terms(y)?;
-        let s = State(*y);
-        dydt.fixed_rows_mut::<3>(0).copy_from(&k.r_s_dot);
-        dydt.fixed_rows_mut::<3>(3).copy_from(&k.r_w_dot);
-        dydt.fixed_rows_mut::<4>(6)
-            .copy_from(&quaternion_rate(&s.q_si(), &s.omega_s()));
-        dydt.fixed_rows_mut::<2>(10)
-            .copy_from(&hinge_quaternion_rate(&s.q_ps(), s.theta_dot()));
-        dydt.fixed_rows_mut::<4>(12).copy_from(&k.omega_hat_dot);
-        Ok(k)
+        let k = reduced::evaluate(self, y)?;
+        *dydt = k.dydt;
+        Ok(Terms::from_reduced(y, &k))
     }
 
     /// Everything one right-hand side computes, from one surface evaluation.
     #[inline(always)]
     pub fn terms(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
-        let p = self.rover.params();
-        let r = p.r;
-        let m = p.m_s + p.m_p;
-        let g = self.env.g;
-        let e2 = Vector3::y();
-        let s = State(*y);
-        let r_w = s.r_w();
-        let omega = s.omega_s();
-        let theta_dot = s.theta_dot();
-        let c_si = dcm(&s.q_si());
-        let c_ps = hinge_dcm(&s.q_ps());
-
-        let eval = self.surface.eval(&r_w);
-        let geom = ContactGeometry::new(&eval, r).map_err(|e| match e {
-            GeometryFailure::VanishingGradient => DynamicsError::VanishingGradient {
-                x: r_w.x,
-                y: r_w.y,
-                z: r_w.z,
-            },
-        })?;
-        let too_curved = DynamicsError::TooCurved {
-            r,
-            x: r_w.x,
-            y: r_w.y,
-            z: r_w.z,
-            margin: geom.margin,
-            threshold: self.curvature_threshold,
-        };
-        // `!(a >= b)` also stops on NaN.
-        if !(geom.margin >= self.curvature_threshold) {
-            return Err(too_curved);
-        }
-        let n = geom.n;
-
-        // Kinematics (SPEC 3): ṙ_s = −r n× C_siᵀ ω_s, ṙ_w = (1 + Q)⁻¹ ṙ_s, ṅ = dn ṙ_w.
-        let omega_i = c_si.tr_mul(&omega);
-        let r_s_dot = omega_i.cross(&n) * r;
-        let r_w_dot = geom.contact_point_rate(r, &r_s_dot).ok_or(too_curved)?;
-        let n_dot = geom.dn * r_w_dot;
-        let omega_p = c_ps * omega + e2 * theta_dot;
-
-        // Quantities in F_s.
-        let n_s = c_si * n;
-        let c_p = p.c_p;
-        let m_hat = m_hat_blockwise(p, m, &n_s, &c_ps);
-
-        // Π̇ ω̂ = [a₁; 0; a₃].
-        let a1 = -n_dot.cross(&omega_i) * r;
-        let a3 = -e2.cross(&(c_ps * omega)) * theta_dot;
-
-        // k = M Π̇ ω̂ + h, with h from SPEC 4; k₁ in F_s (C_si k₁) to apply Aᵀ cheaply.
-        let c_si_a1 = c_si * a1;
-        let wp_wp_cp = omega_p.cross(&omega_p.cross(&c_p));
-        let up_s = c_si.column(2).into_owned(); // C_si e3
-        let up_p = c_ps * up_s; // C_pi e3
-        let k1_s = c_si_a1 * m + c_ps.tr_mul(&(wp_wp_cp - c_p.cross(&a3))) + up_s * (m * g);
-        let k2 = omega.cross(&(p.j_s * omega));
-        let k3 = c_p.cross(&(c_ps * c_si_a1))
-            + p.j_p * a3
-            + omega_p.cross(&(p.j_p * omega_p))
-            + c_p.cross(&up_p) * g;
-        let tau_non_w = n_s.cross(&k1_s) * r + k2 + c_ps.tr_mul(&k3);
-        let tau_non = Vector4::new(tau_non_w.x, tau_non_w.y, tau_non_w.z, k3.y);
-
-        // tau_ext = Πᵀ f_ext.
-        let f_w = self.env.drag_force(&r_s_dot);
-        let force = f_w - r_s_dot * p.b_r;
-        let tau_ext_w = n_s.cross(&(c_si * force)) * r - n_s * (p.b_s * n_s.dot(&omega));
-        let tau_ext = Vector4::new(tau_ext_w.x, tau_ext_w.y, tau_ext_w.z, -p.b_p * theta_dot);
-
-        let omega_hat_dot =
-            cholesky_solve4(&m_hat, &(tau_ext - tau_non)).ok_or(DynamicsError::MassMatrix {
-                x: r_w.x,
-                y: r_w.y,
-                z: r_w.z,
-            })?;
-
-        Ok(Terms {
-            c_si,
-            c_ps,
-            n,
-            n_dot,
-            r_s_dot,
-            r_w_dot,
-            omega_p,
-            a1,
-            a3,
-            force,
-            f_w,
-            omega_hat_dot,
-            margin: geom.margin,
-        })
+        reduced::evaluate(self, y).map(|k| Terms::from_reduced(y, &k))
     }
 
-    /// `M̂` alone (for tests and diagnostics), by the same blockwise formula the right-hand
-    /// side uses (module documentation).
+    /// `M̂` alone (for tests and diagnostics), by the same formula the right-hand side uses
+    /// (module documentation).
     pub fn m_hat(&self, y: &SVector<T, STATE_LEN>) -> Result<Matrix4<T>, DynamicsError<T>> {
         let p = self.rover.params();
         let s = State(*y);
@@ -316,40 +290,52 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
                 z: r_w.z,
             })?;
         let n_s = dcm(&s.q_si()) * geom.n;
-        Ok(m_hat_blockwise(
-            p,
-            p.m_s + p.m_p,
-            &n_s,
-            &hinge_dcm(&s.q_ps()),
+        let q_ps = s.q_ps();
+        let mm = reduced::mass_matrix(p, &n_s, &reduced::Hinge::new(q_ps.x, q_ps.y));
+        let a = mm.m11;
+        let u = mm.m12;
+        Ok(Matrix4::new(
+            a[0],
+            a[1],
+            a[2],
+            u.x,
+            a[1],
+            a[3],
+            a[4],
+            u.y,
+            a[2],
+            a[4],
+            a[5],
+            u.z,
+            u.x,
+            u.y,
+            u.z,
+            p.j_p[(1, 1)],
         ))
     }
 }
 
-/// `m_hat = Πᵀ M Π` without the 9×9 matrices (module documentation), from `n_s = C_si n` and
-/// `C_ps`; `m` is the total mass.
-#[inline(always)]
-fn m_hat_blockwise<T: RealField + Copy>(
-    p: &crate::rover::RoverParams<T>,
-    m: T,
-    n_s: &Vector3<T>,
-    c_ps: &Matrix3<T>,
-) -> Matrix4<T> {
-    let r = p.r;
-    let e2 = Vector3::y();
-    let c_s = c_ps.tr_mul(&p.c_p);
-    let j_ps = c_ps.tr_mul(&(p.j_p * c_ps));
-    let ns_cs = n_s.dot(&c_s);
-    let sym = c_s * n_s.transpose() + n_s * c_s.transpose() - Matrix3::identity() * (ns_cs + ns_cs);
-    let m11 = (Matrix3::identity() - n_s * n_s.transpose()) * (m * r * r) + p.j_s + j_ps - sym * r;
-    let m12 = j_ps.column(1).into_owned() - n_s.cross(&c_s.cross(&e2)) * r;
-    let mut m_hat = Matrix4::zeros();
-    m_hat.fixed_view_mut::<3, 3>(0, 0).copy_from(&m11);
-    m_hat.fixed_view_mut::<3, 1>(0, 3).copy_from(&m12);
-    m_hat
-        .fixed_view_mut::<1, 3>(3, 0)
-        .copy_from(&m12.transpose());
-    m_hat[(3, 3)] = p.j_p[(1, 1)];
-    m_hat
+impl<T: RealField + Copy> Terms<T> {
+    /// The public terms from what one evaluation computed (the attitudes rebuilt from `y`).
+    #[inline(always)]
+    fn from_reduced(y: &SVector<T, STATE_LEN>, k: &reduced::Reduced<T>) -> Self {
+        let s = State(*y);
+        Terms {
+            c_si: dcm(&s.q_si()),
+            c_ps: hinge_dcm(&s.q_ps()),
+            n: k.n,
+            n_dot: k.n_dot,
+            r_s_dot: k.r_s_dot,
+            r_w_dot: k.r_w_dot,
+            omega_p: k.omega_p,
+            a1: k.a1,
+            a3: k.a3,
+            force: k.force,
+            f_w: k.f_w,
+            omega_hat_dot: Vector4::new(k.dydt[12], k.dydt[13], k.dydt[14], k.dydt[15]),
+            margin: k.margin,
+        }
+    }
 }
 
 /// The 9×9 mass matrix `M = [[m 1, 0, −C_piᵀ c_p×], [0, J_s, 0], [c_p× C_pi, 0, J_p]]`

@@ -20,7 +20,7 @@ pub mod surface;
 pub use nalgebra;
 
 pub use diagnostics::{Diagnostics, Residuals};
-pub use dynamics::{Dynamics, DynamicsError, Terms};
+pub use dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
 pub use environment::Environment;
 pub use rover::{Components, ParamError, Rover, RoverParams};
 pub use simulation::{

@@ -34,8 +34,39 @@ pub fn project<T: RealField + Copy, S: Surface<T>>(
     tolerance: T,
 ) -> Result<Residuals<T>, DynamicsError<T>> {
     let before = residuals(surface, r, y);
+    project_from(surface, r, y, tolerance, &before)?;
+    Ok(before)
+}
+
+/// The residuals of `y` from `f(r_w)` and `n(r_w)` already evaluated there (as
+/// [`residuals`], without the surface evaluation).
+#[inline]
+pub fn residuals_from<T: RealField + Copy>(
+    y: &SVector<T, STATE_LEN>,
+    r: T,
+    f: T,
+    n: &nalgebra::Vector3<T>,
+) -> Residuals<T> {
+    let s = State(*y);
+    Residuals {
+        quaternion: (s.q_si().norm() - T::one())
+            .abs()
+            .max((s.q_ps().norm() - T::one()).abs()),
+        surface: f.abs(),
+        offset: (s.r_s() - s.r_w() - n * r).norm(),
+    }
+}
+
+/// As [`project`], given the residuals `before` of `y`; returns whether it changed `y`.
+pub fn project_from<T: RealField + Copy, S: Surface<T>>(
+    surface: &S,
+    r: T,
+    y: &mut SVector<T, STATE_LEN>,
+    tolerance: T,
+    before: &Residuals<T>,
+) -> Result<bool, DynamicsError<T>> {
     if before.quaternion <= tolerance && before.surface <= tolerance && before.offset <= tolerance {
-        return Ok(before);
+        return Ok(false);
     }
     let mut s = State(*y);
     s.set_q_si(&s.q_si().normalize());
@@ -92,5 +123,5 @@ pub fn project<T: RealField + Copy, S: Surface<T>>(
     s.set_r_w(&p);
     s.set_r_s(&(p + n * r));
     *y = s.0;
-    Ok(before)
+    Ok(true)
 }

@@ -19,13 +19,13 @@
 use nalgebra::{RealField, SVector, Vector3};
 
 use crate::diagnostics::Residuals;
-use crate::dynamics::{Dynamics, DynamicsError, Terms};
+use crate::dynamics::{ContactTerms, Dynamics, DynamicsError};
 use crate::integrate::{
     Crossing, Direction, Dopri5, EventHit, EventSet, EventSpec, IntegrationError, OdeSystem,
     Options, Stats, StopReason,
 };
 use crate::kinematics::lit;
-use crate::projection::project;
+use crate::projection::{project_from, residuals_from};
 use crate::state::{State, STATE_LEN};
 use crate::surface::Surface;
 
@@ -242,11 +242,10 @@ pub struct RoverSystem<T: RealField + Copy, S> {
     projection_tolerance: T,
     max_residuals: Residuals<T>,
     projections: usize,
-    /// The terms of the last right-hand side and its state, kept when the lost-contact event
-    /// is on: the event is evaluated at the end of each accepted step, where the last stage
-    /// (FSAL) was just evaluated, so the normal force costs no second right-hand side there.
-    cache: Option<(SVector<T, STATE_LEN>, Terms<T>)>,
-    keep_terms: bool,
+    /// The state of the last stage of the last step and its [`ContactTerms`]: the
+    /// end-of-step checks (residuals, the lost-contact event) see that state next, so the
+    /// normal force and the residuals cost no second right-hand side or surface evaluation.
+    cache: Option<(SVector<T, STATE_LEN>, ContactTerms<T>)>,
 }
 
 impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
@@ -263,14 +262,13 @@ impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
             },
             projections: 0,
             cache: None,
-            keep_terms: false,
         }
     }
 
     /// The normal force at `y`, from the last right-hand side if it was evaluated at `y`.
     pub fn normal_force(&self, y: &SVector<T, STATE_LEN>) -> Result<T, DynamicsError<T>> {
         match &self.cache {
-            Some((cy, k)) if cy == y => Ok(self.dynamics.normal_force_from(k)),
+            Some((cy, k)) if cy == y => Ok(self.dynamics.normal_force_of(k)),
             _ => self.dynamics.normal_force(y),
         }
     }
@@ -298,13 +296,19 @@ impl<T: RealField + Copy, S: Surface<T>> OdeSystem<T, STATE_LEN> for RoverSystem
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), Self::Error> {
-        if self.keep_terms {
-            let k = self.dynamics.rhs_terms(y, dydt)?;
-            self.cache = Some((*y, k));
-            Ok(())
-        } else {
-            self.dynamics.rhs(y, dydt)
-        }
+        self.dynamics.rhs(y, dydt)
+    }
+
+    #[inline]
+    fn rhs_last_stage(
+        &mut self,
+        _t: T,
+        y: &SVector<T, STATE_LEN>,
+        dydt: &mut SVector<T, STATE_LEN>,
+    ) -> Result<(), Self::Error> {
+        let k = self.dynamics.rhs_contact(y, dydt)?;
+        self.cache = Some((*y, k));
+        Ok(())
     }
 
     fn after_step(&mut self, _t: T, y: &mut SVector<T, STATE_LEN>) -> Result<(), Self::Error> {
@@ -315,12 +319,14 @@ impl<T: RealField + Copy, S: Surface<T>> OdeSystem<T, STATE_LEN> for RoverSystem
             // Only measure: an infinite tolerance never projects.
             T::max_value().unwrap_or_else(|| lit(f64::MAX))
         };
-        let before = *y;
-        let res = project(self.dynamics.surface(), r, y, tol)?;
-        if *y != before {
+        let res = match &self.cache {
+            Some((cy, k)) if cy == y => residuals_from(y, r, k.f, &k.n),
+            _ => crate::diagnostics::residuals(self.dynamics.surface(), r, y),
+        };
+        self.max_residuals = self.max_residuals.max(&res);
+        if project_from(self.dynamics.surface(), r, y, tol, &res)? {
             self.projections += 1;
         }
-        self.max_residuals = self.max_residuals.max(&res);
         Ok(())
     }
 }
@@ -440,9 +446,7 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
                 });
             }
         }
-        let mut system =
-            RoverSystem::new(dynamics, options.projection, options.projection_tolerance);
-        system.keep_terms = options.lost_contact;
+        let system = RoverSystem::new(dynamics, options.projection, options.projection_tolerance);
         let events = RoverEvents {
             lost_contact: options.lost_contact,
             rest: options.rest,

@@ -465,7 +465,10 @@ where
         // Stage s (0-based) uses the first s stages; the count is a constant in each call so
         // that the sums unroll and vectorise over the components.
         macro_rules! stage {
-            ($s:literal) => {{
+            ($s:literal) => {
+                stage!($s, eval)
+            };
+            ($s:literal, $eval:ident) => {{
                 // A trial state built from finite stages can only overflow, which the next
                 // derivative then shows; the 5th-order result is checked on its own below.
                 let yt = trial_state::<T, N, $s>(&y, h, &self.coef.a[$s], &self.k);
@@ -474,7 +477,7 @@ where
                 } else {
                     t + self.coef.c[$s] * h
                 };
-                eval(&mut self.system, &mut self.stats, ts, &yt, &mut self.k[$s])?;
+                $eval(&mut self.system, &mut self.stats, ts, &yt, &mut self.k[$s])?;
                 if !is_finite(&self.k[$s]) {
                     return Err(IntegrationError::NonFinite { t, h, y });
                 }
@@ -487,7 +490,7 @@ where
         stage!(4);
         stage!(5);
         // Row 7 of `a` is `b`, so the last trial state is the 5th-order solution.
-        let y_new = stage!(6);
+        let y_new = stage!(6, eval_last);
         if !is_finite(&y_new) {
             return Err(IntegrationError::NonFinite { t, h, y });
         }
@@ -585,6 +588,25 @@ pub(crate) fn is_finite<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) 
         ok &= v[i].is_finite();
     }
     ok
+}
+
+/// As [`eval`], through [`OdeSystem::rhs_last_stage`] (the FSAL stage of a step).
+#[inline]
+fn eval_last<T, S, const N: usize>(
+    system: &mut S,
+    stats: &mut Stats,
+    t: T,
+    y: &SVector<T, N>,
+    out: &mut SVector<T, N>,
+) -> Result<(), ErrorFor<T, S, N>>
+where
+    T: RealField + Copy,
+    S: OdeSystem<T, N>,
+{
+    stats.n_eval += 1;
+    system
+        .rhs_last_stage(t, y, out)
+        .map_err(|source| IntegrationError::System { t, y: *y, source })
 }
 
 /// One counted right-hand-side evaluation, with the system's error wrapped.

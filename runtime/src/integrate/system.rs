@@ -17,6 +17,21 @@ pub trait OdeSystem<T: RealField + Copy, const N: usize> {
     fn rhs(&mut self, t: T, y: &SVector<T, N>, dydt: &mut SVector<T, N>)
         -> Result<(), Self::Error>;
 
+    /// The last stage of a Dormand–Prince step, `f(t, y)` at the candidate step end (the
+    /// first stage of the next step if the step is accepted, FSAL). The default calls
+    /// [`rhs`](Self::rhs); a system may also keep terms of this evaluation for
+    /// [`after_step`](Self::after_step) and the event functions, which see this `(t, y)` next
+    /// when the step is accepted.
+    #[inline]
+    fn rhs_last_stage(
+        &mut self,
+        t: T,
+        y: &SVector<T, N>,
+        dydt: &mut SVector<T, N>,
+    ) -> Result<(), Self::Error> {
+        self.rhs(t, y, dydt)
+    }
+
     /// Called once after every accepted step with the new state, which it may change in place
     /// (normalise quaternions, project a contact point back onto the surface).
     ///
@@ -45,6 +60,16 @@ where
         dydt: &mut SVector<T, N>,
     ) -> Result<(), Self::Error> {
         (**self).rhs(t, y, dydt)
+    }
+
+    #[inline]
+    fn rhs_last_stage(
+        &mut self,
+        t: T,
+        y: &SVector<T, N>,
+        dydt: &mut SVector<T, N>,
+    ) -> Result<(), Self::Error> {
+        (**self).rhs_last_stage(t, y, dydt)
     }
 
     #[inline]

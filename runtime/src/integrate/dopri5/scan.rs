@@ -32,10 +32,12 @@ where
     }
 
     /// Evaluates the event functions at the end of the last step and locates every crossing.
+    /// The interpolant is built only when some function changed sign in the step.
     pub(super) fn find_roots(&mut self) -> Result<(), ErrorFor<T, S, N>> {
-        let Some(dense) = self.dense_output().copied() else {
+        if self.h_last == T::zero() {
             return Ok(());
-        };
+        }
+        let mut any = false;
         for i in 0..M {
             self.g_end[i] = event_value(
                 &mut self.events,
@@ -45,7 +47,17 @@ where
                 self.t,
                 &self.y_raw,
             )?;
-            self.locate_from(i, self.t_old, self.g[i], &dense)?;
+            self.roots[i] = None;
+            any |= crossing(self.events.spec(i).direction, self.g[i], self.g_end[i]).is_some();
+        }
+        if any {
+            let dense = self
+                .dense_output()
+                .copied()
+                .expect("a step was taken, so it has an interpolant");
+            for i in 0..M {
+                self.locate_from(i, self.t_old, self.g[i], &dense)?;
+            }
         }
         Ok(())
     }

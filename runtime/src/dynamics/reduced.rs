@@ -1,0 +1,346 @@
+//! The right-hand side of Eq. 28 as straight-line scalar code (the formulas of the parent
+//! module's documentation), specialised to the structure nalgebra's generic products cannot
+//! see: `C_ps = C2(θ)` is kept as its two numbers `(cos θ, sin θ)` (its zeros and its unit
+//! `e2` row are never multiplied), `e2 ×` is a permutation, `a₃` has no `e2` component, `M̂`
+//! is symmetric (ten entries) and its `θθ` entry `J_p,22` is a constant, so the `L D Lᵀ`
+//! factorisation takes the `θ` pivot first (its reciprocal is off the dependency chain).
+//!
+//! Two sums of the blockwise form are merged: `τ̂_ext[ω] − τ̂_non[ω]` crosses
+//! `r n_s × (C_si F − k₁)` once, and `k₃`'s two `c_p ×` terms become
+//! `c_p × C_ps (C_si a₁ + g C_si e3)`.
+
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
+
+use nalgebra::{Matrix3, RealField, SVector, Vector3, Vector4};
+
+use super::{Dynamics, DynamicsError};
+use crate::kinematics::{curvature_margin, dcm, lit};
+use crate::rover::RoverParams;
+use crate::state::STATE_LEN;
+use crate::surface::Surface;
+
+/// `C_ps = C2(θ)` as `(c, s) = (1 − 2ε2², 2ηε2)`: `C_ps v = (c v1 − s v3, v2, s v1 + c v3)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Hinge<T> {
+    pub c: T,
+    pub s: T,
+}
+
+impl<T: RealField + Copy> Hinge<T> {
+    /// From the hinge quaternion `(ε2, η)`.
+    #[inline(always)]
+    pub fn new(eps2: T, eta: T) -> Self {
+        let two = lit::<T>(2.0);
+        Hinge {
+            c: T::one() - two * eps2 * eps2,
+            s: two * eta * eps2,
+        }
+    }
+    /// `C_ps v`.
+    #[inline(always)]
+    pub fn rotate(&self, v: &Vector3<T>) -> Vector3<T> {
+        Vector3::new(
+            self.c * v.x - self.s * v.z,
+            v.y,
+            self.s * v.x + self.c * v.z,
+        )
+    }
+    /// `C_psᵀ v`.
+    #[inline(always)]
+    pub fn rotate_back(&self, v: &Vector3<T>) -> Vector3<T> {
+        Vector3::new(
+            self.c * v.x + self.s * v.z,
+            v.y,
+            self.c * v.z - self.s * v.x,
+        )
+    }
+}
+
+/// What one evaluation computes: the derivative and the terms the diagnostics and the
+/// contact force need (frames as in [`super::Terms`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Reduced<T: RealField + Copy> {
+    pub dydt: SVector<T, STATE_LEN>,
+    pub f: T,
+    pub n: Vector3<T>,
+    pub n_s: Vector3<T>,
+    pub n_dot: Vector3<T>,
+    pub r_s_dot: Vector3<T>,
+    pub r_w_dot: Vector3<T>,
+    pub omega_p: Vector3<T>,
+    pub a1: Vector3<T>,
+    pub a3: Vector3<T>,
+    pub force: Vector3<T>,
+    pub f_w: Vector3<T>,
+    pub margin: T,
+    pub hinge: Hinge<T>,
+}
+
+/// The ten distinct entries of the symmetric `M̂`: `m11` = `[00, 01, 02, 11, 12, 22]` of the
+/// `ω` block, `m12` its `ω θ` column; the `θ θ` entry is `J_p,22`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct MassMatrix<T> {
+    pub m11: [T; 6],
+    pub m12: Vector3<T>,
+}
+
+/// `M̂ = Πᵀ M Π` (parent module documentation), from `n_s = C_si n` and `C_ps`:
+/// `J_ps = C_psᵀ J_p C_ps` only mixes the 1 and 3 axes, `c_s = C_psᵀ c_p`.
+#[inline(always)]
+pub(crate) fn mass_matrix<T: RealField + Copy>(
+    p: &RoverParams<T>,
+    n_s: &Vector3<T>,
+    hinge: &Hinge<T>,
+) -> MassMatrix<T> {
+    let (r, m) = (p.r, p.m_s + p.m_p);
+    let (c, s) = (hinge.c, hinge.s);
+    let jp = &p.j_p;
+    let js = &p.j_s;
+    let (jxx, jxy, jxz, jyy, jyz, jzz) = (
+        jp[(0, 0)],
+        jp[(0, 1)],
+        jp[(0, 2)],
+        jp[(1, 1)],
+        jp[(1, 2)],
+        jp[(2, 2)],
+    );
+    // J_ps = C_psᵀ J_p C_ps, columns of C_ps: (c, 0, s), e2, (−s, 0, c).
+    let (cc, ss, cs) = (c * c, s * s, c * s);
+    let cs_xz = (cs + cs) * jxz;
+    let jps00 = cc * jxx + cs_xz + ss * jzz;
+    let jps22 = ss * jxx - cs_xz + cc * jzz;
+    let jps02 = cs * (jzz - jxx) + (cc - ss) * jxz;
+    let jps01 = c * jxy + s * jyz;
+    let jps12 = c * jyz - s * jxy;
+    let c_s = hinge.rotate_back(&p.c_p);
+    let ns_cs = n_s.dot(&c_s);
+    let two_ns_cs = ns_cs + ns_cs;
+    let mr2 = m * r * r;
+    let (nx, ny, nz) = (n_s.x, n_s.y, n_s.z);
+    // m r² (1 − n_s n_sᵀ) + J_s + J_ps − r (c_s n_sᵀ + n_s c_sᵀ − 2 (n_s·c_s) 1).
+    let w00 =
+        mr2 * (T::one() - nx * nx) + js[(0, 0)] + jps00 - r * (c_s.x * nx + c_s.x * nx - two_ns_cs);
+    let w11 =
+        mr2 * (T::one() - ny * ny) + js[(1, 1)] + jyy - r * (c_s.y * ny + c_s.y * ny - two_ns_cs);
+    let w22 =
+        mr2 * (T::one() - nz * nz) + js[(2, 2)] + jps22 - r * (c_s.z * nz + c_s.z * nz - two_ns_cs);
+    let w01 = js[(0, 1)] + jps01 - mr2 * nx * ny - r * (c_s.x * ny + nx * c_s.y);
+    let w02 = js[(0, 2)] + jps02 - mr2 * nx * nz - r * (c_s.x * nz + nx * c_s.z);
+    let w12 = js[(1, 2)] + jps12 - mr2 * ny * nz - r * (c_s.y * nz + ny * c_s.z);
+    // J_ps e2 − r n_s × (c_s × e2) = J_ps e2 − r (n_s2 c_s − (n_s·c_s) e2).
+    let col = Vector3::new(
+        jps01 - r * ny * c_s.x,
+        jyy - r * (ny * c_s.y - ns_cs),
+        jps12 - r * ny * c_s.z,
+    );
+    MassMatrix {
+        m11: [w00, w01, w02, w11, w12, w22],
+        m12: col,
+    }
+}
+
+/// Solves `M̂ x = b` by `L D Lᵀ` in the order (θ, ω1, ω2, ω3); `None` if a pivot is not
+/// positive (or NaN), i.e. `M̂` is not positive definite.
+#[inline(always)]
+pub(crate) fn solve<T: RealField + Copy>(
+    mm: &MassMatrix<T>,
+    m_tt: T,
+    b: &Vector4<T>,
+) -> Option<Vector4<T>> {
+    // Pivot 0 (θ): D0 = m_tt, L_i0 = m12_i / D0; the Schur complement S = m11 − m12 m12ᵀ/D0.
+    if !(m_tt > T::zero()) {
+        return None;
+    }
+    let d0i = T::one() / m_tt;
+    let u = mm.m12;
+    let l = u * d0i; // L_10, L_20, L_30
+    let a = &mm.m11;
+    let s00 = a[0] - l.x * u.x;
+    let s01 = a[1] - l.x * u.y;
+    let s02 = a[2] - l.x * u.z;
+    let s11 = a[3] - l.y * u.y;
+    let s12 = a[4] - l.y * u.z;
+    let s22 = a[5] - l.z * u.z;
+    // 3×3 L D Lᵀ of S.
+    if !(s00 > T::zero()) {
+        return None;
+    }
+    let d1i = T::one() / s00;
+    let l21 = s01 * d1i;
+    let l31 = s02 * d1i;
+    let d2 = s11 - l21 * s01;
+    if !(d2 > T::zero()) {
+        return None;
+    }
+    let d2i = T::one() / d2;
+    let t12 = s12 - l31 * s01;
+    let l32 = t12 * d2i;
+    let d3 = s22 - l31 * s02 - l32 * t12;
+    if !(d3 > T::zero()) {
+        return None;
+    }
+    let d3i = T::one() / d3;
+    // Forward: z0 = b_θ, z_i = b_i − L_i0 z0 − …; then D⁻¹; then back.
+    let z0 = b.w;
+    let z1 = b.x - l.x * z0;
+    let z2 = b.y - l.y * z0 - l21 * z1;
+    let z3 = b.z - l.z * z0 - l31 * z1 - l32 * z2;
+    let x3 = z3 * d3i;
+    let x2 = z2 * d2i - l32 * x3;
+    let x1 = z1 * d1i - l21 * x2 - l31 * x3;
+    let x0 = z0 * d0i - l.x * x1 - l.y * x2 - l.z * x3;
+    Some(Vector4::new(x1, x2, x3, x0))
+}
+
+/// `J v` for a 3×3 `J` whose middle input component is zero.
+#[inline(always)]
+fn mul_xz<T: RealField + Copy>(j: &Matrix3<T>, x: T, z: T) -> Vector3<T> {
+    Vector3::new(
+        j[(0, 0)] * x + j[(0, 2)] * z,
+        j[(1, 0)] * x + j[(1, 2)] * z,
+        j[(2, 0)] * x + j[(2, 2)] * z,
+    )
+}
+
+/// Eq. 28 at `y`, with the terms of [`Reduced`].
+#[inline(always)]
+pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>>(
+    dynamics: &Dynamics<T, S>,
+    y: &SVector<T, STATE_LEN>,
+) -> Result<Reduced<T>, DynamicsError<T>> {
+    let p = dynamics.rover.params();
+    let env = &dynamics.env;
+    let (r, m, g) = (p.r, p.m_s + p.m_p, env.g);
+    let half = lit::<T>(0.5);
+    let r_w = Vector3::new(y[3], y[4], y[5]);
+    let q = Vector4::new(y[6], y[7], y[8], y[9]);
+    let (eps2, eta) = (y[10], y[11]);
+    let omega = Vector3::new(y[12], y[13], y[14]);
+    let theta_dot = y[15];
+
+    // Surface and contact geometry (SPEC 2 and 3).
+    let eval = dynamics.surface.eval(&r_w);
+    let grad_norm = eval.grad.norm();
+    // `!(x > tiny)` also catches NaN.
+    if !(grad_norm > T::default_epsilon() * T::default_epsilon()) || !grad_norm.is_finite() {
+        return Err(DynamicsError::VanishingGradient {
+            x: r_w.x,
+            y: r_w.y,
+            z: r_w.z,
+        });
+    }
+    let inv = T::one() / grad_norm;
+    let n = eval.grad * inv;
+    let h = &eval.hessian;
+    let hn = h * n;
+    let rho = r * inv;
+    let margin = curvature_margin(h, &n, &hn, rho);
+    let too_curved = || DynamicsError::TooCurved {
+        r,
+        x: r_w.x,
+        y: r_w.y,
+        z: r_w.z,
+        margin,
+        threshold: dynamics.curvature_threshold,
+    };
+    // `!(a >= b)` also stops on NaN.
+    if !(margin >= dynamics.curvature_threshold) {
+        return Err(too_curved());
+    }
+    // dn = (1/‖∇f‖)(1 − n nᵀ) H = (H − n (H n)ᵀ)/‖∇f‖; 1 + Q = 1 + r dn.
+    let dh = h - n * hn.transpose();
+    let a = Matrix3::identity() + dh * rho;
+
+    // ṙ_s = r (C_siᵀ ω_s) × n; ṙ_w = (1 + Q)⁻¹ ṙ_s by Cramer's rule on the rows of 1 + Q.
+    let c_si = dcm(&q);
+    let omega_i = c_si.tr_mul(&omega);
+    let r_s_dot = omega_i.cross(&n) * r;
+    let a1r = a.row(0).transpose();
+    let a2r = a.row(1).transpose();
+    let a3r = a.row(2).transpose();
+    let c23 = a2r.cross(&a3r);
+    let det = a1r.dot(&c23);
+    if !(det > T::zero()) {
+        return Err(too_curved());
+    }
+    let r_w_dot = (c23 * r_s_dot.x + a3r.cross(&a1r) * r_s_dot.y + a1r.cross(&a2r) * r_s_dot.z)
+        * (T::one() / det);
+    let n_dot = (dh * r_w_dot) * inv;
+
+    // Attitudes and rates in F_s and F_p.
+    let hinge = Hinge::new(eps2, eta);
+    let n_s = c_si * n;
+    let w_p0 = hinge.rotate(&omega); // C_ps ω_s
+    let omega_p = Vector3::new(w_p0.x, w_p0.y + theta_dot, w_p0.z);
+    // Π̇ ω̂ = [a₁; 0; a₃]: a₁ = −r ṅ × (C_siᵀ ω_s), a₃ = −θ̇ e2 × (C_ps ω_s) = θ̇ (−w3, 0, w1).
+    let a1 = omega_i.cross(&n_dot) * r;
+    let (a3x, a3z) = (-theta_dot * w_p0.z, theta_dot * w_p0.x);
+    let c_si_a1 = c_si * a1;
+
+    // k = M Π̇ ω̂ + h (blocks k₁ in F_s, k₂, k₃).
+    let c_p = &p.c_p;
+    let up_s = Vector3::new(c_si[(0, 2)], c_si[(1, 2)], c_si[(2, 2)]); // C_si e3
+    let cp_x_a3 = Vector3::new(c_p.y * a3z, c_p.z * a3x - c_p.x * a3z, -c_p.y * a3x);
+    let k1_s = c_si_a1 * m
+        + hinge.rotate_back(&(omega_p.cross(&omega_p.cross(c_p)) - cp_x_a3))
+        + up_s * (m * g);
+    let k2 = omega.cross(&(p.j_s * omega));
+    let k3 = c_p.cross(&hinge.rotate(&(c_si_a1 + up_s * g)))
+        + mul_xz(&p.j_p, a3x, a3z)
+        + omega_p.cross(&(p.j_p * omega_p));
+
+    // F = −b_r ṙ_s + f_w; b = τ̂_ext − τ̂_non.
+    let f_w = env.drag_force(&r_s_dot);
+    let force = f_w - r_s_dot * p.b_r;
+    let c_si_f = c_si * force;
+    let b_w = n_s.cross(&(c_si_f - k1_s)) * r
+        - n_s * (p.b_s * n_s.dot(&omega))
+        - k2
+        - hinge.rotate_back(&k3);
+    let b = Vector4::new(b_w.x, b_w.y, b_w.z, -p.b_p * theta_dot - k3.y);
+
+    let mm = mass_matrix(p, &n_s, &hinge);
+    let omega_hat_dot = solve(&mm, p.j_p[(1, 1)], &b).ok_or(DynamicsError::MassMatrix {
+        x: r_w.x,
+        y: r_w.y,
+        z: r_w.z,
+    })?;
+
+    // dydt = [ṙ_s; ṙ_w; Γ(q_si) ω_s; ½[η; −ε2] θ̇; ω̂̇].
+    let eps = q.xyz();
+    let q_dot = (omega * q.w + eps.cross(&omega)) * half;
+    let mut dydt = SVector::<T, STATE_LEN>::zeros();
+    dydt[0] = r_s_dot.x;
+    dydt[1] = r_s_dot.y;
+    dydt[2] = r_s_dot.z;
+    dydt[3] = r_w_dot.x;
+    dydt[4] = r_w_dot.y;
+    dydt[5] = r_w_dot.z;
+    dydt[6] = q_dot.x;
+    dydt[7] = q_dot.y;
+    dydt[8] = q_dot.z;
+    dydt[9] = -eps.dot(&omega) * half;
+    dydt[10] = eta * theta_dot * half;
+    dydt[11] = -eps2 * theta_dot * half;
+    dydt[12] = omega_hat_dot.x;
+    dydt[13] = omega_hat_dot.y;
+    dydt[14] = omega_hat_dot.z;
+    dydt[15] = omega_hat_dot.w;
+
+    Ok(Reduced {
+        dydt,
+        f: eval.f,
+        n,
+        n_s,
+        n_dot,
+        r_s_dot,
+        r_w_dot,
+        omega_p,
+        a1,
+        a3: Vector3::new(a3x, T::zero(), a3z),
+        force,
+        f_w,
+        margin,
+        hinge,
+    })
+}
