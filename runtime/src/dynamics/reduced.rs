@@ -297,7 +297,13 @@ pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>>(
         - n_s * (p.b_s * n_s.dot(&omega))
         - k2
         - hinge.rotate_back(&k3);
-    let b = Vector4::new(b_w.x, b_w.y, b_w.z, -p.b_p * theta_dot - k3.y);
+    // τ̂_ext[θ] = τ_m − b_p θ̇ (the hinge pair cancels in the ω rows, module documentation).
+    let b = Vector4::new(
+        b_w.x,
+        b_w.y,
+        b_w.z,
+        dynamics.motor_torque - p.b_p * theta_dot - k3.y,
+    );
 
     let mm = mass_matrix(p, &n_s, &hinge);
     let omega_hat_dot = solve(&mm, p.j_p[(1, 1)], &b).ok_or(DynamicsError::MassMatrix {
