@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# BENCHMARKS.md, "Design studies": a study's scaling from 1 to 2 jobs, its cost per run against
+# the integration alone, and the peak memory of a 10⁵-run study. Run from the repository root
+# after `cargo build --release`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+tw="${CARGO_TARGET_DIR:-target}/release/tumbleweed"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+uptime
+for jobs in 1 2; do
+  start=$(date +%s.%N)
+  "$tw" study run studies/bench-crater-runs.toml --out "$tmp/j$jobs" --jobs "$jobs" --quiet --no-report >/dev/null
+  end=$(date +%s.%N)
+  wall=$(echo "$end - $start" | bc -l)
+  # Mean integration time of a run (the rows' wall_time_s: Simulation stepping and metrics).
+  mean=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_time_s") c = i; next }
+                  { s += $c; n++ } END { printf "%.6f", s / n }' "$tmp/j$jobs/results.csv")
+  runs=$(($(wc -l < "$tmp/j$jobs/results.csv") - 1))
+  echo "jobs=$jobs runs=$runs wall_s=$wall per_run_ms=$(echo "1000 * $wall * $jobs / $runs" | bc -l | cut -c1-6) mean_integration_ms=$(echo "1000 * $mean" | bc -l | cut -c1-6)"
+done
+/usr/bin/time -v "$tw" study run studies/bench-100k.toml --out "$tmp/big" --jobs 2 --quiet --no-report \
+  2> "$tmp/time.txt" >/dev/null
+grep -E "Maximum resident set size|Elapsed \(wall clock\)" "$tmp/time.txt"
+echo "rows: $(($(wc -l < "$tmp/big/results.csv") - 1)), results.parquet: $(stat -c %s "$tmp/big/results.parquet") bytes"
