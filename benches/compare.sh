@@ -1,0 +1,125 @@
+#!/bin/sh
+# This crate against the CasADi/SymPy C anchor (../shared/perf-anchor), side by side, in one
+# command on one machine: the crate's criterion benches (benches/dynamics.rs), the anchor's own
+# script (run.sh: gcc -O3 and -O3 -march=native builds, its harnesses' medians), then both
+# sides again the same way — best of many short batches on the anchor's inputs (what an idle
+# core does when the machine is shared) and callgrind instruction counts (repeatable under any
+# load) — and the ratio table of issue 9 (this crate / anchor's gcc -O3 build).
+#
+#   sh benches/compare.sh            # from the root of the workspace; about 10 minutes
+#
+# Environment: TUMBLEWEED_ANCHOR (default ../shared/perf-anchor), COMPARE_QUICK=1 skips the
+# criterion benches and run.sh's -march=native build output is still printed (it is run.sh's).
+set -eu
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+ANCHOR=$(cd "${TUMBLEWEED_ANCHOR:-$ROOT/../shared/perf-anchor}" && pwd)
+G=$ANCHOR/gen
+AB=${TMPDIR:-/tmp}/perf-anchor-build/O3
+OUT=$(mktemp -d "${TMPDIR:-/tmp}/tumbleweed-compare.XXXXXX")
+trap 'rm -rf "$OUT"' EXIT
+cd "$ROOT"
+
+echo "== machine"
+date -u '+date: %Y-%m-%d %H:%M UTC'
+echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), $(nproc) cores"
+echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
+rustc --version
+gcc --version | head -1
+valgrind --version
+
+if [ "${COMPARE_QUICK:-0}" != 1 ]; then
+  echo "== cargo bench --bench dynamics (criterion)"
+  cargo bench --bench dynamics -- --warm-up-time 1 --measurement-time 3 2>&1 |
+    grep -E "^(rhs|run)/|time:|best of" || true
+fi
+
+echo "== sh $ANCHOR/run.sh"
+sh "$ANCHOR/run.sh"
+
+BIN=$(cargo bench --bench compare --no-run 2>&1 | sed -n 's/.*Executable.*(\(.*\))$/\1/p' | tail -1)
+[ -x "$BIN" ] || { echo "cannot find the compare bench binary" >&2; exit 1; }
+
+echo "== agreement with the anchor's reference right-hand sides"
+"$BIN" check crater "$G/states_crater.bin" "$G/rhsref_crater.bin"
+"$BIN" check wavefield "$G/states_wavefield.bin" "$G/rhsref_wavefield.bin"
+
+echo "== best of short batches (this crate: 400 batches of 1000 rhs / 5120 kernel calls, 101 runs;"
+echo "   anchor: bench_rhs 5 64, bench_surface 65536 64, dopri_driver 101 — min and median)"
+{
+  "$BIN" time kernel crater
+  "$BIN" time kernel wavefield
+  "$BIN" time rhs crater "$G/states_crater.bin"
+  "$BIN" time rhs wavefield "$G/states_wavefield.bin"
+  "$BIN" time run
+} | tee "$OUT/ours.txt"
+(cd "$AB" && ./bench_rhs 5 64 && ./bench_surface 65536 64 && ./dopri_driver 101 1) > "$OUT/anchor.txt" 2>&1
+grep -E "^(rhsl?_|cas_|sym_)(crater|wavefield) |wall_s|^steps" "$OUT/anchor.txt"
+
+echo "== callgrind instruction counts"
+# Collected instructions of one probe function (all its calls) in a run of a program.
+collected() { # $1 = toggle pattern, rest = command
+  pat=$1; shift
+  valgrind --tool=callgrind --callgrind-out-file=/dev/null "--toggle-collect=$pat" "$@" 2>&1 >/dev/null |
+    sed -n 's/.*Collected : \([0-9]*\).*/\1/p'
+}
+total() { valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" 2>&1 >/dev/null |
+  sed -n 's/.*Collected : \([0-9]*\).*/\1/p'; }
+{
+  echo "ours kernel_crater $(collected '*tw_probe_kernel_crater*' "$BIN" kernel crater 10000) 10000"
+  echo "ours kernel_wavefield $(collected '*tw_probe_kernel_wavefield*' "$BIN" kernel wavefield 10000) 10000"
+  echo "ours rhs_crater $(collected '*tw_probe_rhs_crater*' "$BIN" rhs crater 1 "$G/states_crater.bin") 200"
+  echo "ours rhs_wavefield $(collected '*tw_probe_rhs_wavefield*' "$BIN" rhs wavefield 1 "$G/states_wavefield.bin") 200"
+  echo "ours run $(collected '*tw_probe_run_crater*' "$BIN" run 1) 1"
+  cd "$AB"
+  # bench_surface checks every kernel on its 65536 points, then times NCALL x REPS calls.
+  for k in sym_crater cas_crater sym_wavefield cas_wavefield; do
+    echo "anchor kernel_${k} $(collected "$k" ./bench_surface 65536 1) 131072"
+  done
+  # bench_rhs checks every kernel on its 200 states, then times LOOPS x 200 x REPS calls.
+  echo "anchor rhs_crater $(collected rhsl_crater ./bench_rhs 1 1) 400"
+  echo "anchor rhs_wavefield $(collected rhsl_wavefield ./bench_rhs 1 1) 400"
+  # One run = the difference of two and one runs (the setup and the final check cancel).
+  echo "anchor run $(($(total ./dopri_driver 2 1) - $(total ./dopri_driver 1 1))) 1"
+} > "$OUT/ir.txt"
+cat "$OUT/ir.txt"
+
+echo "== ratio table (this crate / anchor gcc -O3; time = best of short batches, Ir = instructions)"
+cat "$OUT/ours.txt" "$OUT/anchor.txt" "$OUT/ir.txt" | awk '
+  /^time kernel_/ { sub("kernel_", "", $2); tk[$2] = $4 }
+  /^time rhs_/ { sub("rhs_", "", $2); tr[$2] = $4 }
+  /^time run / { trun = $4; ev = $8; st = $10 }
+  /^(cas|sym)_(crater|wavefield) / { ak[$1] = $3 }
+  /^rhsl_(crater|wavefield) / { s = $1; sub("rhsl_", "", s); ar[s] = $3 }
+  /^wall_s/ { arun = $5 * 1e3 }
+  /^steps accepted/ { aev = $7; ast = $3 + $5 }
+  /^ours / { io[$2] = $3 / $4 }
+  /^anchor / { ia[$2] = $3 / $4 }
+  END {
+    fmt = "| %-34s | %12s | %-30s | %6s | %9s | %9s | %6s |\n"
+    printf fmt, "", "this crate", "anchor, gcc -O3", "ratio", "Ir ours", "Ir anchor", "ratio"
+    printf fmt, "---", "---:", "---:", "---:", "---:", "---:", "---:"
+    n = split("crater wavefield", S, " ")
+    for (i = 1; i <= n; i++) {
+      s = S[i]; best = (ak["sym_" s] < ak["cas_" s]) ? "sym_" s : "cas_" s
+      ibest = (ia["kernel_sym_" s] < ia["kernel_cas_" s]) ? ia["kernel_sym_" s] : ia["kernel_cas_" s]
+      printf fmt, "terrain kernel, " s, sprintf("%.1f ns", tk[s]), sprintf("%s %.1f ns", best, ak[best]),
+        sprintf("%.2f", tk[s] / ak[best]), sprintf("%.0f", io["kernel_" s]), sprintf("%.0f", ibest),
+        sprintf("%.2f", io["kernel_" s] / ibest)
+    }
+    for (i = 1; i <= n; i++) {
+      s = S[i]
+      printf fmt, "right-hand side, " s, sprintf("%.1f ns", tr[s]), sprintf("rhsl_%s %.1f ns", s, ar[s]),
+        sprintf("%.2f", tr[s] / ar[s]), sprintf("%.0f", io["rhs_" s]), sprintf("%.0f", ia["rhs_" s]),
+        sprintf("%.2f", io["rhs_" s] / ia["rhs_" s])
+    }
+    printf fmt, "60 s crater at 1e-6 (run)", sprintf("%.3f ms", trun), sprintf("driver %.3f ms", arun),
+      sprintf("%.2f", trun / arun), sprintf("%.0f", io["run"]), sprintf("%.0f", ia["run"]),
+      sprintf("%.2f", io["run"] / ia["run"])
+    printf fmt, "— evaluations, steps", ev ", " st, aev ", " ast, sprintf("%.2f", ev / aev), "", "", ""
+    o_t = (trun * 1e6 - ev * tr["crater"]) / st; a_t = (arun * 1e6 - aev * ar["crater"]) / ast
+    o_i = (io["run"] - ev * io["rhs_crater"]) / st; a_i = (ia["run"] - aev * ia["rhs_crater"]) / ast
+    printf fmt, "integrator overhead per step", sprintf("%.0f ns", o_t), sprintf("%.0f ns", a_t),
+      sprintf("%.2f", o_t / a_t), sprintf("%.0f", o_i), sprintf("%.0f", a_i), sprintf("%.2f", o_i / a_i)
+  }'
+echo "(run = 60 s crater, rtol = atol = 1e-6; ours with projection and the lost-contact event on,"
+echo " the driver with neither; overhead per step = (run - evaluations x crater rhs) / steps)"
