@@ -96,6 +96,9 @@ pub enum DynamicsError<T: RealField + Copy> {
         /// Last iterate z.
         z: T,
     },
+    /// The motor controller's torque demand is not a finite number (NaN or infinite).
+    #[error("the motor controller's torque demand is not a finite number")]
+    TorqueNotFinite,
     /// `M̂` lost positive definiteness (only with a non-finite state or absurd parameters).
     #[error("reduced mass matrix is not positive definite at ({x}, {y}, {z})")]
     MassMatrix {

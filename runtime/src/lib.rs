@@ -5,6 +5,7 @@
 //! The crate is `#![no_std]` without the default `std` feature; enable `libm` then.
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod control;
 pub mod diagnostics;
 pub mod dynamics;
 pub mod environment;

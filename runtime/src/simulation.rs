@@ -12,17 +12,24 @@
 //! - **left the region**: the centre leaves an `x`–`y` box (`min` of the four signed
 //!   distances falls through zero).
 //!
+//! A hinge-motor controller ([`crate::control`]) joins through
+//! [`Simulation::with_control`]: continuous, it sets the torque before every right-hand
+//! side; sampled, the integrator's end time is moved from control instant to control instant
+//! ([`Dopri5::resume`]), and at each the new torque is set and the first stage re-evaluated
+//! ([`Dopri5::refresh`]) without restarting the integrator.
+//!
 //! Nothing allocates after [`Simulation::new`].
 
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
 
 use nalgebra::{RealField, SVector, Vector3};
 
+use crate::control::{gauss_nodes, ControlLoop, Controller, NoController, Rate};
 use crate::diagnostics::Residuals;
 use crate::dynamics::{Dynamics, DynamicsError, Terms};
 use crate::integrate::{
     Crossing, Direction, Dopri5, EventHit, EventSet, EventSpec, IntegrationError, OdeSystem,
-    Options, Stats, StopReason,
+    Options, Sampler, Stats, StopReason,
 };
 use crate::kinematics::lit;
 use crate::projection::project;
@@ -236,8 +243,10 @@ impl<T: RealField + Copy> SimError<T> {
 /// The rover as an ODE system: Eq. 28 and, after each accepted step, the projection of
 /// [`crate::projection`]; records the largest residuals seen before projection.
 #[derive(Clone, Copy, Debug)]
-pub struct RoverSystem<T: RealField + Copy, S> {
+pub struct RoverSystem<T: RealField + Copy, S, C = NoController> {
     dynamics: Dynamics<T, S>,
+    /// The motor's controller, if any.
+    control: Option<ControlLoop<T, C>>,
     projection: bool,
     projection_tolerance: T,
     max_residuals: Residuals<T>,
@@ -249,11 +258,12 @@ pub struct RoverSystem<T: RealField + Copy, S> {
     keep_terms: bool,
 }
 
-impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
+impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> {
     /// `dynamics` with projection on when `projection` (above `tolerance`).
     pub fn new(dynamics: Dynamics<T, S>, projection: bool, tolerance: T) -> Self {
         RoverSystem {
             dynamics,
+            control: None,
             projection,
             projection_tolerance: tolerance,
             max_residuals: Residuals {
@@ -278,6 +288,14 @@ impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
     pub fn dynamics(&self) -> &Dynamics<T, S> {
         &self.dynamics
     }
+    /// The model, mutably (e.g. to set a held motor torque, [`Dynamics::set_motor_torque`]).
+    pub fn dynamics_mut(&mut self) -> &mut Dynamics<T, S> {
+        &mut self.dynamics
+    }
+    /// The motor's control loop, if any.
+    pub fn control(&self) -> Option<&ControlLoop<T, C>> {
+        self.control.as_ref()
+    }
     /// The largest constraint residuals after any accepted step (before its projection).
     pub fn max_residuals(&self) -> Residuals<T> {
         self.max_residuals
@@ -288,16 +306,21 @@ impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
     }
 }
 
-impl<T: RealField + Copy, S: Surface<T>> OdeSystem<T, STATE_LEN> for RoverSystem<T, S> {
+impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LEN>
+    for RoverSystem<T, S, C>
+{
     type Error = DynamicsError<T>;
 
     #[inline]
     fn rhs(
         &mut self,
-        _t: T,
+        t: T,
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), Self::Error> {
+        if let Some(control) = &self.control {
+            control.before_rhs(&mut self.dynamics, t, y)?;
+        }
         if self.keep_terms {
             let k = self.dynamics.rhs_terms(y, dydt)?;
             self.cache = Some((*y, k));
@@ -334,8 +357,8 @@ pub struct RoverEvents<T: RealField + Copy> {
     below_since: Option<T>,
 }
 
-impl<T: RealField + Copy, S: Surface<T>> EventSet<T, RoverSystem<T, S>, STATE_LEN, EVENT_COUNT>
-    for RoverEvents<T>
+impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>>
+    EventSet<T, RoverSystem<T, S, C>, STATE_LEN, EVENT_COUNT> for RoverEvents<T>
 {
     fn spec(&self, index: usize) -> EventSpec {
         match index {
@@ -348,7 +371,7 @@ impl<T: RealField + Copy, S: Surface<T>> EventSet<T, RoverSystem<T, S>, STATE_LE
 
     fn value(
         &mut self,
-        system: &RoverSystem<T, S>,
+        system: &RoverSystem<T, S, C>,
         index: usize,
         t: T,
         y: &SVector<T, STATE_LEN>,
@@ -411,8 +434,11 @@ fn speed<T: RealField + Copy, S: Surface<T>>(
 
 /// A run of a rover on a surface: Dormand–Prince 5(4) with the built-in events.
 #[derive(Clone, Debug)]
-pub struct Simulation<T: RealField + Copy, S: Surface<T>> {
-    solver: Dopri5<T, RoverSystem<T, S>, STATE_LEN, RoverEvents<T>, EVENT_COUNT>,
+pub struct Simulation<T: RealField + Copy, S: Surface<T>, C: Controller<T> = NoController> {
+    solver: Dopri5<T, RoverSystem<T, S, C>, STATE_LEN, RoverEvents<T>, EVENT_COUNT>,
+    /// The run's end time (the integrator's own end time is the next control instant when
+    /// a sampled controller drives the motor).
+    t_end: T,
 }
 
 impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
@@ -421,6 +447,28 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
         dynamics: Dynamics<T, S>,
         initial: State<T>,
         options: &SimulationOptions<T>,
+    ) -> Result<Self, SimError<T>> {
+        Simulation::build(dynamics, initial, options, None)
+    }
+}
+
+impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
+    /// As [`Simulation::new`], with the hinge motor driven by `control` from `t = 0` (which
+    /// sets the starting torque).
+    pub fn with_control(
+        dynamics: Dynamics<T, S>,
+        initial: State<T>,
+        options: &SimulationOptions<T>,
+        control: ControlLoop<T, C>,
+    ) -> Result<Self, SimError<T>> {
+        Simulation::build(dynamics, initial, options, Some(control))
+    }
+
+    fn build(
+        mut dynamics: Dynamics<T, S>,
+        initial: State<T>,
+        options: &SimulationOptions<T>,
+        mut control: Option<ControlLoop<T, C>>,
     ) -> Result<Self, SimError<T>> {
         let mut opts = Options::new(options.rtol, options.atol).with_max_steps(options.max_steps);
         if let Some(h) = options.max_step {
@@ -440,29 +488,131 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
                 });
             }
         }
+        let mut solver_end = options.t_end;
+        if let Some(control) = &mut control {
+            control
+                .start(&mut dynamics, T::zero(), &initial.0)
+                .map_err(|source| SimError::Dynamics {
+                    t: T::zero(),
+                    state: initial,
+                    source,
+                })?;
+            if let Some(next) = control.next_instant() {
+                solver_end = solver_end.min(next);
+            }
+        }
         let mut system =
             RoverSystem::new(dynamics, options.projection, options.projection_tolerance);
         system.keep_terms = options.lost_contact;
+        system.control = control;
         let events = RoverEvents {
             lost_contact: options.lost_contact,
             rest: options.rest,
             region: options.region,
             below_since: None,
         };
-        let solver = Dopri5::with_events(system, events, T::zero(), initial.0, options.t_end, opts)
+        let solver = Dopri5::with_events(system, events, T::zero(), initial.0, solver_end, opts)
             .map_err(SimError::from_integration)?;
-        Ok(Simulation { solver })
+        Ok(Simulation {
+            solver,
+            t_end: options.t_end,
+        })
     }
 
-    /// Takes one accepted step (never allocates).
+    /// Takes one accepted step (never allocates). With a sampled controller, a step that
+    /// ends on a control instant sets the new torque there.
     pub fn step(&mut self) -> Result<Progress<T>, SimError<T>> {
         loop {
             let reason = self.solver.step().map_err(SimError::from_integration)?;
+            let reason = self.control_step(reason)?;
             match self.interpret(reason)? {
                 Some(p) => return Ok(p),
                 None => continue,
             }
         }
+    }
+
+    /// The controller's part of a step: the motor work over it, the commit of a continuous
+    /// controller, and at a control instant short of the end the new held torque, after which
+    /// the step is reported as [`StopReason::Stepped`].
+    fn control_step(
+        &mut self,
+        reason: StopReason<T, STATE_LEN>,
+    ) -> Result<StopReason<T, STATE_LEN>, SimError<T>> {
+        let (t, y) = match reason {
+            StopReason::Event(_) => return Ok(reason),
+            StopReason::Stepped { t } | StopReason::ReachedEnd { t } => (t, *self.solver.y()),
+            StopReason::TerminalEvent(hit) => (hit.t, hit.y),
+        };
+        let Some(t0) = self
+            .solver
+            .system()
+            .control
+            .as_ref()
+            .and_then(|c| c.last_time())
+        else {
+            return Ok(reason);
+        };
+        let fail = |source| SimError::Dynamics {
+            t,
+            state: State(y),
+            source,
+        };
+        // The step's interpolant, evaluated before the loop borrows the system (continuous
+        // control integrates its work over the step with it; three nodes).
+        let mut inside = [None; 3];
+        if let Some(control) = self.solver.system().control() {
+            if control.rate() == Rate::Continuous {
+                for (slot, tn) in inside.iter_mut().zip(gauss_nodes(t0, t)) {
+                    *slot = self.solver.interpolate(tn).map(|yn| (tn, yn));
+                }
+            }
+        }
+        let system = self.solver.system_mut();
+        let control = system
+            .control
+            .as_mut()
+            .expect("the control loop was found above");
+        control
+            .after_step(&system.dynamics, t, &y, |tn| {
+                inside
+                    .iter()
+                    .flatten()
+                    .find(|(ti, _)| *ti == tn)
+                    .map(|(_, yn)| *yn)
+            })
+            .map_err(fail)?;
+        let at_instant = matches!(reason, StopReason::ReachedEnd { .. }) && t < self.t_end;
+        if !at_instant {
+            return Ok(reason);
+        }
+        control.sample(&mut system.dynamics, t, &y).map_err(fail)?;
+        let next = control.next_instant().unwrap_or(self.t_end);
+        // An instant within a millionth of a period of the end is the end.
+        let next = if next >= self.t_end - (next - t) * lit(1e-6) {
+            self.t_end
+        } else {
+            next
+        };
+        self.solver.refresh().map_err(SimError::from_integration)?;
+        // The new torque changes the accelerations and so the normal force: a jump through
+        // zero at the instant is lost contact there (no step would see the crossing).
+        if self.solver.events().lost_contact
+            && !(self.solver.system().normal_force(&y).map_err(fail)? > T::zero())
+        {
+            let r_w = State(y).r_w();
+            return Err(SimError::LostContact {
+                t,
+                x: r_w.x,
+                y: r_w.y,
+                z: r_w.z,
+                state: State(y),
+            });
+        }
+        self.solver
+            .resume(next)
+            .map_err(SimError::from_integration)?;
+        Ok(StopReason::Stepped { t })
     }
 
     /// Runs to the end, calling `on_sample(t, state)` every `dt` seconds from the current
@@ -472,6 +622,9 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
         dt: T,
         mut on_sample: impl FnMut(T, &State<T>),
     ) -> Result<Finish<T>, SimError<T>> {
+        if self.solver.system().control.is_some() {
+            return self.run_controlled(dt, on_sample);
+        }
         let reason = self
             .solver
             .solve_sampled(dt, |t, y| on_sample(t, &State(*y)))
@@ -480,6 +633,35 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
             Some(Progress::Finished(f)) => Ok(f),
             // `solve_sampled` only returns when the run is over.
             _ => Ok(Finish::ReachedEnd { t: self.solver.t() }),
+        }
+    }
+
+    /// [`run`](Self::run) step by step, so that every step passes the control loop.
+    fn run_controlled(
+        &mut self,
+        dt: T,
+        mut on_sample: impl FnMut(T, &State<T>),
+    ) -> Result<Finish<T>, SimError<T>> {
+        let mut sampler = Sampler::new(self.t(), dt)
+            .filter(|_| dt > T::zero())
+            .ok_or(SimError::InvalidInput {
+                field: "dt",
+                reason: "must be finite and > 0",
+            })?;
+        let mut emit = |t: T, y: &SVector<T, STATE_LEN>| on_sample(t, &State(*y));
+        sampler.emit(None, self.t(), self.solver.y(), false, &mut emit);
+        loop {
+            let progress = self.step()?;
+            let (t, finish) = match progress {
+                Progress::Stepped { t } => (t, None),
+                Progress::Finished(f) => (self.solver.t(), Some(f)),
+            };
+            let y = *self.solver.y();
+            let dense = self.solver.dense_output().copied();
+            sampler.emit(dense.as_ref(), t, &y, finish.is_some(), &mut emit);
+            if let Some(f) = finish {
+                return Ok(f);
+            }
         }
     }
 
@@ -532,6 +714,18 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
     /// The model.
     pub fn dynamics(&self) -> &Dynamics<T, S> {
         self.solver.system().dynamics()
+    }
+    /// The motor's control loop (its torque and work), if any.
+    pub fn control(&self) -> Option<&ControlLoop<T, C>> {
+        self.solver.system().control()
+    }
+    /// The motor torque that acted at `(t, y)` inside the last accepted step (0 without a
+    /// controller).
+    pub fn motor_torque_at(&self, t: T, y: &State<T>) -> Result<T, DynamicsError<T>> {
+        match self.control() {
+            Some(c) => c.torque_at(self.dynamics(), t, &y.0),
+            None => Ok(self.dynamics().motor_torque()),
+        }
     }
     /// Integrator statistics (evaluations, accepted and rejected steps).
     pub fn stats(&self) -> &Stats {

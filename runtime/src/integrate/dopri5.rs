@@ -243,6 +243,16 @@ where
         Ok(())
     }
 
+    /// Re-evaluates `f` (the next step's first stage) and the event functions at the current
+    /// state after the system changed there — a held input switched at a control instant —
+    /// keeping the step size and the step-size controller's memory (unlike
+    /// [`restart`](Self::restart)). One evaluation, counted in [`Stats::n_refresh`].
+    pub fn refresh(&mut self) -> Result<(), ErrorFor<T, S, N>> {
+        let y = self.y;
+        self.set_state(y)?;
+        self.refresh_g()
+    }
+
     /// Advances to the next point of interest: the end of one accepted step, or an event in
     /// it. Never allocates. After `ReachedEnd` or `TerminalEvent` it returns that again.
     pub fn step(&mut self) -> Result<StopReason<T, N>, ErrorFor<T, S, N>> {

@@ -1,0 +1,293 @@
+//! The hinge motor driven by controllers through [`Simulation::with_control`]: the motor's
+//! work closes the energy balance, sampled control holds its torque between instants that the
+//! integrator stops at, the shipped controllers do their jobs on the paper's rover, and a
+//! controller that returns NaN stops the run cleanly.
+
+mod common;
+
+use common::{Crater, Incline};
+use tumbleweed_runtime::control::{
+    Constant, ControlLoop, Controller, Limits, Measurement, Rate, Schedule, Shipped, SpeedPi,
+    DEFAULT_KI, DEFAULT_KP, DEFAULT_KW,
+};
+use tumbleweed_runtime::{
+    DynamicsError, InitialState, Progress, SimError, Simulation, SimulationOptions, Surface,
+};
+
+fn plane() -> Incline {
+    Incline { tan_phi: 0.0 }
+}
+
+/// Runs `controller` from rest at the origin of `surface` for `t_end`, returning
+/// `(t, forward speed, torque)` at each accepted step.
+fn drive<S: Surface<f64> + Copy, C: Controller<f64>>(
+    surface: S,
+    controller: C,
+    limits: Limits<f64>,
+    rate: f64,
+    t_end: f64,
+) -> Vec<(f64, f64, f64)> {
+    let dynamics = common::dynamics(surface, common::paper_rover(), true);
+    let y0 = InitialState::at_rest(0.0, 0.0)
+        .build(&surface, 1.0)
+        .unwrap();
+    let options = SimulationOptions::new(1e-8, 1e-8, t_end);
+    let control = ControlLoop::new(controller, limits, Rate::from_hz(rate).unwrap());
+    let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
+    let mut out = Vec::new();
+    loop {
+        let p = sim.step().unwrap();
+        let s = sim.state();
+        let m = tumbleweed_runtime::control::measure(sim.dynamics(), sim.t(), &s.0).unwrap();
+        out.push((sim.t(), m.forward_speed, sim.control().unwrap().torque()));
+        if let Progress::Finished(_) = p {
+            return out;
+        }
+    }
+}
+
+#[test]
+#[ignore = "tuning experiment: prints step responses"]
+fn tune_speed_gains() {
+    for &(kp, ki, kw) in &[
+        (2.0f64, 0.5f64, 2.0f64),
+        (4.0, 1.0, 0.0),
+        (4.0, 1.0, 5.0),
+        (8.0, 2.0, 10.0),
+        (15.0, 4.0, 20.0),
+        (30.0, 8.0, 40.0),
+        (20.0, 5.0, 10.0),
+        (20.0, 5.0, 30.0),
+    ] {
+        let c = SpeedPi::new(2.0, kp, ki, 60.0)
+            .unwrap()
+            .with_swing_damping(kw)
+            .unwrap();
+        let run = drive(
+            plane(),
+            Shipped::Speed(c),
+            Limits::new(60.0, f64::INFINITY).unwrap(),
+            0.0,
+            40.0,
+        );
+        let peak = run.iter().map(|r| r.1).fold(f64::MIN, f64::max);
+        let t90 = run.iter().find(|r| r.1 > 1.8).map_or(f64::NAN, |r| r.0);
+        let settled = run
+            .iter()
+            .rev()
+            .find(|r| (r.1 - 2.0).abs() > 0.04)
+            .map_or(0.0, |r| r.0);
+        let late = run
+            .iter()
+            .filter(|r| r.0 > 20.0)
+            .map(|r| (r.1 - 2.0).abs())
+            .fold(0.0, f64::max);
+        let tmax = run.iter().map(|r| r.2.abs()).fold(0.0, f64::max);
+        println!("kp {kp} ki {ki} kw {kw}: t90 {t90:.2} s, peak {peak:.3}, settled(2%) {settled:.2} s, late err {late:.2e}, max |τ| {tmax:.1}, steps {}", run.len());
+    }
+}
+
+fn default_speed(target: f64, max_torque: f64) -> SpeedPi<f64> {
+    SpeedPi::new(target, DEFAULT_KP, DEFAULT_KI, max_torque)
+        .unwrap()
+        .with_swing_damping(DEFAULT_KW)
+        .unwrap()
+}
+
+/// A constant controller is the same model as the torque set on the dynamics: bit for bit.
+#[test]
+fn constant_controller_equals_a_set_torque() {
+    let surface = Crater;
+    let y0 = common::crater_initial().build(&surface, 1.0).unwrap();
+    let options = SimulationOptions::new(1e-8, 1e-8, 10.0);
+    let mut set = common::dynamics(surface, common::paper_rover(), true);
+    set.set_motor_torque(-12.5);
+    let mut a = Simulation::new(set, y0, &options).unwrap();
+    a.run_to_end().unwrap();
+    let control = ControlLoop::new(Constant { torque: -12.5 }, Limits::none(), Rate::Continuous);
+    let passive = common::dynamics(surface, common::paper_rover(), true);
+    let mut b = Simulation::with_control(passive, y0, &options, control).unwrap();
+    b.run_to_end().unwrap();
+    assert_eq!(a.state(), b.state());
+    assert_eq!(a.stats().n_accepted, b.stats().n_accepted);
+    let work: f64 = b.control().unwrap().work();
+    assert!(work.abs() > 10.0, "{work}");
+}
+
+/// With damping and air off, `E(t) − E(0)` is the motor's work: at every step, to the
+/// integrator's tolerance, continuous and sampled, driving and braking.
+#[test]
+fn motor_work_is_the_energy_gained_without_losses() {
+    for rate in [0.0, 20.0, 7.0] {
+        let surface = Crater;
+        let dynamics = common::dynamics(surface, common::undamped_rover(), false);
+        let y0 = common::crater_initial().build(&surface, 1.0).unwrap();
+        let e0 = dynamics.energy(&y0.0).unwrap();
+        let mut options = SimulationOptions::new(1e-10, 1e-10, 30.0);
+        options.lost_contact = false;
+        // Towards 3 m/s from 7 m/s: brakes first, then holds the speed against the slopes.
+        let control = ControlLoop::new(
+            Shipped::Speed(default_speed(3.0, 60.0)),
+            Limits::new(60.0, 150.0).unwrap(),
+            Rate::from_hz(rate).unwrap(),
+        );
+        let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
+        let (mut worst, mut largest): (f64, f64) = (0.0, 0.0);
+        loop {
+            let done = matches!(sim.step().unwrap(), Progress::Finished(_));
+            let e = sim.dynamics().energy(&sim.state().0).unwrap();
+            let w = sim.control().unwrap().work();
+            worst = worst.max((e - e0 - w).abs());
+            largest = largest.max(w.abs());
+            if done {
+                break;
+            }
+        }
+        println!("rate {rate} Hz: |motor work| up to {largest:.1} J, max |E − E0 − W| = {worst:.2e} J (E0 = {e0:.1} J)");
+        assert!(largest > 0.2 * e0, "the motor must matter: {largest}");
+        assert!(worst < 1e-7 * e0, "balance off by {worst:e}");
+    }
+}
+
+/// Sampled control: the integrator stops at every instant k / rate, and the torque is
+/// constant in between.
+#[test]
+fn sampled_control_stops_at_every_instant_and_holds() {
+    let rate = 8.0;
+    let surface = Crater;
+    let dynamics = common::dynamics(surface, common::paper_rover(), true);
+    let y0 = common::crater_initial().build(&surface, 1.0).unwrap();
+    let options = SimulationOptions::new(1e-6, 1e-6, 20.0);
+    let pts = [(0.0, 0.0), (5.0, -30.0), (12.0, 20.0), (20.0, 0.0)];
+    let control = ControlLoop::new(
+        Shipped::Schedule(Schedule::new(&pts).unwrap()),
+        Limits::none(),
+        Rate::from_hz(rate).unwrap(),
+    );
+    let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
+    let mut steps = vec![(0.0, sim.control().unwrap().torque())];
+    loop {
+        let done = matches!(sim.step().unwrap(), Progress::Finished(_));
+        steps.push((sim.t(), sim.control().unwrap().torque()));
+        if done {
+            break;
+        }
+    }
+    for k in 0..=160 {
+        let t_k = k as f64 / rate;
+        assert!(
+            steps.iter().any(|&(t, _)| t == t_k),
+            "no step ends on the instant {t_k}"
+        );
+    }
+    // The torque held after each step is the schedule at the last instant, and changes only
+    // at instants.
+    for w in steps[..steps.len() - 1].windows(2) {
+        let ((_, tau0), (t1, tau1)) = (w[0], w[1]);
+        let k = (t1 * rate).round();
+        if (t1 * rate - k).abs() > 1e-12 {
+            assert_eq!(tau0, tau1, "torque changed between instants at {t1}");
+        }
+        let held = Schedule::new(&pts)
+            .unwrap()
+            .at((t1 * rate + 1e-9).floor() / rate);
+        assert!((tau1 - held).abs() < 1e-12, "at {t1}: {tau1} vs {held}");
+    }
+    // More steps than instants: the integrator still takes its own steps too.
+    assert!(steps.len() > 160);
+}
+
+/// The speed controller with its default gains takes the paper's rover from rest to 2 m/s on
+/// the plane and holds it there, continuous and at 50 Hz.
+#[test]
+fn speed_controller_holds_two_metres_per_second_on_the_plane() {
+    for rate in [0.0, 50.0] {
+        let run = drive(
+            plane(),
+            Shipped::Speed(default_speed(2.0, 60.0)),
+            Limits::new(60.0, 300.0).unwrap(),
+            rate,
+            40.0,
+        );
+        let t90 = run.iter().find(|r| r.1 > 1.8).map_or(f64::NAN, |r| r.0);
+        let late = run
+            .iter()
+            .filter(|r| r.0 > 20.0)
+            .map(|r| (r.1 - 2.0).abs())
+            .fold(0.0, f64::max);
+        println!("rate {rate} Hz: 90 % at {t90:.2} s, |v − 2| ≤ {late:.2e} m/s after 20 s");
+        assert!(t90 < 5.0, "{t90}");
+        assert!(late < 0.01, "{late}");
+    }
+}
+
+/// The brake holds the rover at rest on a 0.1 rad incline when its limit exceeds the holding
+/// torque `m g r sin φ ≈ 25.5 N·m`, and cannot below it.
+#[test]
+fn brake_holds_on_a_slope_within_its_limit() {
+    let slope = Incline {
+        tan_phi: 0.1_f64.tan(),
+    };
+    for (max_torque, holds) in [(40.0, true), (15.0, false)] {
+        let brake = Shipped::Brake(default_speed(0.0, max_torque));
+        let run = drive(
+            slope,
+            brake,
+            Limits::new(max_torque, f64::INFINITY).unwrap(),
+            0.0,
+            40.0,
+        );
+        let late = run
+            .iter()
+            .filter(|r| r.0 > 30.0)
+            .map(|r| r.1.abs())
+            .fold(0.0, f64::max);
+        let tau = run.last().unwrap().2;
+        println!(
+            "max_torque {max_torque}: speed after 30 s up to {late:.2e} m/s, torque {tau:.2} N·m"
+        );
+        if holds {
+            assert!(late < 1e-3, "{late}");
+            let hold = 26.0 * 9.81 * 0.1_f64.sin();
+            assert!((tau.abs() - hold).abs() < 0.5, "{tau} vs {hold}");
+        } else {
+            assert!(late > 1.0, "{late}");
+        }
+    }
+}
+
+/// A controller that returns NaN from t = 1.5 s stops the run there with the reason.
+#[test]
+fn nan_demand_stops_the_run_at_that_time() {
+    #[derive(Clone, Copy, Debug)]
+    struct Broken;
+    impl Controller<f64> for Broken {
+        fn demand(&self, m: &Measurement<f64>) -> f64 {
+            if m.t >= 1.5 {
+                f64::NAN
+            } else {
+                -5.0
+            }
+        }
+    }
+    for (rate, earliest, latest) in [(10.0, 1.5, 1.5), (0.0, 1.5, 1.8)] {
+        let surface = Crater;
+        let dynamics = common::dynamics(surface, common::paper_rover(), true);
+        let y0 = common::crater_initial().build(&surface, 1.0).unwrap();
+        let options = SimulationOptions::new(1e-6, 1e-6, 10.0);
+        let control = ControlLoop::new(Broken, Limits::none(), Rate::from_hz(rate).unwrap());
+        let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
+        match sim.run(0.1, |_, _| {}) {
+            Err(SimError::Dynamics {
+                t,
+                source: DynamicsError::TorqueNotFinite,
+                ..
+            }) => assert!(
+                (earliest..=latest).contains(&t),
+                "rate {rate}: stopped at {t}"
+            ),
+            other => panic!("rate {rate}: {other:?}"),
+        }
+        assert!(sim.t() < 1.5 + 1e-12 && sim.state().0.iter().all(|v| v.is_finite()));
+    }
+}
