@@ -258,12 +258,26 @@ pub struct RoverSystem<T: RealField + Copy, S, C = NoController> {
     keep_terms: bool,
 }
 
-impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> {
+impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
     /// `dynamics` with projection on when `projection` (above `tolerance`).
     pub fn new(dynamics: Dynamics<T, S>, projection: bool, tolerance: T) -> Self {
+        RoverSystem::with_control(dynamics, projection, tolerance, None)
+    }
+}
+
+impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> {
+    /// As [`RoverSystem::new`], with the motor driven by `control` (continuous control sets
+    /// the torque before every right-hand side; sampled control is the caller's to sample,
+    /// see [`Simulation::with_control`]).
+    pub fn with_control(
+        dynamics: Dynamics<T, S>,
+        projection: bool,
+        tolerance: T,
+        control: Option<ControlLoop<T, C>>,
+    ) -> Self {
         RoverSystem {
             dynamics,
-            control: None,
+            control,
             projection,
             projection_tolerance: tolerance,
             max_residuals: Residuals {
@@ -501,10 +515,13 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
                 solver_end = solver_end.min(next);
             }
         }
-        let mut system =
-            RoverSystem::new(dynamics, options.projection, options.projection_tolerance);
+        let mut system = RoverSystem::with_control(
+            dynamics,
+            options.projection,
+            options.projection_tolerance,
+            control,
+        );
         system.keep_terms = options.lost_contact;
-        system.control = control;
         let events = RoverEvents {
             lost_contact: options.lost_contact,
             rest: options.rest,

@@ -414,7 +414,8 @@ impl<T: RealField + Copy, C: Controller<T>> ControlLoop<T, C> {
 pub fn gauss_nodes<T: RealField + Copy>(t0: T, t1: T) -> [T; 3] {
     let half: T = nalgebra::convert(0.5);
     let mid = (t0 + t1) * half;
-    let offset = (t1 - t0) * half * nalgebra::convert::<f64, T>(0.6f64.sqrt());
+    // √(3/5), written out: `f64::sqrt` is not in `core`.
+    let offset = (t1 - t0) * half * nalgebra::convert::<f64, T>(0.774_596_669_241_483_4);
     [mid - offset, mid, mid + offset]
 }
 
