@@ -16,6 +16,7 @@ pub mod rover;
 pub mod simulation;
 pub mod state;
 pub mod surface;
+pub mod terrain;
 
 /// Re-exported so that generated surfaces and users name the same nalgebra.
 pub use nalgebra;
@@ -28,4 +29,4 @@ pub use simulation::{
     Finish, Progress, Region, RestCriterion, RoverSystem, SimError, Simulation, SimulationOptions,
 };
 pub use state::{InitialState, State, StateError, STATE_LEN};
-pub use surface::{Surface, SurfaceEval, SurfaceParams};
+pub use surface::{Domain, Surface, SurfaceEval, SurfaceParams};

@@ -24,7 +24,17 @@ pub struct RunFailed {
 pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     let overrides = args.scenario.overrides(&[])?;
     let loaded = scenario::load(&args.scenario.scenario, &overrides)?;
-    let resolved = scenario::resolve(&loaded)?;
+    run_loaded(&loaded, args, true)
+}
+
+/// Runs an already loaded scenario with the outputs `args` ask for; `report`: print the
+/// report on stdout (a study keeping a run's outputs does not).
+pub(crate) fn run_loaded(
+    loaded: &scenario::Loaded,
+    args: &SimulateArgs,
+    report: bool,
+) -> Result<(), Error> {
+    let resolved = scenario::resolve(loaded)?;
     let out_dir = args
         .out
         .clone()
@@ -34,6 +44,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         sources: &loaded.sources,
         out_dir: &out_dir,
         args,
+        report,
     };
 
     prepare::on_terrain(&resolved, &loaded.sources, args.quiet, &job)
@@ -44,6 +55,7 @@ struct Job<'a> {
     sources: &'a scenario::Sources,
     out_dir: &'a Path,
     args: &'a SimulateArgs,
+    report: bool,
 }
 
 impl prepare::TerrainJob for &Job<'_> {
@@ -101,7 +113,9 @@ impl prepare::TerrainJob for &Job<'_> {
             };
             written.extend(crate::plot::write_plots(self.out_dir, &input)?);
         }
-        print_report(&summary, &written);
+        if self.report {
+            print_report(&summary, &written);
+        }
         match result.ending {
             Ending::Failed { t, message } => Err(RunFailed {
                 t,
@@ -115,8 +129,13 @@ impl prepare::TerrainJob for &Job<'_> {
 }
 
 /// The height `z` of the surface above `(x, y)`: Newton on `f` along the vertical, from `z = 0`.
-/// `None` where it does not converge (no surface above that point, or a vertical wall).
+/// `None` where it does not converge (no surface above that point, or a vertical wall) and off
+/// the surface's domain.
 pub fn height_at<S: Surface<f64>>(surface: &S, x: f64, y: f64) -> Option<f64> {
+    // Off a terrain model's grid there is no ground.
+    if surface.domain().is_some_and(|d| !(d.margin(x, y) >= 0.0)) {
+        return None;
+    }
     let mut z = 0.0;
     for _ in 0..50 {
         let e = surface.eval(&Vector3::new(x, y, z));
