@@ -296,6 +296,10 @@ pub struct Summary {
     pub final_state: Option<FinalState>,
     /// Rows written to `trajectory.csv`; `null` for a run without output samples.
     pub samples: Option<u64>,
+    /// The files of the run's output folder, by name (summary.json included): the folder holds
+    /// exactly these ([`crate::output::OutputDir`]). Empty where nothing else is written.
+    #[serde(default)]
+    pub files: Vec<String>,
 }
 
 fn vec3(v: &Vector3<f64>) -> [f64; 3] {
@@ -380,6 +384,7 @@ impl Summary {
             metrics,
             final_state: final_state.map(|(t, s)| FinalState::new(t, &s)),
             samples: samples.map(|n| n as u64),
+            files: Vec::new(),
         }
     }
 }
