@@ -22,7 +22,7 @@ pub mod terrain;
 pub use nalgebra;
 
 pub use diagnostics::{Diagnostics, Residuals};
-pub use dynamics::{Dynamics, DynamicsError, Terms};
+pub use dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
 pub use environment::Environment;
 pub use rover::{Components, ParamError, Rover, RoverParams};
 pub use simulation::{
