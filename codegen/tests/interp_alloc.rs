@@ -1,24 +1,48 @@
 //! The interpreter's `eval` and `value` do not allocate: a counting global allocator sees no
-//! allocation across many calls (the register file lives on the stack).
+//! allocation across many calls (the register file lives on the stack). Only the test's own
+//! thread is counted: the harness's threads (output capture, timers) may allocate meanwhile,
+//! and did on a loaded machine.
 #![allow(unsafe_code)] // reason: a `GlobalAlloc` impl is `unsafe`; it only counts and forwards
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Counting is on only in the thread under test.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn note() {
+    if COUNTING.with(Cell::get) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 // SAFETY: forwards every call unchanged to the system allocator.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        note();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         // SAFETY: same contract as the caller's.
         unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
 
@@ -40,6 +64,7 @@ fn eval_and_value_do_not_allocate() {
         .collect();
     let p = Vector3::new(1.3, -0.7, 0.2); // inside every sample's domain
     let before = ALLOCATIONS.load(Ordering::Relaxed);
+    COUNTING.with(|c| c.set(true));
     let mut sum = 0.0;
     for s in &surfaces {
         for _ in 0..100 {
@@ -47,8 +72,8 @@ fn eval_and_value_do_not_allocate() {
             sum += e.f + e.grad.x + e.hessian[(0, 0)] + s.value(&p);
         }
     }
+    COUNTING.with(|c| c.set(false));
     let after = ALLOCATIONS.load(Ordering::Relaxed);
     assert!(sum.is_finite());
-    // This test binary runs one test, so no other thread allocates meanwhile.
     assert_eq!(after - before, 0, "allocations during eval/value");
 }
