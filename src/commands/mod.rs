@@ -5,6 +5,7 @@ mod simulate;
 mod study;
 mod surface;
 mod sweep;
+mod terrain;
 
 pub use prepare::ScenarioArgs;
 
@@ -35,6 +36,9 @@ pub enum Command {
     /// Check, evaluate or compile a terrain (`.surf`) file.
     #[command(subcommand)]
     Surface(SurfaceCommand),
+    /// Describe, check or preview a terrain model (GeoTIFF, ESRI ASCII grid).
+    #[command(subcommand)]
+    Terrain(TerrainCommand),
 }
 
 /// `tumbleweed simulate`.
@@ -88,7 +92,7 @@ pub enum SurfaceCommand {
     },
     /// Print f, ∇f and the Hessian of a surface at a point.
     Eval {
-        /// The `.surf` file.
+        /// The `.surf` file, or a terrain model (`.tif`, `.asc`, a built-in model's name).
         file: PathBuf,
         /// The surface to evaluate, when the file has several.
         #[arg(long = "surface")]
@@ -110,6 +114,62 @@ pub enum SurfaceCommand {
     },
 }
 
+/// A terrain model and how to make it (the command-line form of `[surface.terrain]`).
+#[derive(Debug, clap::Args)]
+pub struct ModelArgs {
+    /// The terrain model: a GeoTIFF (`.tif`), an ESRI ASCII grid (`.asc`) or a built-in
+    /// model (`jacksboro`).
+    pub file: PathBuf,
+    /// Gaussian smoothing before the spline, σ in metres.
+    #[arg(long, value_name = "SIGMA")]
+    pub smooth: Option<f64>,
+    /// Only this window of the grid: first column, first row from the south, columns, rows.
+    #[arg(long, value_name = "I0,J0,NX,NY")]
+    pub window: Option<String>,
+    /// Node spacing in metres, for a file without georeferencing.
+    #[arg(long, value_name = "DX,DY")]
+    pub spacing: Option<String>,
+    /// Vertical scale s of f = z − s·h.
+    #[arg(long, allow_hyphen_values = true)]
+    pub relief: Option<f64>,
+}
+
+/// `tumbleweed terrain …`.
+#[derive(Debug, Subcommand)]
+pub enum TerrainCommand {
+    /// Size, spacing, extent, CRS, the map coordinates of the origin, heights.
+    Info {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print the model's description as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Also print the model coordinates of this map point (`E,N`, or `LON,LAT`).
+        #[arg(long, value_name = "E,N", allow_hyphen_values = true)]
+        map: Option<String>,
+    },
+    /// The largest curvature against 1/r and where, with a PNG map of the curvature margin;
+    /// exit code 1 if a sphere of radius r cannot follow the terrain.
+    Check {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// The sphere's radius r (m).
+        #[arg(long, default_value_t = 1.0)]
+        radius: f64,
+        /// Where to write the map [default: <stem>-curvature.png].
+        #[arg(long)]
+        png: Option<PathBuf>,
+    },
+    /// A shaded-relief PNG.
+    Preview {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Where to write it [default: <stem>-relief.png].
+        #[arg(long)]
+        png: Option<PathBuf>,
+    },
+}
+
 /// An error a command reports (exit code 1).
 pub type Error = Box<dyn std::error::Error>;
 
@@ -126,5 +186,6 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Command::Surface(command) => surface::run(command),
+        Command::Terrain(command) => terrain::run(command),
     }
 }

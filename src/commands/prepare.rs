@@ -27,7 +27,8 @@ pub struct ScenarioArgs {
     /// Sampling interval of the outputs (s); overrides `integrator.sample`.
     #[arg(long, allow_negative_numbers = true)]
     pub sample: Option<f64>,
-    /// Terrain: a built-in surface or a `.surf` file, interpreted (`FILE.surf[:NAME]`).
+    /// Terrain: a built-in surface, a `.surf` file, interpreted (`FILE.surf[:NAME]`), or a
+    /// terrain model (`FILE.tif`, `FILE.asc`, or a built-in model such as `jacksboro`).
     #[arg(long)]
     pub surface: Option<String>,
     /// Override any scenario key, e.g. `--set rover.m_payload=8` (repeatable).
@@ -81,8 +82,9 @@ pub trait TerrainJob {
     ) -> Result<Self::Output, Error>;
 }
 
-/// Runs `job` on the scenario's terrain: the built-in compiled surface it names, or the
-/// `.surf` file (`FILE.surf[:NAME]`) it names, interpreted.
+/// Runs `job` on the scenario's terrain: the built-in compiled surface it names, the `.surf`
+/// file (`FILE.surf[:NAME]`) it names, interpreted, or the terrain model (GeoTIFF, ESRI
+/// ASCII grid, built-in model) it names, made as `[surface.terrain]` says.
 pub fn on_terrain<J: TerrainJob>(
     resolved: &Resolved,
     sources: &Sources,
@@ -90,6 +92,11 @@ pub fn on_terrain<J: TerrainJob>(
     job: J,
 ) -> Result<J::Output, Error> {
     let source = resolved.surface.as_str();
+    if terrain::is_model(source) {
+        let model = terrain::load(source, &resolved.terrain)
+            .map_err(|e| sources.error("surface.source", e.to_string()))?;
+        return job.run(model.surface, "terrain model");
+    }
     let (path, name) = terrain::split_spec(source);
     if path.ends_with(".surf") {
         let file = terrain::compile_file(Path::new(path))?;
@@ -153,6 +160,20 @@ pub fn prepare<S: Surface<f64> + SurfaceParams + Clone>(
         ),
     };
     let r = scenario.rover.params().r;
+    let (x, y) = (scenario.initial.x, scenario.initial.y);
+    if let Some(d) = surface.domain() {
+        if !(d.margin(x, y) >= 0.0) {
+            return Err(sources
+                .error(
+                    "initial.contact_xy",
+                    format!(
+                        "({x}, {y}) is off the terrain model, which covers x in [{}, {}],                          y in [{}, {}] (m from its south-west node)",
+                        d.x_min, d.x_max, d.y_min, d.y_max
+                    ),
+                )
+                .into());
+        }
+    }
     let initial = scenario
         .initial
         .build(&surface, r)
@@ -160,7 +181,6 @@ pub fn prepare<S: Surface<f64> + SurfaceParams + Clone>(
     // Where the surface is not a height field over (x, y), the builder walks along ∇f to the
     // nearest surface point; a contact point far from the one asked for is an error, not a
     // silent change of the scenario.
-    let (x, y) = (scenario.initial.x, scenario.initial.y);
     let r_w = initial.r_w();
     let moved = ((r_w.x - x).powi(2) + (r_w.y - y).powi(2)).sqrt();
     if moved > r {

@@ -28,25 +28,47 @@ pub fn run(command: SurfaceCommand) -> Result<(), Error> {
                 .map(|s| parse_param(s))
                 .collect::<Result<Vec<_>, _>>()?;
             let path = file.display().to_string();
-            let compiled = terrain::compile_file(&file)?;
-            eprint!("{}", compiled.warnings);
-            let ir = terrain::select(&path, &compiled.surfaces, name.as_deref())?;
-            let mut surface = InterpretedSurface::new(ir);
-            terrain::set_params(&mut surface, params.iter().map(|(k, v)| (k.as_str(), *v)))?;
-            let e = surface.eval(&Vector3::from(point));
+            let params = params.iter().map(|(k, v)| (k.as_str(), *v));
+            let (surface_name, e) = if terrain::is_model(&path) {
+                let mut model = terrain::load(&path, &terrain::TerrainOptions::default())?;
+                terrain::set_params(&mut model.surface, params)?;
+                if !model.surface.spline().contains(point[0], point[1]) {
+                    let [xm, ym] = model.info.extent;
+                    return Err(BadValue {
+                        option: format!("--at {at}"),
+                        message: format!(
+                            "({}, {}) is off the terrain model {path}, which covers x in [0, {xm}], \
+                             y in [0, {ym}] (m from its south-west node)",
+                            point[0], point[1]
+                        ),
+                    }
+                    .into());
+                }
+                (
+                    "Terrain".to_owned(),
+                    model.surface.eval(&Vector3::from(point)),
+                )
+            } else {
+                let compiled = terrain::compile_file(&file)?;
+                eprint!("{}", compiled.warnings);
+                let ir = terrain::select(&path, &compiled.surfaces, name.as_deref())?;
+                let mut surface = InterpretedSurface::new(ir);
+                terrain::set_params(&mut surface, params)?;
+                (ir.name.clone(), surface.eval(&Vector3::from(point)))
+            };
             let hessian: Vec<[f64; 3]> = (0..3)
                 .map(|i| [e.hessian[(i, 0)], e.hessian[(i, 1)], e.hessian[(i, 2)]])
                 .collect();
             if json {
                 let value = serde_json::json!({
-                    "surface": ir.name, "at": point, "f": e.f,
+                    "surface": surface_name, "at": point, "f": e.f,
                     "grad": [e.grad.x, e.grad.y, e.grad.z], "hessian": hessian,
                 });
                 println!("{}", serde_json::to_string_pretty(&value)?);
             } else {
                 println!(
                     "surface {} at ({}, {}, {})",
-                    ir.name, point[0], point[1], point[2]
+                    surface_name, point[0], point[1], point[2]
                 );
                 println!("f       = {:.17e}", e.f);
                 println!(

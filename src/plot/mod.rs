@@ -16,6 +16,7 @@
 //! (empty axes, broken lines), never a panic.
 
 mod camera;
+pub mod map;
 mod raster;
 mod scene;
 mod series;

@@ -122,6 +122,9 @@ pub struct SurfaceSection {
     /// Values for the surface's `param`s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub params: Option<BTreeMap<String, f64>>,
+    /// How a terrain model's grid is made into a surface (window, smoothing, spacing).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<crate::terrain::TerrainOptions>,
 }
 
 impl SurfaceSection {
@@ -131,6 +134,13 @@ impl SurfaceSection {
         }
         if let Some(params) = other.params {
             self.params.get_or_insert_with(BTreeMap::new).extend(params);
+        }
+        if let Some(t) = other.terrain {
+            let mine = self.terrain.get_or_insert_with(Default::default);
+            mine.window = t.window.or(mine.window);
+            mine.smooth = t.smooth.or(mine.smooth);
+            mine.spacing = t.spacing.or(mine.spacing);
+            mine.z_offset = t.z_offset.or(mine.z_offset);
         }
     }
 }
@@ -231,6 +241,7 @@ fn surface_field<'de, D: serde::Deserializer<'de>>(
             Ok(SurfaceSection {
                 source: Some(v.to_owned()),
                 params: None,
+                terrain: None,
             })
         }
         fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {

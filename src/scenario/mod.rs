@@ -49,6 +49,11 @@ pub const BUILTIN_SCENARIOS: &[BuiltinScenario] = &[
         summary: "straight down a 0.2 rad plane incline from rest, with damping and drag",
         text: include_str!("../../scenarios/incline.toml"),
     },
+    BuiltinScenario {
+        name: "jacksboro",
+        summary: "a real DEM (Jacksboro fault, 3″ posts), relief × 0.1, smoothed: rolling down a ridge's flank from rest",
+        text: include_str!("../../scenarios/jacksboro.toml"),
+    },
 ];
 
 /// A scenario as read, with where each key came from.

@@ -48,6 +48,8 @@ pub struct Resolved {
     pub surface: String,
     /// Values for the surface's parameters, in the order written.
     pub surface_params: Vec<(String, f64)>,
+    /// How a terrain model's grid becomes the surface (`[surface.terrain]`).
+    pub terrain: crate::terrain::TerrainOptions,
     pub duration: f64,
     pub components: Components<f64>,
     pub rover: Rover<f64>,
@@ -105,6 +107,7 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         .unwrap_or_default()
         .into_iter()
         .collect();
+    let terrain = surface_section.terrain.clone().unwrap_or_default();
 
     let positive = |key: &str, v: f64| {
         if v > 0.0 {
@@ -326,6 +329,7 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         name: loaded.name.clone(),
         surface,
         surface_params,
+        terrain,
         duration,
         components,
         rover,

@@ -1,12 +1,22 @@
-//! Terrains for a run: the compiled built-ins (`surfaces/*.surf`, compiled by `build.rs`) and
-//! `.surf` files read at run time, which the interpreter evaluates without recompiling.
+//! Terrains for a run: the compiled built-ins (`surfaces/*.surf`, compiled by `build.rs`),
+//! `.surf` files read at run time, which the interpreter evaluates without recompiling, and
+//! terrain models — elevation grids (GeoTIFF, ESRI ASCII) as exact bicubic spline surfaces
+//! ([`model`]).
+
+pub mod ascii;
+pub mod dem;
+pub mod geotiff;
+pub mod model;
+pub mod smooth;
+
+pub use model::{is_model, load, TerrainModel, TerrainOptions, TerrainSurface};
 
 use std::path::Path;
 use tumbleweed_codegen::interp::InterpretedSurface;
 use tumbleweed_codegen::ir::SurfaceIr;
 use tumbleweed_runtime::SurfaceParams;
 
-/// A `.surf` file that could not be used.
+/// A terrain (`.surf` file or terrain model) that could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum TerrainError {
     #[error("cannot read {path}: {source}")]
@@ -14,6 +24,9 @@ pub enum TerrainError {
         path: String,
         source: std::io::Error,
     },
+    /// A terrain model's file that is not a usable elevation grid.
+    #[error("{path}: {message}")]
+    Model { path: String, message: String },
     /// The compiler's diagnostics, rendered (file, line, column, what was expected).
     #[error("{0}")]
     Compile(String),

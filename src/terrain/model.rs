@@ -1,0 +1,205 @@
+//! From a file to a terrain model: read the grid (GeoTIFF or ESRI ASCII), crop it to a
+//! window, smooth it (Gaussian, σ in metres), check it (at least 4 × 4, no nodata inside),
+//! and fit the spline — `f = z − relief · h(x, y)`.
+
+use super::dem::{Crs, Dem};
+use super::TerrainError;
+use std::path::Path;
+use std::sync::Arc;
+use tumbleweed_runtime::terrain::{fit_in_place, BicubicSpline, HeightField};
+
+/// How a grid becomes a terrain model (`[surface.terrain]` in a scenario).
+#[derive(Debug, Clone, Default, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainOptions {
+    /// `[i0, j0, nx, ny]`: only columns `i0 … i0 + nx − 1` and rows `j0 … j0 + ny − 1`
+    /// (rows from the south); the window's south-west node becomes the origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub window: Option<[usize; 4]>,
+    /// Gaussian smoothing of the heights before the spline, σ in metres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub smooth: Option<f64>,
+    /// Node spacing `[dx, dy]` (m), for a file without georeferencing (overrides the file's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spacing: Option<[f64; 2]>,
+    /// Added to every height (m) after smoothing: a vertical origin shift.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub z_offset: Option<f64>,
+}
+
+/// The spline's coefficients, shared between copies of the surface (a run and its plots).
+#[derive(Debug, Clone)]
+pub struct Coefficients(Arc<Vec<f64>>);
+
+impl AsRef<[f64]> for Coefficients {
+    fn as_ref(&self) -> &[f64] {
+        self.0.as_slice()
+    }
+}
+
+/// The surface a terrain model is.
+pub type TerrainSurface = HeightField<f64, Coefficients>;
+
+/// What a terrain model is made of, for reports.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ModelInfo {
+    pub source: String,
+    /// Nodes east and north.
+    pub size: [usize; 2],
+    /// Node spacing (m).
+    pub spacing: [f64; 2],
+    /// Extent of the model, `[x_max, y_max]` (m; the minima are 0).
+    pub extent: [f64; 2],
+    /// Map coordinates of the model's origin (the south-west node).
+    pub origin_map: [f64; 2],
+    pub crs: Crs,
+    /// Lowest and highest node height after smoothing and offset, before `relief` (m).
+    pub range: [f64; 2],
+    /// Map units per node east and north (metres, or degrees for a geographic CRS).
+    pub map_per_node: [f64; 2],
+    pub options: TerrainOptions,
+}
+
+impl ModelInfo {
+    /// The model coordinates (m from the south-west node) of a map point.
+    pub fn map_to_model(&self, map: [f64; 2]) -> [f64; 2] {
+        [
+            (map[0] - self.origin_map[0]) / self.map_per_node[0] * self.spacing[0],
+            (map[1] - self.origin_map[1]) / self.map_per_node[1] * self.spacing[1],
+        ]
+    }
+}
+
+/// A terrain model ready to run on.
+#[derive(Debug, Clone)]
+pub struct TerrainModel {
+    pub surface: TerrainSurface,
+    pub info: ModelInfo,
+}
+
+/// The built-in terrain models: name and GeoTIFF bytes.
+pub const BUILTIN_MODELS: &[(&str, &[u8])] =
+    &[("jacksboro", include_bytes!("../../data/jacksboro.tif"))];
+
+/// Whether `source` names a terrain model (a `.tif`, `.tiff` or `.asc` file, or a built-in
+/// model) rather than an expression.
+pub fn is_model(source: &str) -> bool {
+    let lower = source.to_ascii_lowercase();
+    [".tif", ".tiff", ".asc"].iter().any(|e| lower.ends_with(e))
+        || BUILTIN_MODELS.iter().any(|(n, _)| *n == lower)
+}
+
+/// Reads the grid of `source` (a file or a built-in model's name).
+pub fn read_dem(source: &str, spacing: Option<[f64; 2]>) -> Result<Dem, TerrainError> {
+    let bad = |message: String| TerrainError::Model {
+        path: source.to_owned(),
+        message,
+    };
+    let lower = source.to_ascii_lowercase();
+    let mut dem = if let Some((_, bytes)) = BUILTIN_MODELS.iter().find(|(n, _)| *n == lower) {
+        super::geotiff::parse(bytes, spacing).map_err(bad)?
+    } else {
+        let path = Path::new(source);
+        let read_error = |source: std::io::Error| TerrainError::Read {
+            path: path.display().to_string(),
+            source,
+        };
+        if lower.ends_with(".asc") {
+            let text = std::fs::read_to_string(path).map_err(read_error)?;
+            let mut dem = super::ascii::parse(&text).map_err(bad)?;
+            if let Some(s) = spacing {
+                dem.spacing = s;
+            }
+            dem
+        } else {
+            let bytes = std::fs::read(path).map_err(read_error)?;
+            super::geotiff::parse(&bytes, spacing).map_err(bad)?
+        }
+    };
+    dem.source = source.to_owned();
+    Ok(dem)
+}
+
+/// Reads `source` and makes the terrain model `options` describe.
+pub fn load(source: &str, options: &TerrainOptions) -> Result<TerrainModel, TerrainError> {
+    let dem = read_dem(source, options.spacing)?;
+    build(dem, options)
+}
+
+/// Makes the terrain model of a grid.
+pub fn build(dem: Dem, options: &TerrainOptions) -> Result<TerrainModel, TerrainError> {
+    let source = dem.source.clone();
+    let bad = |message: String| TerrainError::Model {
+        path: source.clone(),
+        message,
+    };
+    if let Some(s) = options.spacing {
+        if !(s[0] > 0.0 && s[1] > 0.0 && s[0].is_finite() && s[1].is_finite()) {
+            return Err(bad(format!(
+                "the spacing {s:?} must be two positive numbers (m)"
+            )));
+        }
+    }
+    let mut dem = match options.window {
+        Some(w) => dem.crop(w).map_err(bad)?,
+        None => dem,
+    };
+    if dem.nx < 4 || dem.ny < 4 {
+        return Err(bad(format!(
+            "the grid is {} × {}: a bicubic spline needs at least 4 × 4 nodes",
+            dem.nx, dem.ny
+        )));
+    }
+    if let Some((i, j)) = dem.first_nodata() {
+        return Err(bad(format!(
+            "no data at node ({i}, {j}) (column from the west, row from the south){}: choose a \
+             window without gaps (`[surface.terrain] window = [I0, J0, NX, NY]`)",
+            if options.window.is_some() {
+                " inside the window"
+            } else {
+                ""
+            }
+        )));
+    }
+    if let Some(sigma) = options.smooth {
+        if !(sigma >= 0.0 && sigma.is_finite()) {
+            return Err(bad(format!("smooth = {sigma}: σ must be ≥ 0 (m)")));
+        }
+        super::smooth::gaussian(&mut dem.heights, dem.nx, dem.ny, dem.spacing, sigma);
+    }
+    if let Some(z) = options.z_offset {
+        if !z.is_finite() {
+            return Err(bad("z_offset must be finite".into()));
+        }
+        dem.heights.iter_mut().for_each(|h| *h += z);
+    }
+    let range = dem.range().unwrap_or((0.0, 0.0));
+    let (ex, ey) = dem.map_per_node();
+    // The heights become the coefficients in place: 8 bytes per node, no second copy.
+    let mut c = std::mem::take(&mut dem.heights);
+    fit_in_place(&mut c, dem.nx, dem.ny);
+    let spline = BicubicSpline::new(
+        dem.nx,
+        dem.ny,
+        dem.spacing[0],
+        dem.spacing[1],
+        Coefficients(Arc::new(c)),
+    )
+    .map_err(|e| bad(e.to_string()))?;
+    let (xm, ym) = spline.extent();
+    let info = ModelInfo {
+        source: dem.source.clone(),
+        size: [dem.nx, dem.ny],
+        spacing: dem.spacing,
+        extent: [xm, ym],
+        origin_map: dem.origin,
+        crs: dem.crs.clone(),
+        range: [range.0, range.1],
+        map_per_node: [ex, ey],
+        options: options.clone(),
+    };
+    Ok(TerrainModel {
+        surface: HeightField::new(spline, 1.0),
+        info,
+    })
+}
