@@ -8,34 +8,38 @@ use crate::plot::map::{ramp, write_map, MapImage, MAX_CELLS};
 use crate::terrain::dem::Crs;
 use crate::terrain::{self, TerrainModel};
 use plotters::style::RGBColor;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use tumbleweed_runtime::kinematics::curvature_margin;
 use tumbleweed_runtime::nalgebra::Vector3;
 use tumbleweed_runtime::{Surface, SurfaceParams};
 
 pub fn run(command: TerrainCommand) -> Result<(), Error> {
+    let mut out = std::io::stdout().lock();
     match command {
         TerrainCommand::Info { model, json, map } => {
             let m = load(&model)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&m.info)?);
+                writeln!(out, "{}", serde_json::to_string_pretty(&m.info)?)?;
             } else {
-                print_info(&m);
+                print_info(&mut out, &m)?;
             }
             if let Some(text) = map {
                 let p = parse_pair(&text, "--map")?;
                 let [x, y] = m.info.map_to_model(p);
-                println!(
+                writeln!(
+                    out,
                     "map ({}, {}) is at model (x, y) = ({x:.3}, {y:.3}) m",
                     p[0], p[1]
-                );
+                )?;
             }
             Ok(())
         }
         TerrainCommand::Check { model, radius, png } => {
             let m = load(&model)?;
             let report = check(&m, radius);
-            println!(
+            writeln!(
+                out,
                 "{}: largest curvature of a hollow {:.4} 1/m (radius {:.2} m) at ({:.1}, {:.1}); \
                  of a crest {:.4} 1/m at ({:.1}, {:.1}); 1/r = {:.4} 1/m",
                 m.info.source,
@@ -47,16 +51,20 @@ pub fn run(command: TerrainCommand) -> Result<(), Error> {
                 report.crest.1[0],
                 report.crest.1[1],
                 1.0 / radius
-            );
-            println!(
+            )?;
+            writeln!(
+                out,
                 "curvature margin 1 + r κ_min: smallest {:.4} (≤ 0: the sphere cannot follow)",
                 report.worst_margin
-            );
+            )?;
             let path = png.unwrap_or_else(|| default_png(&m.info.source, "curvature"));
             write_map(&path, &margin_map(&m, radius, &report))?;
-            println!("wrote {}", path.display());
+            writeln!(out, "wrote {}", path.display())?;
             if report.worst_margin > 0.0 {
-                println!("ok: a sphere of radius {radius} m can follow this terrain");
+                writeln!(
+                    out,
+                    "ok: a sphere of radius {radius} m can follow this terrain"
+                )?;
                 Ok(())
             } else {
                 Err(format!(
@@ -71,7 +79,7 @@ pub fn run(command: TerrainCommand) -> Result<(), Error> {
             let m = load(&model)?;
             let path = png.unwrap_or_else(|| default_png(&m.info.source, "relief"));
             write_map(&path, &relief_map(&m))?;
-            println!("wrote {}", path.display());
+            writeln!(out, "wrote {}", path.display())?;
             Ok(())
         }
     }
@@ -135,40 +143,46 @@ fn parse_window(text: &str) -> Result<[usize; 4], Error> {
         .map_err(|_| bad("--window", text, "expected four whole numbers I0,J0,NX,NY"))
 }
 
-fn print_info(m: &TerrainModel) {
+fn print_info(out: &mut impl Write, m: &TerrainModel) -> std::io::Result<()> {
     let i = &m.info;
-    println!("{}", i.source);
-    println!(
+    writeln!(out, "{}", i.source)?;
+    writeln!(
+        out,
         "  size     {} × {} nodes (east × north), spacing {:.4} × {:.4} m",
         i.size[0], i.size[1], i.spacing[0], i.spacing[1]
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  extent   x 0 … {:.3} m, y 0 … {:.3} m (from the south-west node)",
         i.extent[0], i.extent[1]
-    );
+    )?;
     match &i.crs {
-        Crs::Projected { epsg, citation } => println!(
+        Crs::Projected { epsg, citation } => writeln!(
+            out,
             "  CRS      projected, metres{}{}",
             epsg.map(|c| format!(", EPSG:{c}")).unwrap_or_default(),
             citation
                 .as_ref()
                 .map(|c| format!(" ({c})"))
                 .unwrap_or_default()
-        ),
-        Crs::Geographic { epsg, centre, .. } => println!(
+        )?,
+        Crs::Geographic { epsg, centre, .. } => writeln!(
+            out,
             "  CRS      geographic (degrees){}, as local metres about the centre ({:.6}°, {:.6}°) \
              (WGS 84 metres per degree there)",
             epsg.map(|c| format!(", EPSG:{c}")).unwrap_or_default(),
             centre[0],
             centre[1]
-        ),
-        Crs::None => println!("  CRS      none (spacing given by the user)"),
+        )?,
+        Crs::None => writeln!(out, "  CRS      none (spacing given by the user)")?,
     }
-    println!(
+    writeln!(
+        out,
         "  origin   the south-west node is at map ({}, {})",
         i.origin_map[0], i.origin_map[1]
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  heights  {} … {} m{}",
         i.range[0],
         i.range[1],
@@ -177,7 +191,8 @@ fn print_info(m: &TerrainModel) {
         } else {
             String::new()
         }
-    );
+    )?;
+    Ok(())
 }
 
 /// The curvature survey of `terrain check`.

@@ -77,6 +77,9 @@ pub struct TerrainModel {
     pub info: ModelInfo,
 }
 
+/// The largest terrain model file read (bytes): a 6000 × 15000 float64 grid is 720 MB.
+const DEM_LIMIT: u64 = 8 << 30;
+
 /// The built-in terrain models: name and GeoTIFF bytes.
 pub const BUILTIN_MODELS: &[(&str, &[u8])] =
     &[("jacksboro", include_bytes!("../../data/jacksboro.tif"))];
@@ -100,19 +103,20 @@ pub fn read_dem(source: &str, spacing: Option<[f64; 2]>) -> Result<Dem, TerrainE
         super::geotiff::parse(bytes, spacing).map_err(bad)?
     } else {
         let path = Path::new(source);
-        let read_error = |source: std::io::Error| TerrainError::Read {
-            path: path.display().to_string(),
-            source,
-        };
+        let bytes =
+            crate::input::read_bounded(path, DEM_LIMIT).map_err(|e| TerrainError::Read {
+                path: path.display().to_string(),
+                source: e,
+            })?;
         if lower.ends_with(".asc") {
-            let text = std::fs::read_to_string(path).map_err(read_error)?;
-            let mut dem = super::ascii::parse(&text).map_err(bad)?;
+            let text = std::str::from_utf8(&bytes)
+                .map_err(|e| bad(format!("not an ESRI ASCII grid: {e}")))?;
+            let mut dem = super::ascii::parse(text).map_err(bad)?;
             if let Some(s) = spacing {
                 dem.spacing = s;
             }
             dem
         } else {
-            let bytes = std::fs::read(path).map_err(read_error)?;
             super::geotiff::parse(&bytes, spacing).map_err(bad)?
         }
     };
