@@ -54,17 +54,19 @@ mod tests {
 
     #[test]
     fn constant_stays_constant_and_a_spike_spreads_as_a_gaussian() {
-        let (nx, ny) = (41, 31);
+        // The spike sits more than two kernel half-widths (2 × 8 nodes) from every edge, so
+        // no output it reaches has a truncated, renormalised window and the mass is kept.
+        let (nx, ny) = (41, 41);
         let mut flat = vec![2.5; nx * ny];
         gaussian(&mut flat, nx, ny, [1.0, 1.0], 3.0);
         assert!(flat.iter().all(|h| (h - 2.5).abs() < 1e-12));
         let mut spike = vec![0.0; nx * ny];
-        spike[15 * nx + 20] = 1.0;
+        spike[20 * nx + 20] = 1.0;
         gaussian(&mut spike, nx, ny, [0.5, 0.5], 1.0);
         // σ = 1 m = 2 nodes: the peak is 1/(2π·2²) of the mass, total mass 1.
         let total: f64 = spike.iter().sum();
         assert!((total - 1.0).abs() < 1e-9);
-        let peak = spike[15 * nx + 20];
+        let peak = spike[20 * nx + 20];
         assert!(
             (peak - 1.0 / (2.0 * std::f64::consts::PI * 4.0)).abs() < 1e-3,
             "{peak}"
