@@ -1,26 +1,28 @@
 //! One run of a resolved scenario on a surface, monomorphized over the surface type: the
-//! integration, the samples with their diagnostics, and the energy ledger.
+//! integration with the lean metrics of `tumbleweed_runtime::metrics` computed inside it, and,
+//! for `simulate`, the output samples.
 //!
-//! The harvested and dissipated energies and the wind's work are integrals of the powers of
-//! SPEC.md section 4. They are accumulated with Simpson's rule on a grid `QUADRATURE` times
-//! finer than the output samples (the dense output gives the states there without changing
-//! the steps), so their error, `O(h⁴)` in that grid, stays well below the integrator's, and
-//! `E(t) + dissipated − wind work` checks the exact energy balance.
+//! Every summary figure ([`RunMetrics`]) comes from the metrics, which are fed with the
+//! integrator's accepted steps; the samples are read off the same steps' dense output at the
+//! sample times and change nothing else. So a run's figures do not depend on
+//! `integrator.sample`, and [`run_lean`] (no samples: studies, sweeps) and [`run`] (samples:
+//! `simulate`) give the same figures. The energy columns of the samples are the quadrature
+//! states interpolated to the sample times ([`Metrics::integrals_at`]).
 
 use crate::output::summary::{Finish as Reason, RunMetrics};
 use crate::output::Sample;
 use crate::scenario::{Method, Resolved};
 use std::time::Instant;
-use tumbleweed_runtime::nalgebra::Vector3;
+use tumbleweed_runtime::integrate::{DenseStep, Rk4, Sampler};
+use tumbleweed_runtime::metrics::Report;
+use tumbleweed_runtime::nalgebra::{SVector, Vector3};
 use tumbleweed_runtime::simulation::{
     Finish, Progress as SimProgress, Region, RestCriterion, RoverSystem,
 };
 use tumbleweed_runtime::{
-    Diagnostics, Dynamics, Residuals, SimError, Simulation, SimulationOptions, State, Surface,
+    Diagnostics, Dynamics, Metrics, Residuals, SimError, Simulation, SimulationOptions, State,
+    Surface, STATE_LEN,
 };
-
-/// Sub-intervals per output sample for the energy quadrature (even, for Simpson's rule).
-const QUADRATURE: usize = 8;
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +34,7 @@ pub enum Ending {
     LeftRegion {
         t: f64,
     },
-    /// The run failed part-way; the samples up to here are kept.
+    /// The run failed part-way; the metrics and samples up to here are kept.
     Failed {
         t: f64,
         message: String,
@@ -40,7 +42,7 @@ pub enum Ending {
 }
 
 /// Integrator statistics, whatever the method.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StepStats {
     pub accepted: usize,
     pub rejected: usize,
@@ -51,6 +53,7 @@ pub struct StepStats {
 /// What a run produced.
 #[derive(Debug, Clone)]
 pub struct RunResult {
+    /// The output samples (empty for [`run_lean`]).
     pub samples: Vec<Sample>,
     pub ending: Ending,
     /// The time and state where the run ended (the end, the event, or the last good step).
@@ -65,117 +68,77 @@ pub trait Progress {
     fn finish(&mut self);
 }
 
-/// Runs `scenario` on `surface` from an already built initial state.
+/// No progress reporting.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Silent;
+
+impl Progress for Silent {
+    fn update(&mut self, _t: f64, _duration: f64) {}
+    fn finish(&mut self) {}
+}
+
+/// Runs `scenario` on `surface` from an already built initial state, with output samples
+/// every `integrator.sample` seconds.
 pub fn run<S: Surface<f64>>(
     dynamics: Dynamics<f64, S>,
     initial: State<f64>,
     scenario: &Resolved,
     progress: &mut dyn Progress,
 ) -> RunResult {
+    let mut recorder = Recorder::new(scenario.integrator.sample);
+    let mut result = drive(dynamics, initial, scenario, Some(&mut recorder), progress);
+    result.samples = recorder.samples;
+    result
+}
+
+/// Runs `scenario` without output samples: only the metrics (the per-run path of studies).
+pub fn run_lean<S: Surface<f64>>(
+    dynamics: Dynamics<f64, S>,
+    initial: State<f64>,
+    scenario: &Resolved,
+) -> RunResult {
+    drive(dynamics, initial, scenario, None, &mut Silent)
+}
+
+/// Where a run is when it stops.
+struct Stopped {
+    ending: Ending,
+    final_state: Option<(f64, State<f64>)>,
+    stats: StepStats,
+    residuals: Residuals<f64>,
+    report: Option<Report<f64>>,
+}
+
+fn drive<S: Surface<f64>>(
+    dynamics: Dynamics<f64, S>,
+    initial: State<f64>,
+    scenario: &Resolved,
+    recorder: Option<&mut Recorder>,
+    progress: &mut dyn Progress,
+) -> RunResult {
     let started = Instant::now();
-    let mut ledger = Ledger::new(
-        &dynamics,
-        &initial,
-        scenario.integrator.method == Method::Rk4,
-    );
-    let outcome = match scenario.integrator.method {
-        Method::Dopri5 => run_dopri5(dynamics, initial, scenario, &mut ledger, progress),
-        Method::Rk4 => run_rk4(dynamics, initial, scenario, &mut ledger, progress),
+    let stopped = match scenario.integrator.method {
+        Method::Dopri5 => drive_dopri5(dynamics, initial, scenario, recorder, progress),
+        Method::Rk4 => drive_rk4(dynamics, initial, scenario, recorder, progress),
     };
     progress.finish();
-    let (ending, final_state, stats, residuals) = outcome;
     let wall_time_s = started.elapsed().as_secs_f64();
-    let metrics = sample_metrics(
-        &ledger,
-        &ending,
-        final_state.as_ref(),
-        stats,
-        residuals,
-        wall_time_s,
-    );
+    let metrics = run_metrics(&stopped, wall_time_s);
     RunResult {
-        samples: ledger.samples,
-        ending,
-        final_state,
+        samples: Vec::new(),
+        ending: stopped.ending,
+        final_state: stopped.final_state,
         metrics,
     }
 }
 
-/// The summary figures from the samples.
-fn sample_metrics(
-    ledger: &Ledger,
-    ending: &Ending,
-    final_state: Option<&(f64, State<f64>)>,
-    stats: StepStats,
-    residuals: Residuals<f64>,
-    wall_time_s: f64,
-) -> RunMetrics {
-    let samples = &ledger.samples;
-    let fold = |f: fn(&Sample) -> f64, pick: fn(f64, f64) -> f64, start: f64| {
-        samples.iter().map(f).fold(start, pick)
-    };
-    let distance: f64 = samples
-        .windows(2)
-        .map(|w| {
-            let d: Vec<f64> = (0..3).map(|i| w[1].r_s[i] - w[0].r_s[i]).collect();
-            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
-        })
-        .sum();
-    let (finish, time_to_rest, error) = match ending {
-        Ending::ReachedEnd => (Reason::ReachedEnd, None, None),
-        Ending::AtRest { t } => (Reason::AtRest, Some(*t), None),
-        Ending::LeftRegion { .. } => (Reason::LeftRegion, None, None),
-        Ending::Failed { message, .. } => (Reason::Failed, None, Some(message.clone())),
-    };
-    let nan = f64::NAN;
-    let last = samples.last();
-    let (t_end, r_s) = final_state.map_or((nan, [nan; 3]), |(t, s)| {
-        let r = s.r_s();
-        (*t, [r.x, r.y, r.z])
-    });
-    let e0 = ledger.e0;
-    RunMetrics {
-        finish,
-        t_end,
-        distance,
-        final_x: r_s[0],
-        final_y: r_s[1],
-        final_z: r_s[2],
-        time_to_rest,
-        max_abs_roll_deg: fold(|s| s.euler_deg[1].abs(), f64::max, 0.0),
-        swing_min_deg: fold(|s| s.swing_deg, f64::min, f64::INFINITY),
-        swing_max_deg: fold(|s| s.swing_deg, f64::max, f64::NEG_INFINITY),
-        max_speed: fold(|s| s.speed, f64::max, 0.0),
-        harvested_energy: last.map_or(nan, |l| l.harvested),
-        dissipated_energy: last.map_or(nan, |l| l.dissipated),
-        wind_work: last.map_or(nan, |l| l.wind_work),
-        initial_energy: e0,
-        final_energy: last.map_or(nan, |l| l.energy),
-        min_normal_force: fold(|s| s.normal_force, f64::min, f64::INFINITY),
-        max_mu_req: fold(|s| s.mu_req, f64::max, 0.0),
-        energy_balance_residual: ledger.balance_residual,
-        energy_balance_relative: ledger.balance_residual / e0.abs().max(f64::MIN_POSITIVE),
-        max_quaternion_residual: residuals.quaternion,
-        max_surface_residual: residuals.surface,
-        max_offset_residual: residuals.offset,
-        steps_accepted: stats.accepted as u64,
-        steps_rejected: stats.rejected as u64,
-        evaluations: stats.evaluations as u64,
-        projections: stats.projections as u64,
-        wall_time_s,
-        error,
-    }
-}
-
-type Outcome = (Ending, Option<(f64, State<f64>)>, StepStats, Residuals<f64>);
-
-fn run_dopri5<S: Surface<f64>>(
+fn drive_dopri5<S: Surface<f64>>(
     dynamics: Dynamics<f64, S>,
     initial: State<f64>,
     scenario: &Resolved,
-    ledger: &mut Ledger,
+    mut recorder: Option<&mut Recorder>,
     progress: &mut dyn Progress,
-) -> Outcome {
+) -> Stopped {
     let mut options = SimulationOptions::new(
         scenario.integrator.rtol,
         scenario.integrator.atol,
@@ -195,128 +158,191 @@ fn run_dopri5<S: Surface<f64>>(
             y_min,
             y_max,
         });
+    let not_started = |e: &SimError<f64>| Stopped {
+        ending: failed(e),
+        final_state: None,
+        stats: StepStats::default(),
+        residuals: Residuals::default(),
+        report: None,
+    };
     let mut sim = match Simulation::new(dynamics, initial, &options) {
         Ok(sim) => sim,
-        Err(e) => return (failed(&e), None, StepStats::default(), Residuals::default()),
+        Err(e) => return not_started(&e),
     };
-    // Record on the quadrature grid t_k = k dt through the dense output of each step.
-    let dt = scenario.integrator.sample / QUADRATURE as f64;
-    ledger.record(sim.dynamics(), 0.0, &initial);
-    let mut k = 1usize;
+    let mut metrics = match sim.metrics() {
+        Ok(m) => m,
+        Err(e) => return not_started(&e),
+    };
+    if let Some(r) = recorder.as_deref_mut() {
+        r.emit(sim.dynamics(), &metrics, None, 0.0, &initial.0, false);
+    }
     let result = loop {
-        let (t_reached, finish) = match sim.step() {
-            Ok(SimProgress::Stepped { t }) => (t, None),
-            Ok(SimProgress::Finished(f)) => {
-                let t = match f {
-                    Finish::ReachedEnd { t }
-                    | Finish::AtRest { t }
-                    | Finish::LeftRegion { t, .. } => t,
-                };
-                (t, Some(f))
-            }
-            Err(e) => break Err(e),
+        let step = sim.step_observed(&mut metrics);
+        let (t, finished) = match &step {
+            Ok(SimProgress::Stepped { t }) => (*t, false),
+            Ok(SimProgress::Finished(f)) => (finish_time(f), true),
+            // Lost contact: the event is the run's last state; sample up to it.
+            Err(SimError::LostContact { t, .. }) => (*t, false),
+            Err(_) => break step,
         };
-        // Grid points up to the step's end; the last one snaps onto the end time.
-        while (k as f64) * dt <= t_reached + 1e-9 * dt {
-            let t_k = ((k as f64) * dt).min(t_reached);
-            let state = if t_k >= sim.t() {
-                Some(sim.state())
-            } else {
-                sim.interpolate(t_k)
-            };
-            match state {
-                Some(state) => ledger.record(sim.dynamics(), t_k, &state),
-                None => break,
-            }
-            k += 1;
+        if let Some(r) = recorder.as_deref_mut() {
+            let dense = sim.dense_output();
+            r.emit(
+                sim.dynamics(),
+                &metrics,
+                dense.as_ref(),
+                t,
+                &sim.state().0,
+                finished,
+            );
         }
-        progress.update(t_reached, scenario.duration);
-        if ledger.failure.is_some() {
-            break Ok(Finish::ReachedEnd { t: t_reached });
-        }
-        if let Some(f) = finish {
-            break Ok(f);
+        progress.update(t, scenario.duration);
+        if finished || step.is_err() {
+            break step;
         }
     };
     let stats = sim.stats();
-    let step_stats = StepStats {
+    let stats = StepStats {
         accepted: stats.n_accepted,
         rejected: stats.n_rejected,
         evaluations: stats.n_eval,
         projections: sim.projections(),
     };
-    let residuals = sim.max_residuals();
     let ending = match result {
-        Ok(Finish::ReachedEnd { .. }) => Ending::ReachedEnd,
-        Ok(Finish::AtRest { t }) => Ending::AtRest { t },
-        Ok(Finish::LeftRegion { t, .. }) => Ending::LeftRegion { t },
+        Ok(SimProgress::Finished(Finish::AtRest { t })) => Ending::AtRest { t },
+        Ok(SimProgress::Finished(Finish::LeftRegion { t, .. })) => Ending::LeftRegion { t },
+        Ok(_) => Ending::ReachedEnd,
         Err(e) => failed(&e),
     };
-    let ending = ledger.failure.clone().unwrap_or(ending);
-    (ending, Some((sim.t(), sim.state())), step_stats, residuals)
+    Stopped {
+        ending,
+        final_state: Some((sim.t(), sim.state())),
+        stats,
+        residuals: sim.max_residuals(),
+        report: Some(metrics.report()),
+    }
 }
 
-fn run_rk4<S: Surface<f64>>(
+fn finish_time(f: &Finish<f64>) -> f64 {
+    match f {
+        Finish::ReachedEnd { t } | Finish::AtRest { t } | Finish::LeftRegion { t, .. } => *t,
+    }
+}
+
+/// RK4 with the scenario's fixed step, the last one shortened to end at the duration; the
+/// metrics are fed after every step with the cubic Hermite interpolant of the step (RK4's
+/// natural dense output). It stops when the normal force is not positive at a step end
+/// (Dormand–Prince locates that event exactly).
+fn drive_rk4<S: Surface<f64>>(
     dynamics: Dynamics<f64, S>,
     initial: State<f64>,
     scenario: &Resolved,
-    ledger: &mut Ledger,
+    mut recorder: Option<&mut Recorder>,
     progress: &mut dyn Progress,
-) -> Outcome {
-    use tumbleweed_runtime::integrate::Rk4;
+) -> Stopped {
     let system = RoverSystem::new(dynamics, true, scenario.integrator.atol * 0.1);
-    // The step divides the quadrature interval, so samples fall on steps.
-    let dt = scenario.integrator.sample / QUADRATURE as f64;
-    let per_dt = (dt / scenario.integrator.step).ceil().max(1.0);
-    let h = dt / per_dt;
+    let h = scenario.integrator.step;
+    let mut stopped = Stopped {
+        ending: Ending::ReachedEnd,
+        final_state: None,
+        stats: StepStats::default(),
+        residuals: Residuals::default(),
+        report: None,
+    };
     let mut rk4 = match Rk4::new(system, 0.0, initial.0, h) {
         Ok(rk4) => rk4,
         Err(e) => {
-            return (
-                Ending::Failed {
-                    t: 0.0,
-                    message: e.to_string(),
-                },
-                None,
-                StepStats::default(),
-                Residuals::default(),
-            )
+            stopped.ending = Ending::Failed {
+                t: 0.0,
+                message: e.to_string(),
+            };
+            return stopped;
         }
     };
-    ledger.record(rk4.system().dynamics(), 0.0, &initial);
-    let n = (scenario.duration / dt).round() as usize;
-    let mut ending = Ending::ReachedEnd;
-    for k in 1..=n {
-        let t_k = k as f64 * dt;
-        if let Err(e) = rk4.integrate_to(t_k, |_, _| {}) {
-            ending = Ending::Failed {
+    let derivative = |rk4: &Rk4<f64, RoverSystem<f64, S>, STATE_LEN>, t: f64| {
+        let mut f = SVector::<f64, STATE_LEN>::zeros();
+        let terms = rk4.system().dynamics().rhs_terms(rk4.y(), &mut f);
+        terms.map(|k| (f, k)).map_err(|e| Ending::Failed {
+            t,
+            message: format!("at t = {t}: {e}"),
+        })
+    };
+    let (mut f, terms) = match derivative(&rk4, 0.0) {
+        Ok(v) => v,
+        Err(ending) => {
+            stopped.ending = ending;
+            return stopped;
+        }
+    };
+    let mut metrics = Metrics::new(rk4.system().dynamics(), 0.0, &initial.0, &terms);
+    if let Some(r) = recorder.as_deref_mut() {
+        r.emit(
+            rk4.system().dynamics(),
+            &metrics,
+            None,
+            0.0,
+            &initial.0,
+            false,
+        );
+    }
+    let duration = scenario.duration;
+    while rk4.t() < duration {
+        let (t0, y0, f0) = (rk4.t(), *rk4.y(), f);
+        let stepped = if duration - t0 > h * (1.0 + 1e-3) {
+            rk4.step().map(|_| ())
+        } else {
+            rk4.integrate_to(duration, |_, _| {})
+        };
+        if let Err(e) = stepped {
+            stopped.ending = Ending::Failed {
                 t: rk4.t(),
                 message: e.to_string(),
             };
             break;
         }
-        let state = State(*rk4.y());
-        progress.update(t_k, scenario.duration);
-        ledger.record(rk4.system().dynamics(), t_k, &state);
-        if let Some(failure) = &ledger.failure {
-            ending = failure.clone();
+        let t = rk4.t();
+        let (f1, terms) = match derivative(&rk4, t) {
+            Ok(v) => v,
+            Err(ending) => {
+                stopped.ending = ending;
+                break;
+            }
+        };
+        f = f1;
+        let zero = SVector::zeros();
+        let k = [f0, zero, zero, zero, zero, zero, f1];
+        let dense = DenseStep::new(t0, t - t0, &y0, rk4.y(), &k, &[0.0; 7]);
+        let dynamics = rk4.system().dynamics();
+        metrics.accept(dynamics, &dense, t, rk4.y(), &terms);
+        if let Some(r) = recorder.as_deref_mut() {
+            r.emit(dynamics, &metrics, Some(&dense), t, rk4.y(), t >= duration);
+        }
+        progress.update(t, duration);
+        let n = dynamics.normal_force_from(&terms);
+        if !(n > 0.0) {
+            let r_w = State(*rk4.y()).r_w();
+            stopped.ending = Ending::Failed {
+                t,
+                message: format!(
+                    "lost contact at t = {t}: the normal force reached zero with the contact point \
+                     at ({}, {}, {})",
+                    r_w.x, r_w.y, r_w.z
+                ),
+            };
             break;
         }
     }
     let stats = rk4.stats();
-    let step_stats = StepStats {
+    stopped.stats = StepStats {
         accepted: stats.n_accepted,
         rejected: 0,
         evaluations: stats.n_eval,
         projections: rk4.system().projections(),
     };
-    let residuals = rk4.system().max_residuals();
-    (
-        ending,
-        Some((rk4.t(), State(*rk4.y()))),
-        step_stats,
-        residuals,
-    )
+    stopped.residuals = rk4.system().max_residuals();
+    stopped.final_state = Some((rk4.t(), State(*rk4.y())));
+    stopped.report = Some(metrics.report());
+    stopped
 }
 
 fn failed(e: &SimError<f64>) -> Ending {
@@ -347,150 +373,148 @@ fn failed(e: &SimError<f64>) -> Ending {
     Ending::Failed { t, message }
 }
 
-/// The samples and the energy integrals, fed with states on the quadrature grid.
-struct Ledger {
-    every: usize,
-    count: usize,
+/// The summary figures of a stopped run.
+fn run_metrics(s: &Stopped, wall_time_s: f64) -> RunMetrics {
+    let (finish, time_to_rest, error) = match &s.ending {
+        Ending::ReachedEnd => (Reason::ReachedEnd, None, None),
+        Ending::AtRest { t } => (Reason::AtRest, Some(*t), None),
+        Ending::LeftRegion { .. } => (Reason::LeftRegion, None, None),
+        Ending::Failed { message, .. } => (Reason::Failed, None, Some(message.clone())),
+    };
+    let mut m = RunMetrics::not_run(String::new());
+    m.finish = finish;
+    m.time_to_rest = time_to_rest;
+    m.error = error;
+    m.wall_time_s = wall_time_s;
+    if let Some((t, state)) = &s.final_state {
+        let r = state.r_s();
+        (m.t_end, m.final_x, m.final_y, m.final_z) = (*t, r.x, r.y, r.z);
+    }
+    if let Some(r) = &s.report {
+        let i = &r.integrals;
+        m.distance = i.distance;
+        m.harvested_energy = i.harvested;
+        m.dissipated_energy = i.dissipated;
+        m.wind_work = i.wind_work;
+        m.motor_work = i.motor_work;
+        m.max_abs_roll_deg = r.max_abs_roll.to_degrees();
+        m.swing_min_deg = r.swing_min.to_degrees();
+        m.swing_max_deg = r.swing_max.to_degrees();
+        m.max_speed = r.max_speed;
+        m.initial_energy = r.initial_energy;
+        m.final_energy = r.final_energy;
+        m.min_normal_force = r.min_normal_force;
+        m.max_mu_req = r.max_mu_req;
+        m.energy_balance_residual = r.energy_balance_residual;
+        m.energy_balance_relative =
+            r.energy_balance_residual / r.initial_energy.abs().max(f64::MIN_POSITIVE);
+    }
+    m.max_quaternion_residual = s.residuals.quaternion;
+    m.max_surface_residual = s.residuals.surface;
+    m.max_offset_residual = s.residuals.offset;
+    m.steps_accepted = s.stats.accepted as u64;
+    m.steps_rejected = s.stats.rejected as u64;
+    m.evaluations = s.stats.evaluations as u64;
+    m.projections = s.stats.projections as u64;
+    m
+}
+
+/// The output samples: the state at every sample time from the dense output, its
+/// diagnostics, and the quadrature states there.
+struct Recorder {
+    sampler: Sampler<f64>,
     samples: Vec<Sample>,
-    /// Powers at the last two grid points, for Simpson's rule over pairs of intervals.
-    last: Vec<(f64, Powers)>,
-    harvested: f64,
-    dissipated: f64,
-    wind_work: f64,
-    e0: f64,
-    balance_residual: f64,
-    unwrap_swing: Unwrap,
-    unwrap_hinge: Unwrap,
-    failure: Option<Ending>,
-    check_contact: bool,
+    swing: Unwrap,
+    hinge: Unwrap,
 }
 
-#[derive(Debug, Clone, Copy, Default)]
-struct Powers {
-    generator: f64,
-    dissipated: f64,
-    wind: f64,
-}
-
-impl Ledger {
-    /// `check_contact`: stop when the normal force is not positive at a grid point (for RK4,
-    /// which has no event location; Dormand–Prince locates that event exactly).
-    fn new<S: Surface<f64>>(
-        dynamics: &Dynamics<f64, S>,
-        initial: &State<f64>,
-        check_contact: bool,
-    ) -> Ledger {
-        let e0 = dynamics.energy(&initial.0).unwrap_or(f64::NAN);
-        Ledger {
-            every: QUADRATURE,
-            count: 0,
+impl Recorder {
+    fn new(every: f64) -> Self {
+        Recorder {
+            // `integrator.sample` is checked positive and finite when the scenario resolves.
+            sampler: Sampler::new(0.0, every).expect("the sample interval is positive and finite"),
             samples: Vec::new(),
-            last: Vec::with_capacity(3),
-            harvested: 0.0,
-            dissipated: 0.0,
-            wind_work: 0.0,
-            e0,
-            balance_residual: 0.0,
-            unwrap_swing: Unwrap::default(),
-            unwrap_hinge: Unwrap::default(),
-            failure: None,
-            check_contact,
+            swing: Unwrap::default(),
+            hinge: Unwrap::default(),
         }
     }
 
-    fn record<S: Surface<f64>>(&mut self, dynamics: &Dynamics<f64, S>, t: f64, state: &State<f64>) {
-        if self.failure.is_some() {
-            return;
-        }
-        let d: Diagnostics<f64> = match dynamics.diagnostics(&state.0) {
-            Ok(d) => d,
-            Err(e) => {
-                self.failure = Some(Ending::Failed {
-                    t,
-                    message: format!("at t = {t}: {e}"),
-                });
-                return;
-            }
-        };
-        if self.check_contact && (d.normal_force.is_nan() || d.normal_force <= 0.0) {
-            let r_w = state.r_w();
-            self.failure = Some(Ending::Failed {
-                t,
-                message: format!(
-                    "lost contact at t = {t}: the normal force reached zero with the contact point \
-                     at ({}, {}, {})",
-                    r_w.x, r_w.y, r_w.z
-                ),
-            });
-            return;
-        }
-        let powers = Powers {
-            generator: d.power_generator,
-            dissipated: d.power_rolling + d.power_spin + d.power_generator,
-            wind: d.power_wind,
-        };
-        // Simpson's rule over each pair of grid intervals. Samples fall on every
-        // `QUADRATURE`-th (even) grid point, where each pair is complete; a run that stops
-        // between samples ends with its last sample.
-        self.last.push((t, powers));
-        if self.last.len() == 3 {
-            let (t0, p0) = self.last[0];
-            let (_, p1) = self.last[1];
-            let (t2, p2) = self.last[2];
-            let h = (t2 - t0) / 6.0;
-            self.harvested += h * (p0.generator + 4.0 * p1.generator + p2.generator);
-            self.dissipated += h * (p0.dissipated + 4.0 * p1.dissipated + p2.dissipated);
-            self.wind_work += h * (p0.wind + 4.0 * p1.wind + p2.wind);
-            self.last.drain(..2);
-        }
-        let swing = self.unwrap_swing.next(d.swing_angle);
-        let hinge = self.unwrap_hinge.next(d.hinge_angle);
-        let on_sample = self.count % self.every == 0;
-        self.count += 1;
-        if !on_sample {
-            return;
-        }
-        // At a sample the Simpson pair is complete (samples fall on even grid points).
-        let balance = d.energy + self.dissipated - self.wind_work - self.e0;
-        self.balance_residual = self.balance_residual.max(balance.abs());
-        let (r_s, r_w, q_si, q_ps, w) = (
-            state.r_s(),
-            state.r_w(),
-            state.q_si(),
-            state.q_ps(),
-            state.omega_s(),
-        );
-        let arr = |v: Vector3<f64>| [v.x, v.y, v.z];
-        self.samples.push(Sample {
-            t,
-            r_s: arr(r_s),
-            r_w: arr(r_w),
-            q_si: [q_si[0], q_si[1], q_si[2], q_si[3]],
-            q_ps: [q_ps[0], q_ps[1]],
-            omega_s: arr(w),
-            theta_dot: state.theta_dot(),
-            euler_deg: [
-                d.euler.x.to_degrees(),
-                d.euler.y.to_degrees(),
-                d.euler.z.to_degrees(),
-            ],
-            swing_deg: swing.to_degrees(),
-            hinge_deg: hinge.to_degrees(),
-            speed: d.speed,
-            energy: d.energy,
-            harvested: self.harvested,
-            dissipated: self.dissipated,
-            wind_work: self.wind_work,
-            normal_force: d.normal_force,
-            mu_req: d.mu_required.unwrap_or(f64::INFINITY),
-            a: arr(d.lateral_a),
-            b: arr(d.lateral_b),
+    /// Every sample up to `t` (state `y`) inside the step `dense`.
+    fn emit<S: Surface<f64>>(
+        &mut self,
+        dynamics: &Dynamics<f64, S>,
+        metrics: &Metrics<f64>,
+        dense: Option<&DenseStep<f64, STATE_LEN>>,
+        t: f64,
+        y: &SVector<f64, STATE_LEN>,
+        finished: bool,
+    ) {
+        let Recorder {
+            sampler,
+            samples,
+            swing,
+            hinge,
+        } = self;
+        sampler.emit(dense, t, y, finished, &mut |tk, yk| {
+            let integrals = match dense {
+                Some(d) => metrics.integrals_at(dynamics, d, tk),
+                None => *metrics.integrals(),
+            };
+            samples.push(sample(dynamics, tk, &State(*yk), &integrals, swing, hinge));
         });
     }
 }
 
+/// One output sample; diagnostics that cannot be evaluated there are NaN.
+fn sample<S: Surface<f64>>(
+    dynamics: &Dynamics<f64, S>,
+    t: f64,
+    state: &State<f64>,
+    integrals: &tumbleweed_runtime::Integrals<f64>,
+    swing: &mut Unwrap,
+    hinge: &mut Unwrap,
+) -> Sample {
+    let nan = f64::NAN;
+    let nan3 = Vector3::new(nan, nan, nan);
+    let d: Option<Diagnostics<f64>> = dynamics.diagnostics(&state.0).ok();
+    let (r_s, r_w, q_si, q_ps, w) = (
+        state.r_s(),
+        state.r_w(),
+        state.q_si(),
+        state.q_ps(),
+        state.omega_s(),
+    );
+    let arr = |v: Vector3<f64>| [v.x, v.y, v.z];
+    let euler = d.map_or(nan3, |d| d.euler);
+    Sample {
+        t,
+        r_s: arr(r_s),
+        r_w: arr(r_w),
+        q_si: [q_si[0], q_si[1], q_si[2], q_si[3]],
+        q_ps: [q_ps[0], q_ps[1]],
+        omega_s: arr(w),
+        theta_dot: state.theta_dot(),
+        euler_deg: [
+            euler.x.to_degrees(),
+            euler.y.to_degrees(),
+            euler.z.to_degrees(),
+        ],
+        swing_deg: d.map_or(nan, |d| swing.next(d.swing_angle)).to_degrees(),
+        hinge_deg: d.map_or(nan, |d| hinge.next(d.hinge_angle)).to_degrees(),
+        speed: d.map_or(nan, |d| d.speed),
+        energy: d.map_or(nan, |d| d.energy),
+        harvested: integrals.harvested,
+        dissipated: integrals.dissipated,
+        wind_work: integrals.wind_work,
+        normal_force: d.map_or(nan, |d| d.normal_force),
+        mu_req: d.map_or(nan, |d| d.mu_required.unwrap_or(f64::INFINITY)),
+        a: arr(d.map_or(nan3, |d| d.lateral_a)),
+        b: arr(d.map_or(nan3, |d| d.lateral_b)),
+    }
+}
+
 /// Unwraps an angle in (−π, π] into a continuous one, assuming it moves less than π between
-/// calls (the quadrature grid is fine enough for the rates of these rovers).
+/// samples.
 #[derive(Debug, Clone, Copy, Default)]
 struct Unwrap {
     last: Option<(f64, f64)>,

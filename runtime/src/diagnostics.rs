@@ -150,6 +150,19 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
     pub fn normal_force_from(&self, k: &Terms<T>) -> T {
         contact_force(self.rover(), self.environment().g, k).dot(&k.n)
     }
+
+    /// The contact force `F_c` from the [`Terms`] of a right-hand side already evaluated.
+    #[inline]
+    pub fn contact_force_from(&self, k: &Terms<T>) -> Vector3<T> {
+        contact_force(self.rover(), self.environment().g, k)
+    }
+
+    /// The energy `E` at `y` from the [`Terms`] of a right-hand side evaluated at `y`.
+    #[inline]
+    pub fn energy_from(&self, y: &SVector<T, STATE_LEN>, k: &Terms<T>) -> T {
+        let (t, u) = energy_parts(self.rover(), self.environment().g, &State(*y), k);
+        t + u
+    }
 }
 
 /// `(T, U)`: `T = ½ m ‖ṙ_s‖² − (C_pi ṙ_s)·(c_p × ω_p) + ½ ω_sᵀ J_s ω_s + ½ ω_pᵀ J_p ω_p`

@@ -10,6 +10,7 @@ pub mod dynamics;
 pub mod environment;
 pub mod integrate;
 pub mod kinematics;
+pub mod metrics;
 pub mod projection;
 pub mod rover;
 pub mod simulation;
@@ -22,6 +23,7 @@ pub use nalgebra;
 pub use diagnostics::{Diagnostics, Residuals};
 pub use dynamics::{Dynamics, DynamicsError, Terms};
 pub use environment::Environment;
+pub use metrics::{Integrals, Metrics, Report};
 pub use rover::{Components, ParamError, Rover, RoverParams};
 pub use simulation::{
     Finish, Progress, Region, RestCriterion, RoverSystem, SimError, Simulation, SimulationOptions,

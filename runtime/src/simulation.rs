@@ -21,10 +21,11 @@ use nalgebra::{RealField, SVector, Vector3};
 use crate::diagnostics::Residuals;
 use crate::dynamics::{Dynamics, DynamicsError, Terms};
 use crate::integrate::{
-    Crossing, Direction, Dopri5, EventHit, EventSet, EventSpec, IntegrationError, OdeSystem,
-    Options, Stats, StopReason,
+    Crossing, DenseStep, Direction, Dopri5, EventHit, EventSet, EventSpec, IntegrationError,
+    OdeSystem, Options, Stats, StopReason,
 };
 use crate::kinematics::lit;
+use crate::metrics::Metrics;
 use crate::projection::project;
 use crate::state::{State, STATE_LEN};
 use crate::surface::Surface;
@@ -274,9 +275,21 @@ impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
             _ => self.dynamics.normal_force(y),
         }
     }
+    /// The terms of the right-hand side at `y`: the last evaluation's if it was at `y` (kept
+    /// when the lost-contact event is on), else evaluated now.
+    pub fn terms_at(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
+        match &self.cache {
+            Some((cy, k)) if cy == y => Ok(*k),
+            _ => self.dynamics.terms(y),
+        }
+    }
     /// The model.
     pub fn dynamics(&self) -> &Dynamics<T, S> {
         &self.dynamics
+    }
+    /// The model, mutably (e.g. to set the motor torque; the integrator must then restart).
+    pub fn dynamics_mut(&mut self) -> &mut Dynamics<T, S> {
+        &mut self.dynamics
     }
     /// The largest constraint residuals after any accepted step (before its projection).
     pub fn max_residuals(&self) -> Residuals<T> {
@@ -465,6 +478,68 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
         }
     }
 
+    /// The lean metrics ([`crate::metrics`]) started at the current state; feed them with
+    /// [`step_observed`](Self::step_observed).
+    pub fn metrics(&self) -> Result<Metrics<T>, SimError<T>> {
+        let (t, y) = (self.solver.t(), *self.solver.y());
+        let terms = self
+            .solver
+            .system()
+            .terms_at(&y)
+            .map_err(|source| SimError::Dynamics {
+                t,
+                state: State(y),
+                source,
+            })?;
+        Ok(Metrics::new(self.dynamics(), t, &y, &terms))
+    }
+
+    /// As [`step`](Self::step), feeding `metrics` with the accepted step (also with the part
+    /// of it up to a terminal event, lost contact included). The steps are the same as
+    /// without; nothing allocates. The right-hand side's terms at the step end come from the
+    /// last stage (FSAL) when the lost-contact event is on, else cost one more evaluation.
+    pub fn step_observed(&mut self, metrics: &mut Metrics<T>) -> Result<Progress<T>, SimError<T>> {
+        loop {
+            let reason = self.solver.step().map_err(SimError::from_integration)?;
+            let t = match &reason {
+                StopReason::Event(_) => None,
+                StopReason::Stepped { t } | StopReason::ReachedEnd { t } => Some(*t),
+                StopReason::TerminalEvent(hit) => Some(hit.t),
+            };
+            if let Some(t) = t {
+                self.observe(metrics, t)?;
+            }
+            match self.interpret(reason)? {
+                Some(p) => return Ok(p),
+                None => continue,
+            }
+        }
+    }
+
+    /// Runs to the end feeding `metrics` ([`step_observed`](Self::step_observed)).
+    pub fn run_observed(&mut self, metrics: &mut Metrics<T>) -> Result<Finish<T>, SimError<T>> {
+        loop {
+            if let Progress::Finished(f) = self.step_observed(metrics)? {
+                return Ok(f);
+            }
+        }
+    }
+
+    fn observe(&mut self, metrics: &mut Metrics<T>, t: T) -> Result<(), SimError<T>> {
+        let y = *self.solver.y();
+        let Some(dense) = self.solver.dense_output().copied() else {
+            return Ok(());
+        };
+        let system = self.solver.system();
+        let terms = system.terms_at(&y).map_err(|source| SimError::Dynamics {
+            t,
+            state: State(y),
+            source,
+        })?;
+        metrics.accept(system.dynamics(), &dense, t, &y, &terms);
+        Ok(())
+    }
+
     /// Runs to the end, calling `on_sample(t, state)` every `dt` seconds from the current
     /// time (through the dense output; the steps are not changed), and at the end.
     pub fn run(
@@ -548,5 +623,9 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
     /// The state at `t` inside the last accepted step (dense output).
     pub fn interpolate(&mut self, t: T) -> Option<State<T>> {
         self.solver.interpolate(t).map(State)
+    }
+    /// The interpolant of the last accepted step (`None` before the first).
+    pub fn dense_output(&mut self) -> Option<DenseStep<T, STATE_LEN>> {
+        self.solver.dense_output().copied()
     }
 }

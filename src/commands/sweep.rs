@@ -5,7 +5,7 @@
 use super::{prepare, Error, SweepArgs};
 use crate::output;
 use crate::output::summary::{Finish, RunMetrics};
-use crate::run::{self, Progress};
+use crate::run;
 use crate::scenario::{self, Origin, Override, ScenarioError};
 use std::io::IsTerminal;
 use std::path::Path;
@@ -237,22 +237,8 @@ impl prepare::TerrainJob for SweepJob<'_> {
         evaluation: &'static str,
     ) -> Result<RunMetrics, Error> {
         let prepared = prepare::prepare(surface, evaluation, self.scenario, self.sources, true)?;
-        let result = run::run(
-            prepared.dynamics,
-            prepared.initial,
-            self.scenario,
-            &mut Silent,
-        );
-        Ok(result.metrics)
+        Ok(run::run_lean(prepared.dynamics, prepared.initial, self.scenario).metrics)
     }
-}
-
-/// No progress reporting for the runs of a sweep (the sweep reports runs done).
-struct Silent;
-
-impl Progress for Silent {
-    fn update(&mut self, _t: f64, _duration: f64) {}
-    fn finish(&mut self) {}
 }
 
 #[cfg(test)]

@@ -80,6 +80,8 @@ record! {
         pub dissipated_energy: f64,
         /// Work of the aerodynamic force, `∫ f_w·ṙ_s dt` (J).
         pub wind_work: f64,
+        /// Work of the hinge motor, `∫ τ_m θ̇ dt` (J).
+        pub motor_work: f64,
         /// Mechanical energy `E` at the start and at the end (J).
         pub initial_energy: f64,
         pub final_energy: f64,
@@ -127,6 +129,7 @@ impl RunMetrics {
             harvested_energy: nan,
             dissipated_energy: nan,
             wind_work: nan,
+            motor_work: nan,
             initial_energy: nan,
             final_energy: nan,
             min_normal_force: nan,

@@ -1,0 +1,617 @@
+//! The lean metrics of a run, computed inside the integration: an observer fed with every
+//! accepted step (its end time and state, the [`Terms`] of the right-hand side there, and the
+//! step's dense output), allocation-free and generic over `f32`/`f64`.
+//!
+//! **Quadrature states** ([`Integrals`]): harvested energy `∫ b_p θ̇²`, dissipated energy
+//! `∫ (b_r ‖ṙ_s‖² + b_s (n_s·ω_s)² + b_p θ̇²)`, wind work `∫ f_w·ṙ_s`, motor work `∫ τ_m θ̇`
+//! and distance `∫ ‖ṙ_s‖` (SPEC section 4). They are integrated step by step with the ODE:
+//! over each accepted step `[t₀, t₁]`, 4-point Gauss–Lobatto on the step's dense output
+//! (nodes `θ = 0, (1 ∓ 1/√5)/2, 1`, weights `1/12, 5/12, 5/12, 1/12`; exact for degree 5).
+//! The end nodes are the step ends themselves (the integrand there comes from the `Terms` the
+//! integrator already evaluated), so a step costs two interpolations and two cheap integrand
+//! evaluations. The quadratures take **no part in error control**: the rover's steps are
+//! bit-for-bit those of a bare run. Their error per step is that of the interpolant,
+//! `O(h⁶)` after integration (the Lobatto rule's own is `O(h⁷)`), the same order as the
+//! step's local error, so `E(t) + dissipated − wind work − motor work − E(0)` measures the
+//! integrator's error and not the quadrature's. Between step ends the integrands use the
+//! interpolated state alone (`ṙ_s = ω_i × (r_s − r_w)`, `n = (r_s − r_w)/r`), which equals the
+//! model's values on the constraint manifold the projection keeps the state on.
+//!
+//! **Extremes**: min/max of the roll term `C_si[1,2] = sin β`, of the pendulum's swing angle
+//! (unwrapped), and the largest speed, at every Lobatto node; where the cubic through a step's
+//! four node values has an extremum inside the step, the dense output is evaluated there too,
+//! so a peak between nodes is found to interpolation accuracy. The normal force `N`, the
+//! friction `μ_req` it needs and the energy balance need the accelerations `ω̂̇`: they are taken
+//! at every step end, where the last stage (FSAL) already holds them. `N` between step ends is
+//! watched by the lost-contact event on the dense output.
+//!
+//! **Adding a quadrature** is one name in [`integrals!`] and its integrand in [`rates`].
+
+#![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
+
+use nalgebra::{RealField, SVector, Vector3};
+
+use crate::diagnostics::swing_angle;
+use crate::dynamics::{Dynamics, Terms};
+use crate::integrate::DenseStep;
+use crate::kinematics::{dcm, hinge_dcm, lit};
+use crate::state::{State, STATE_LEN};
+use crate::surface::Surface;
+
+/// Declares [`Integrals`] from its field names.
+macro_rules! integrals {
+    ($( $(#[$m:meta])* $name:ident ),* $(,)?) => {
+        /// The quadrature states of a run (module documentation), or their rates.
+        #[derive(Clone, Copy, Debug, Default, PartialEq)]
+        pub struct Integrals<T> {
+            $( $(#[$m])* pub $name: T, )*
+        }
+
+        impl<T: RealField + Copy> Integrals<T> {
+            /// All zero.
+            pub fn zero() -> Self {
+                Integrals { $( $name: T::zero(), )* }
+            }
+
+            /// `self + w · rate`, componentwise.
+            #[inline]
+            pub fn add_scaled(&self, w: T, rate: &Self) -> Self {
+                Integrals { $( $name: self.$name + w * rate.$name, )* }
+            }
+        }
+    };
+}
+
+integrals! {
+    /// Energy harvested by the generator, `∫ b_p θ̇² dt` (J).
+    harvested,
+    /// Energy dissipated by all dampers, generator included (J).
+    dissipated,
+    /// Work of the aerodynamic force, `∫ f_w·ṙ_s dt` (J).
+    wind_work,
+    /// Work of the hinge motor, `∫ τ_m θ̇ dt` (J).
+    motor_work,
+    /// Path length of the centre, `∫ ‖ṙ_s‖ dt` (m).
+    distance,
+}
+
+/// The integrands of [`Integrals`] from the centre's velocity `ṙ_s`, the spin rate
+/// `n·ω_i = n_s·ω_s` and `θ̇`.
+#[inline]
+pub fn rates<T: RealField + Copy, S: Surface<T>>(
+    dynamics: &Dynamics<T, S>,
+    r_s_dot: &Vector3<T>,
+    spin: T,
+    theta_dot: T,
+) -> Integrals<T> {
+    let p = dynamics.rover().params();
+    let v2 = r_s_dot.norm_squared();
+    let generator = p.b_p * theta_dot * theta_dot;
+    Integrals {
+        harvested: generator,
+        dissipated: p.b_r * v2 + p.b_s * spin * spin + generator,
+        wind_work: dynamics.environment().drag_force(r_s_dot).dot(r_s_dot),
+        motor_work: dynamics.motor_torque() * theta_dot,
+        distance: v2.sqrt(),
+    }
+}
+
+/// What the metrics need at one node: the integrands and the tracked quantities.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Node<T> {
+    t: T,
+    rates: Integrals<T>,
+    /// `C_si[1,2] = sin β`.
+    sin_roll: T,
+    /// The swing angle, unwrapped.
+    swing: T,
+    speed: T,
+}
+
+impl<T: RealField + Copy> Node<T> {
+    /// At an interpolated state (module documentation: the state-only formulas).
+    fn interpolated<S: Surface<T>>(
+        dynamics: &Dynamics<T, S>,
+        t: T,
+        y: &SVector<T, STATE_LEN>,
+        last: T,
+    ) -> Self {
+        let s = State(*y);
+        let r = dynamics.rover().params().r;
+        let c_si = dcm(&s.q_si());
+        let omega_i = c_si.tr_mul(&s.omega_s());
+        let d = s.r_s() - s.r_w();
+        let r_s_dot = omega_i.cross(&d);
+        let spin = omega_i.dot(&d) / r;
+        let swing = unwrap(swing_angle(&c_si, &hinge_dcm(&s.q_ps())), last);
+        Node {
+            t,
+            rates: rates(dynamics, &r_s_dot, spin, s.theta_dot()),
+            sin_roll: c_si[(1, 2)],
+            swing,
+            speed: r_s_dot.norm(),
+        }
+    }
+
+    /// At a step end, from the right-hand side's terms there.
+    fn from_terms<S: Surface<T>>(
+        dynamics: &Dynamics<T, S>,
+        t: T,
+        y: &SVector<T, STATE_LEN>,
+        k: &Terms<T>,
+        last: T,
+    ) -> Self {
+        let s = State(*y);
+        let spin = k.n.dot(&k.c_si.tr_mul(&s.omega_s()));
+        Node {
+            t,
+            rates: rates(dynamics, &k.r_s_dot, spin, s.theta_dot()),
+            sin_roll: k.c_si[(1, 2)],
+            swing: unwrap(swing_angle(&k.c_si, &k.c_ps), last),
+            speed: k.r_s_dot.norm(),
+        }
+    }
+}
+
+/// The branch of `wrapped` (in (−π, π]) nearest to `last`.
+fn unwrap<T: RealField + Copy>(wrapped: T, last: T) -> T {
+    let two_pi = T::two_pi();
+    let turns = ((last - wrapped) / two_pi).round();
+    wrapped + turns * two_pi
+}
+
+/// The running min and max of a quantity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Range<T> {
+    min: T,
+    max: T,
+}
+
+impl<T: RealField + Copy> Range<T> {
+    fn new(v: T) -> Self {
+        Range { min: v, max: v }
+    }
+    #[inline]
+    fn add(&mut self, v: T) {
+        // `max`/`min` of RealField propagate NaN inconsistently; compare explicitly.
+        if v > self.max {
+            self.max = v;
+        }
+        if v < self.min {
+            self.min = v;
+        }
+    }
+}
+
+/// Lobatto nodes inside the unit interval, `(1 ∓ 1/√5)/2`.
+fn lobatto<T: RealField + Copy>() -> (T, T) {
+    let half = lit::<T>(0.5);
+    let a = half - half / lit::<T>(5.0).sqrt();
+    (a, T::one() - a)
+}
+
+/// The metrics of a run so far (module documentation). `Copy`; never allocates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Metrics<T: RealField + Copy> {
+    /// The quadrature states at the last step end, and at the start of that step.
+    integrals: Integrals<T>,
+    start_integrals: Integrals<T>,
+    /// The last step end's node, and the start of that step.
+    end: Node<T>,
+    start: Node<T>,
+    sin_roll: Range<T>,
+    swing: Range<T>,
+    max_speed: T,
+    min_normal_force: T,
+    max_mu_req: T,
+    /// `(t, N, μ_req)` at the last four step ends, oldest first (for locating `N`'s minima
+    /// and `μ_req`'s maxima between them).
+    contact_ends: [(T, T, T); 4],
+    initial_energy: T,
+    energy: T,
+    max_balance: T,
+    steps: usize,
+}
+
+/// A finished run's metrics, in the units of the summary.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Report<T> {
+    /// The quadrature states at the end.
+    pub integrals: Integrals<T>,
+    /// Largest `|β|` (rad).
+    pub max_abs_roll: T,
+    /// Smallest and largest swing angle (rad, unwrapped from its value at the start).
+    pub swing_min: T,
+    pub swing_max: T,
+    /// Largest `‖ṙ_s‖` (m/s).
+    pub max_speed: T,
+    /// Smallest normal force `N` (N) at the step ends.
+    pub min_normal_force: T,
+    /// Largest `μ_req` at the step ends; infinite if `N ≤ 0` was seen.
+    pub max_mu_req: T,
+    /// `E` at the start and at the last step end (J).
+    pub initial_energy: T,
+    pub final_energy: T,
+    /// Largest `|E(t) + dissipated − wind work − motor work − E(0)|` at the step ends (J).
+    pub energy_balance_residual: T,
+    /// Steps observed.
+    pub steps: usize,
+}
+
+impl<T: RealField + Copy> Metrics<T> {
+    /// Starts at `(t0, y0)` where the right-hand side gave `terms`.
+    pub fn new<S: Surface<T>>(
+        dynamics: &Dynamics<T, S>,
+        t0: T,
+        y0: &SVector<T, STATE_LEN>,
+        terms: &Terms<T>,
+    ) -> Self {
+        let wrapped = swing_angle(&terms.c_si, &terms.c_ps);
+        let node = Node::from_terms(dynamics, t0, y0, terms, wrapped);
+        let e0 = dynamics.energy_from(y0, terms);
+        let mut m = Metrics {
+            integrals: Integrals::zero(),
+            start_integrals: Integrals::zero(),
+            end: node,
+            start: node,
+            sin_roll: Range::new(node.sin_roll),
+            swing: Range::new(node.swing),
+            max_speed: node.speed,
+            min_normal_force: T::max_value().unwrap_or_else(|| lit(f64::MAX)),
+            max_mu_req: T::zero(),
+            contact_ends: [(t0, T::zero(), T::zero()); 4],
+            initial_energy: e0,
+            energy: e0,
+            max_balance: T::zero(),
+            steps: 0,
+        };
+        m.contact(dynamics, None, t0, terms);
+        m
+    }
+
+    /// Feeds one accepted step ending at `(t, y)` (after projection), where the right-hand
+    /// side gave `terms`; `dense` is the step's interpolant, which starts at the previous
+    /// step end (it may reach beyond `t` when a terminal event cut the step short).
+    pub fn accept<S: Surface<T>>(
+        &mut self,
+        dynamics: &Dynamics<T, S>,
+        dense: &DenseStep<T, STATE_LEN>,
+        t: T,
+        y: &SVector<T, STATE_LEN>,
+        terms: &Terms<T>,
+    ) {
+        self.start = self.end;
+        self.start_integrals = self.integrals;
+        let t0 = self.start.t;
+        let h = t - t0;
+        let (a, b) = lobatto::<T>();
+        let (ta, tb) = (t0 + a * h, t0 + b * h);
+        let na = Node::interpolated(dynamics, ta, &dense.eval(ta), self.start.swing);
+        let nb = Node::interpolated(dynamics, tb, &dense.eval(tb), na.swing);
+        let end = Node::from_terms(dynamics, t, y, terms, nb.swing);
+        self.integrals = lobatto_sum(
+            &self.start_integrals,
+            h,
+            &self.start.rates,
+            &na.rates,
+            &nb.rates,
+            &end.rates,
+        );
+        self.end = end;
+
+        let nodes = [self.start, na, nb, end];
+        for n in &nodes[1..] {
+            self.sin_roll.add(n.sin_roll);
+            self.swing.add(n.swing);
+            if n.speed > self.max_speed {
+                self.max_speed = n.speed;
+            }
+        }
+        self.refine(dynamics, dense, &nodes);
+        self.contact(dynamics, Some(dense), t, terms);
+        self.energy = dynamics.energy_from(y, terms);
+        let i = &self.integrals;
+        let balance =
+            (self.energy + i.dissipated - i.wind_work - i.motor_work - self.initial_energy).abs();
+        if balance > self.max_balance || !(balance == balance) {
+            self.max_balance = balance;
+        }
+        self.steps += 1;
+    }
+
+    /// Extremes between the nodes of a step: where the cubic through the four node values of
+    /// a quantity has a critical point inside the step, evaluates the dense output there.
+    fn refine<S: Surface<T>>(
+        &mut self,
+        dynamics: &Dynamics<T, S>,
+        dense: &DenseStep<T, STATE_LEN>,
+        nodes: &[Node<T>; 4],
+    ) {
+        let t0 = nodes[0].t;
+        let h = nodes[3].t - t0;
+        if !(h > T::zero()) {
+            return;
+        }
+        let th = nodes.map(|n| (n.t - t0) / h);
+        let quantities: [fn(&Node<T>) -> T; 3] = [|n| n.sin_roll, |n| n.swing, |n| n.speed];
+        for (q, get) in quantities.iter().enumerate() {
+            let g = nodes.map(|n| get(&n));
+            for theta in cubic_critical_points(&th, &g).into_iter().flatten() {
+                let t = t0 + theta * h;
+                // The nearest node's swing is the reference for unwrapping.
+                let near = if theta < lit(0.5) {
+                    nodes[1].swing
+                } else {
+                    nodes[2].swing
+                };
+                let n = Node::interpolated(dynamics, t, &dense.eval(t), near);
+                match q {
+                    0 => self.sin_roll.add(n.sin_roll),
+                    1 => self.swing.add(n.swing),
+                    _ => {
+                        if n.speed > self.max_speed {
+                            self.max_speed = n.speed;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// `N` and `μ_req` at a step end at `t`, and between the last step ends: where the cubic
+    /// through the last four step ends' values has a minimum of `N` (maximum of `μ_req`)
+    /// inside the last step that would be a new extreme, the state there (dense output) gets
+    /// its own right-hand side's terms.
+    fn contact<S: Surface<T>>(
+        &mut self,
+        dynamics: &Dynamics<T, S>,
+        dense: Option<&DenseStep<T, STATE_LEN>>,
+        t: T,
+        terms: &Terms<T>,
+    ) {
+        let (n, mu) = self.add_contact(dynamics, terms);
+        self.contact_ends = [
+            self.contact_ends[1],
+            self.contact_ends[2],
+            self.contact_ends[3],
+            (t, n, mu),
+        ];
+        let Some(dense) = dense else { return };
+        if self.steps < 3 {
+            return;
+        }
+        let ends = self.contact_ends;
+        let (t1, h) = (ends[2].0, t - ends[2].0);
+        if !(h > T::zero()) {
+            return;
+        }
+        let x = ends.map(|e| (e.0 - t1) / h);
+        for (which, g) in [ends.map(|e| e.1), ends.map(|e| e.2)].iter().enumerate() {
+            for theta in cubic_critical_points(&x, g).into_iter().flatten() {
+                let guess = cubic_at(&x, g, theta);
+                let better = if which == 0 {
+                    guess < self.min_normal_force
+                } else {
+                    guess > self.max_mu_req
+                };
+                if better {
+                    if let Ok(k) = dynamics.terms(&dense.eval(t1 + theta * h)) {
+                        self.add_contact(dynamics, &k);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Takes `N` and `μ_req` at the state of `terms` into the extremes; returns them.
+    fn add_contact<S: Surface<T>>(
+        &mut self,
+        dynamics: &Dynamics<T, S>,
+        terms: &Terms<T>,
+    ) -> (T, T) {
+        let f_c = dynamics.contact_force_from(terms);
+        let n = f_c.dot(&terms.n);
+        if n < self.min_normal_force || !(n == n) {
+            self.min_normal_force = n;
+        }
+        let mu = if n > T::zero() {
+            (f_c - terms.n * n).norm() / n
+        } else {
+            // Infinite (overflows): rolling without slip is impossible without contact.
+            T::max_value().unwrap_or_else(|| lit(f64::MAX)) * lit(2.0)
+        };
+        if mu > self.max_mu_req || !(mu == mu) {
+            self.max_mu_req = mu;
+        }
+        (n, mu)
+    }
+
+    /// The quadrature states at `t` inside the last accepted step (through its dense output;
+    /// for output samples). At or after the step's end: the states there.
+    pub fn integrals_at<S: Surface<T>>(
+        &self,
+        dynamics: &Dynamics<T, S>,
+        dense: &DenseStep<T, STATE_LEN>,
+        t: T,
+    ) -> Integrals<T> {
+        let t0 = self.start.t;
+        if t >= self.end.t || self.steps == 0 {
+            return self.integrals;
+        }
+        if t <= t0 {
+            return self.start_integrals;
+        }
+        let h = t - t0;
+        let (a, b) = lobatto::<T>();
+        let (ta, tb) = (t0 + a * h, t0 + b * h);
+        let na = Node::interpolated(dynamics, ta, &dense.eval(ta), self.start.swing);
+        let nb = Node::interpolated(dynamics, tb, &dense.eval(tb), na.swing);
+        let end = Node::interpolated(dynamics, t, &dense.eval(t), nb.swing);
+        lobatto_sum(
+            &self.start_integrals,
+            h,
+            &self.start.rates,
+            &na.rates,
+            &nb.rates,
+            &end.rates,
+        )
+    }
+
+    /// The quadrature states at the last step end.
+    pub fn integrals(&self) -> &Integrals<T> {
+        &self.integrals
+    }
+
+    /// The time of the last step end.
+    pub fn t(&self) -> T {
+        self.end.t
+    }
+
+    /// The metrics so far.
+    pub fn report(&self) -> Report<T> {
+        let one = T::one();
+        let roll = self
+            .sin_roll
+            .max
+            .abs()
+            .max(self.sin_roll.min.abs())
+            .min(one);
+        Report {
+            integrals: self.integrals,
+            max_abs_roll: roll.asin(),
+            swing_min: self.swing.min,
+            swing_max: self.swing.max,
+            max_speed: self.max_speed,
+            min_normal_force: self.min_normal_force,
+            max_mu_req: self.max_mu_req,
+            initial_energy: self.initial_energy,
+            final_energy: self.energy,
+            energy_balance_residual: self.max_balance,
+            steps: self.steps,
+        }
+    }
+}
+
+/// `q0 + h (r0 + 5 ra + 5 rb + r1)/12`.
+#[inline]
+fn lobatto_sum<T: RealField + Copy>(
+    q0: &Integrals<T>,
+    h: T,
+    r0: &Integrals<T>,
+    ra: &Integrals<T>,
+    rb: &Integrals<T>,
+    r1: &Integrals<T>,
+) -> Integrals<T> {
+    let w1 = h / lit(12.0);
+    let w5 = w1 * lit(5.0);
+    q0.add_scaled(w1, r0)
+        .add_scaled(w5, ra)
+        .add_scaled(w5, rb)
+        .add_scaled(w1, r1)
+}
+
+/// The cubic through `(x_i, g_i)` at `x` (Newton form).
+fn cubic_at<T: RealField + Copy>(x: &[T; 4], g: &[T; 4], at: T) -> T {
+    let d01 = (g[1] - g[0]) / (x[1] - x[0]);
+    let d12 = (g[2] - g[1]) / (x[2] - x[1]);
+    let d23 = (g[3] - g[2]) / (x[3] - x[2]);
+    let d012 = (d12 - d01) / (x[2] - x[0]);
+    let d123 = (d23 - d12) / (x[3] - x[1]);
+    let d3 = (d123 - d012) / (x[3] - x[0]);
+    let (u0, u1, u2) = (at - x[0], at - x[1], at - x[2]);
+    g[0] + u0 * (d01 + u1 * (d012 + u2 * d3))
+}
+
+/// The critical points in `(0, 1)` of the cubic through `(x_i, g_i)`, `i = 0..4`
+/// (`x` increasing). Newton's divided differences give
+/// `p(x) = g0 + d1 (x−x0) + d2 (x−x0)(x−x1) + d3 (x−x0)(x−x1)(x−x2)`.
+fn cubic_critical_points<T: RealField + Copy>(x: &[T; 4], g: &[T; 4]) -> [Option<T>; 2] {
+    let d01 = (g[1] - g[0]) / (x[1] - x[0]);
+    let d12 = (g[2] - g[1]) / (x[2] - x[1]);
+    let d23 = (g[3] - g[2]) / (x[3] - x[2]);
+    let d012 = (d12 - d01) / (x[2] - x[0]);
+    let d123 = (d23 - d12) / (x[3] - x[1]);
+    let d3 = (d123 - d012) / (x[3] - x[0]);
+    // p'(x) = A x² + B x + C.
+    let (x0, x1, x2) = (x[0], x[1], x[2]);
+    let two: T = lit(2.0);
+    let three: T = lit(3.0);
+    let a = three * d3;
+    let b = two * d012 - two * d3 * (x0 + x1 + x2);
+    let c = d01 - d012 * (x0 + x1) + d3 * (x0 * x1 + x0 * x2 + x1 * x2);
+    let inside = |r: T| (r > T::zero() && r < T::one()).then_some(r);
+    let scale = a.abs().max(b.abs()).max(c.abs());
+    if !(scale > T::zero()) {
+        return [None, None];
+    }
+    if a.abs() <= T::default_epsilon() * lit(1e3) * scale {
+        // A quadratic (or linear) cubic: one critical point at most.
+        return [if b != T::zero() { inside(-c / b) } else { None }, None];
+    }
+    let disc = b * b - lit::<T>(4.0) * a * c;
+    if !(disc >= T::zero()) {
+        return [None, None];
+    }
+    let sq = disc.sqrt();
+    // The stable pair of roots.
+    let q = -(b + if b >= T::zero() { sq } else { -sq }) / two;
+    let r1 = q / a;
+    let r2 = if q != T::zero() { c / q } else { r1 };
+    [inside(r1), if r2 != r1 { inside(r2) } else { None }]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn critical_points_of_a_cubic() {
+        // g = (x − 0.3)(x − 0.8) x … take g' roots of g = x³ − 1.5 x²  (g' = 3x² − 3x: 0 and 1)
+        // and of g = −(x − 0.4)²: 0.4.
+        let x = [0.0, 0.2764, 0.7236, 1.0];
+        let g = x.map(|v: f64| -(v - 0.4) * (v - 0.4));
+        let r = cubic_critical_points(&x, &g);
+        assert!((r[0].unwrap() - 0.4).abs() < 1e-12, "{r:?}");
+        assert!(r[1].is_none());
+        let g = x.map(|v: f64| (v - 0.25) * (v - 0.25) * (v - 0.25) - 0.1 * v);
+        // g' = 3 (x − 0.25)² − 0.1 = 0 → x = 0.25 ± sqrt(0.1/3).
+        let mut r: [f64; 2] = cubic_critical_points(&x, &g).map(|r| r.unwrap());
+        r.sort_by(f64::total_cmp);
+        let s = (0.1f64 / 3.0).sqrt();
+        assert!(
+            (r[0] - (0.25 - s)).abs() < 1e-12 && (r[1] - (0.25 + s)).abs() < 1e-12,
+            "{r:?}"
+        );
+        // Monotone: none.
+        let g = x.map(|v: f64| v * v * v + v);
+        assert_eq!(cubic_critical_points(&x, &g), [None, None]);
+    }
+
+    #[test]
+    fn lobatto_integrates_quintics_exactly() {
+        let (a, b) = lobatto::<f64>();
+        let f = |x: f64| 1.0 + x - 3.0 * x.powi(3) + 6.0 * x.powi(5);
+        let exact = 1.0 + 0.5 - 0.75 + 1.0;
+        let one = |v: f64| Integrals {
+            harvested: v,
+            ..Integrals::zero()
+        };
+        let q = lobatto_sum(
+            &Integrals::zero(),
+            1.0,
+            &one(f(0.0)),
+            &one(f(a)),
+            &one(f(b)),
+            &one(f(1.0)),
+        );
+        assert!((q.harvested - exact).abs() < 1e-14, "{}", q.harvested);
+    }
+
+    #[test]
+    fn unwrap_picks_the_nearest_branch() {
+        let pi = core::f64::consts::PI;
+        assert!((unwrap(-3.0, 3.1) - (2.0 * pi - 3.0)).abs() < 1e-15);
+        assert!((unwrap(0.5, 0.4) - 0.5).abs() < 1e-15);
+        assert!((unwrap(3.0, -3.1 - 4.0 * pi) - (3.0 - 6.0 * pi)).abs() < 1e-12);
+    }
+}
