@@ -319,7 +319,7 @@ fn drive_rk4<S: Surface<f64>>(
         }
         progress.update(t, duration);
         let n = dynamics.normal_force_from(&terms);
-        if !(n > 0.0) {
+        if n.is_nan() || n <= 0.0 {
             let r_w = State(*rk4.y()).r_w();
             stopped.ending = Ending::Failed {
                 t,

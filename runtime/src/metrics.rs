@@ -313,7 +313,7 @@ impl<T: RealField + Copy> Metrics<T> {
         let i = &self.integrals;
         let balance =
             (self.energy + i.dissipated - i.wind_work - i.motor_work - self.initial_energy).abs();
-        if balance > self.max_balance || !(balance == balance) {
+        if !(balance <= self.max_balance) {
             self.max_balance = balance;
         }
         self.steps += 1;
@@ -411,7 +411,7 @@ impl<T: RealField + Copy> Metrics<T> {
     ) -> (T, T) {
         let f_c = dynamics.contact_force_from(terms);
         let n = f_c.dot(&terms.n);
-        if n < self.min_normal_force || !(n == n) {
+        if !(n >= self.min_normal_force) {
             self.min_normal_force = n;
         }
         let mu = if n > T::zero() {
@@ -420,7 +420,7 @@ impl<T: RealField + Copy> Metrics<T> {
             // Infinite (overflows): rolling without slip is impossible without contact.
             T::max_value().unwrap_or_else(|| lit(f64::MAX)) * lit(2.0)
         };
-        if mu > self.max_mu_req || !(mu == mu) {
+        if !(mu <= self.max_mu_req) {
             self.max_mu_req = mu;
         }
         (n, mu)
@@ -611,7 +611,7 @@ mod tests {
     fn unwrap_picks_the_nearest_branch() {
         let pi = core::f64::consts::PI;
         assert!((unwrap(-3.0, 3.1) - (2.0 * pi - 3.0)).abs() < 1e-15);
-        assert!((unwrap(0.5, 0.4) - 0.5).abs() < 1e-15);
+        assert!((unwrap(0.5f64, 0.4) - 0.5).abs() < 1e-15);
         assert!((unwrap(3.0, -3.1 - 4.0 * pi) - (3.0 - 6.0 * pi)).abs() < 1e-12);
     }
 }
