@@ -1,7 +1,7 @@
 //! The rover dynamics on the generated surfaces (`tumbleweed::surfaces`): ns per evaluation of
 //! the right-hand side of Eq. 28 on the crater and the wavefield, and the whole 60 s crater
 //! scenario of SPEC section 7 at rtol = atol = 1e-6 (Dormand–Prince with projection and the
-//! lost-contact event, as the command line runs it).
+//! lost-contact event, as the command line runs it), bare and with the lean metrics.
 //!
 //! Run: `cargo bench --bench dynamics -- --warm-up-time 1 --measurement-time 3`
 //! (figures in BENCHMARKS.md, section "Dynamics"). Besides criterion's statistics each case
@@ -133,6 +133,65 @@ fn benches(c: &mut Criterion) {
             })
         });
     }
+    lean_runs(c, dynamics, y0, options);
+}
+
+/// The same crater run with every summary metric computed inside it (issue 7's lean path):
+/// `Simulation::run_observed` with `Metrics` (the same options as `run/crater_60s_1e-6`), and
+/// `tumbleweed::run::run_lean` from the built-in `crater` scenario (what a study runs per
+/// point: its options add the at-rest event, and it builds the `RunMetrics` row). Prints the
+/// best-of-300 ratios to the bare run, measured here side by side.
+fn lean_runs(
+    c: &mut Criterion,
+    dynamics: Dynamics<f64, Crater<f64>>,
+    y0: State<f64>,
+    options: SimulationOptions<f64>,
+) {
+    let loaded = tumbleweed::scenario::load("crater", &[]).expect("built-in");
+    let scenario = tumbleweed::scenario::resolve(&loaded).expect("valid");
+    let bare = || {
+        let mut sim = Simulation::new(dynamics, black_box(y0), &options).expect("starts");
+        black_box(sim.run_to_end().expect("runs"));
+    };
+    let metrics = || {
+        let mut sim = Simulation::new(dynamics, black_box(y0), &options).expect("starts");
+        let mut m = sim.metrics().expect("starts");
+        black_box(sim.run_observed(&mut m).expect("runs"));
+        black_box(m.report());
+    };
+    let lean = || {
+        black_box(tumbleweed::run::run_lean(
+            dynamics,
+            black_box(y0),
+            &scenario,
+        ));
+    };
+    let best = |f: &dyn Fn()| {
+        (0..300)
+            .map(|_| {
+                let start = Instant::now();
+                f();
+                start.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    // Interleaved, so that a change in the machine's load hits all three alike.
+    let (mut b, mut m, mut l) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        b = b.min(best(&bare));
+        m = m.min(best(&metrics));
+        l = l.min(best(&lean));
+    }
+    println!(
+        "crater 60 s, best of 900 runs: bare {:.3} ms, with metrics {:.3} ms ({:.3}x), run_lean {:.3} ms ({:.3}x)",
+        b * 1e3,
+        m * 1e3,
+        m / b,
+        l * 1e3,
+        l / b
+    );
+    c.bench_function("run/crater_60s_1e-6_metrics", |bench| bench.iter(metrics));
+    c.bench_function("run/crater_60s_1e-6_run_lean", |bench| bench.iter(lean));
 }
 
 criterion_group!(dynamics, benches);

@@ -395,11 +395,53 @@ impl<T: RealField + Copy> Metrics<T> {
                     guess > self.max_mu_req
                 };
                 if better {
-                    if let Ok(k) = dynamics.terms(&dense.eval(t1 + theta * h)) {
-                        self.add_contact(dynamics, &k);
-                    }
+                    let sign = if which == 0 { T::one() } else { -T::one() };
+                    let a = (t1, sign * g[2]);
+                    let c = (t, sign * g[3]);
+                    self.minimise_contact(dynamics, dense, sign, a, t1 + theta * h, c);
                 }
             }
+        }
+    }
+
+    /// Two steps of parabolic interpolation for the minimum of `sign · N` (`sign = 1`) or
+    /// `sign · μ_req` (`sign = −1`) between the step ends `a` and `c` (time, value), from the
+    /// first guess `tb`; every state visited (dense output) counts towards the extremes.
+    fn minimise_contact<S: Surface<T>>(
+        &mut self,
+        dynamics: &Dynamics<T, S>,
+        dense: &DenseStep<T, STATE_LEN>,
+        sign: T,
+        a: (T, T),
+        tb: T,
+        c: (T, T),
+    ) {
+        let value = |m: &mut Self, t: T| -> Option<T> {
+            let k = dynamics.terms(&dense.eval(t)).ok()?;
+            let (n, mu) = m.add_contact(dynamics, &k);
+            Some(if sign > T::zero() { n } else { -mu })
+        };
+        let Some(gb) = value(self, tb) else { return };
+        let (mut a, mut b, mut c) = (a, (tb, gb), c);
+        let half: T = lit(0.5);
+        for _ in 0..2 {
+            let (p, q) = ((b.0 - a.0) * (b.1 - c.1), (b.0 - c.0) * (b.1 - a.1));
+            let den = p - q;
+            if den == T::zero() {
+                return;
+            }
+            let tv = b.0 - half * ((b.0 - a.0) * p - (b.0 - c.0) * q) / den;
+            if !(tv > a.0 && tv < c.0) || tv == b.0 {
+                return;
+            }
+            let Some(gv) = value(self, tv) else { return };
+            let v = (tv, gv);
+            (a, b, c) = match (tv < b.0, gv < b.1) {
+                (true, true) => (a, v, b),
+                (true, false) => (v, b, c),
+                (false, true) => (b, v, c),
+                (false, false) => (a, b, v),
+            };
         }
     }
 
