@@ -34,6 +34,10 @@ pub enum Ending {
     LeftRegion {
         t: f64,
     },
+    /// The contact point left the terrain model's grid.
+    LeftTerrain {
+        t: f64,
+    },
     /// The run failed part-way; the metrics and samples up to here are kept.
     Failed {
         t: f64,
@@ -180,7 +184,7 @@ fn drive_dopri5<S: Surface<f64>>(
         let step = sim.step_observed(&mut metrics);
         let (t, finished) = match &step {
             Ok(SimProgress::Stepped { t }) => (*t, false),
-            Ok(SimProgress::Finished(f)) => (finish_time(f), true),
+            Ok(SimProgress::Finished(f)) => (f.t(), true),
             // Lost contact: the event is the run's last state; sample up to it.
             Err(SimError::LostContact { t, .. }) => (*t, false),
             Err(_) => break step,
@@ -211,6 +215,7 @@ fn drive_dopri5<S: Surface<f64>>(
     let ending = match result {
         Ok(SimProgress::Finished(Finish::AtRest { t })) => Ending::AtRest { t },
         Ok(SimProgress::Finished(Finish::LeftRegion { t, .. })) => Ending::LeftRegion { t },
+        Ok(SimProgress::Finished(Finish::LeftTerrain { t, .. })) => Ending::LeftTerrain { t },
         Ok(_) => Ending::ReachedEnd,
         Err(e) => failed(&e),
     };
@@ -220,12 +225,6 @@ fn drive_dopri5<S: Surface<f64>>(
         stats,
         residuals: sim.max_residuals(),
         report: Some(metrics.report()),
-    }
-}
-
-fn finish_time(f: &Finish<f64>) -> f64 {
-    match f {
-        Finish::ReachedEnd { t } | Finish::AtRest { t } | Finish::LeftRegion { t, .. } => *t,
     }
 }
 
@@ -318,6 +317,15 @@ fn drive_rk4<S: Surface<f64>>(
             r.emit(dynamics, &metrics, Some(&dense), t, rk4.y(), t >= duration);
         }
         progress.update(t, duration);
+        let r_w = State(*rk4.y()).r_w();
+        if dynamics
+            .surface()
+            .domain()
+            .is_some_and(|d| !(d.margin(r_w.x, r_w.y) >= 0.0))
+        {
+            stopped.ending = Ending::LeftTerrain { t };
+            break;
+        }
         let n = dynamics.normal_force_from(&terms);
         if n.is_nan() || n <= 0.0 {
             let r_w = State(*rk4.y()).r_w();
@@ -379,6 +387,7 @@ fn run_metrics(s: &Stopped, wall_time_s: f64) -> RunMetrics {
         Ending::ReachedEnd => (Reason::ReachedEnd, None, None),
         Ending::AtRest { t } => (Reason::AtRest, Some(*t), None),
         Ending::LeftRegion { .. } => (Reason::LeftRegion, None, None),
+        Ending::LeftTerrain { .. } => (Reason::LeftTerrain, None, None),
         Ending::Failed { message, .. } => (Reason::Failed, None, Some(message.clone())),
     };
     let mut m = RunMetrics::not_run(String::new());

@@ -16,12 +16,13 @@ pub mod rover;
 pub mod simulation;
 pub mod state;
 pub mod surface;
+pub mod terrain;
 
 /// Re-exported so that generated surfaces and users name the same nalgebra.
 pub use nalgebra;
 
 pub use diagnostics::{Diagnostics, Residuals};
-pub use dynamics::{Dynamics, DynamicsError, Terms};
+pub use dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
 pub use environment::Environment;
 pub use metrics::{Integrals, Metrics, Report};
 pub use rover::{Components, ParamError, Rover, RoverParams};
@@ -29,4 +30,4 @@ pub use simulation::{
     Finish, Progress, Region, RestCriterion, RoverSystem, SimError, Simulation, SimulationOptions,
 };
 pub use state::{InitialState, State, StateError, STATE_LEN};
-pub use surface::{Surface, SurfaceEval, SurfaceParams};
+pub use surface::{Domain, Surface, SurfaceEval, SurfaceParams};

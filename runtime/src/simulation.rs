@@ -11,6 +11,8 @@
 //!   `t − t_below − hold` (terminal, while armed).
 //! - **left the region**: the centre leaves an `x`–`y` box (`min` of the four signed
 //!   distances falls through zero).
+//! - **left the terrain**: the contact point leaves the surface's [`Surface::domain`] (a
+//!   terrain model's grid), likewise; always on when the surface has a domain.
 //!
 //! Nothing allocates after [`Simulation::new`].
 
@@ -19,23 +21,24 @@
 use nalgebra::{RealField, SVector, Vector3};
 
 use crate::diagnostics::Residuals;
-use crate::dynamics::{Dynamics, DynamicsError, Terms};
+use crate::dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
 use crate::integrate::{
     Crossing, DenseStep, Direction, Dopri5, EventHit, EventSet, EventSpec, IntegrationError,
     OdeSystem, Options, Stats, StopReason,
 };
 use crate::kinematics::lit;
 use crate::metrics::Metrics;
-use crate::projection::project;
+use crate::projection::{project_from, residuals_from};
 use crate::state::{State, STATE_LEN};
-use crate::surface::Surface;
+use crate::surface::{Domain, Surface};
 
 /// Number of built-in event functions.
-pub const EVENT_COUNT: usize = 4;
+pub const EVENT_COUNT: usize = 5;
 const LOST_CONTACT: usize = 0;
 const SPEED: usize = 1;
 const HOLD: usize = 2;
 const REGION: usize = 3;
+const TERRAIN: usize = 4;
 
 /// "At rest": speed below `speed` (m/s) for `hold` seconds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -128,6 +131,25 @@ pub enum Finish<T: RealField + Copy> {
         /// Where the centre crossed the boundary.
         r_s: Vector3<T>,
     },
+    /// The contact point left the surface's domain (the terrain model's grid).
+    LeftTerrain {
+        /// When.
+        t: T,
+        /// Where the contact point crossed the grid's edge.
+        r_w: Vector3<T>,
+    },
+}
+
+impl<T: RealField + Copy> Finish<T> {
+    /// The time the run ended.
+    pub fn t(&self) -> T {
+        match *self {
+            Finish::ReachedEnd { t }
+            | Finish::AtRest { t }
+            | Finish::LeftRegion { t, .. }
+            | Finish::LeftTerrain { t, .. } => t,
+        }
+    }
 }
 
 /// What [`Simulation::step`] did.
@@ -243,11 +265,10 @@ pub struct RoverSystem<T: RealField + Copy, S> {
     projection_tolerance: T,
     max_residuals: Residuals<T>,
     projections: usize,
-    /// The terms of the last right-hand side and its state, kept when the lost-contact event
-    /// is on: the event is evaluated at the end of each accepted step, where the last stage
-    /// (FSAL) was just evaluated, so the normal force costs no second right-hand side there.
-    cache: Option<(SVector<T, STATE_LEN>, Terms<T>)>,
-    keep_terms: bool,
+    /// The state of the last stage of the last step and its [`ContactTerms`]: the
+    /// end-of-step checks (residuals, the lost-contact event) see that state next, so the
+    /// normal force and the residuals cost no second right-hand side or surface evaluation.
+    cache: Option<(SVector<T, STATE_LEN>, ContactTerms<T>)>,
 }
 
 impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
@@ -264,32 +285,24 @@ impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
             },
             projections: 0,
             cache: None,
-            keep_terms: false,
         }
     }
 
     /// The normal force at `y`, from the last right-hand side if it was evaluated at `y`.
     pub fn normal_force(&self, y: &SVector<T, STATE_LEN>) -> Result<T, DynamicsError<T>> {
         match &self.cache {
-            Some((cy, k)) if cy == y => Ok(self.dynamics.normal_force_from(k)),
+            Some((cy, k)) if cy == y => Ok(self.dynamics.normal_force_of(k)),
             _ => self.dynamics.normal_force(y),
         }
     }
-    /// The terms of the right-hand side at `y`: the last evaluation's if it was at `y` (kept
-    /// when the lost-contact event is on), else evaluated now.
+    /// The full terms of the right-hand side at `y` (for the metrics at a step end; one
+    /// evaluation of the terms, the FSAL cache keeps only the contact terms).
     pub fn terms_at(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
-        match &self.cache {
-            Some((cy, k)) if cy == y => Ok(*k),
-            _ => self.dynamics.terms(y),
-        }
+        self.dynamics.terms(y)
     }
     /// The model.
     pub fn dynamics(&self) -> &Dynamics<T, S> {
         &self.dynamics
-    }
-    /// The model, mutably (e.g. to set the motor torque; the integrator must then restart).
-    pub fn dynamics_mut(&mut self) -> &mut Dynamics<T, S> {
-        &mut self.dynamics
     }
     /// The largest constraint residuals after any accepted step (before its projection).
     pub fn max_residuals(&self) -> Residuals<T> {
@@ -311,13 +324,19 @@ impl<T: RealField + Copy, S: Surface<T>> OdeSystem<T, STATE_LEN> for RoverSystem
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), Self::Error> {
-        if self.keep_terms {
-            let k = self.dynamics.rhs_terms(y, dydt)?;
-            self.cache = Some((*y, k));
-            Ok(())
-        } else {
-            self.dynamics.rhs(y, dydt)
-        }
+        self.dynamics.rhs(y, dydt)
+    }
+
+    #[inline]
+    fn rhs_last_stage(
+        &mut self,
+        _t: T,
+        y: &SVector<T, STATE_LEN>,
+        dydt: &mut SVector<T, STATE_LEN>,
+    ) -> Result<(), Self::Error> {
+        let k = self.dynamics.rhs_contact(y, dydt)?;
+        self.cache = Some((*y, k));
+        Ok(())
     }
 
     fn after_step(&mut self, _t: T, y: &mut SVector<T, STATE_LEN>) -> Result<(), Self::Error> {
@@ -328,12 +347,14 @@ impl<T: RealField + Copy, S: Surface<T>> OdeSystem<T, STATE_LEN> for RoverSystem
             // Only measure: an infinite tolerance never projects.
             T::max_value().unwrap_or_else(|| lit(f64::MAX))
         };
-        let before = *y;
-        let res = project(self.dynamics.surface(), r, y, tol)?;
-        if *y != before {
+        let res = match &self.cache {
+            Some((cy, k)) if cy == y => residuals_from(y, r, k.f, &k.n),
+            _ => crate::diagnostics::residuals(self.dynamics.surface(), r, y),
+        };
+        self.max_residuals = self.max_residuals.max(&res);
+        if project_from(self.dynamics.surface(), r, y, tol, &res)? {
             self.projections += 1;
         }
-        self.max_residuals = self.max_residuals.max(&res);
         Ok(())
     }
 }
@@ -344,6 +365,7 @@ pub struct RoverEvents<T: RealField + Copy> {
     lost_contact: bool,
     rest: Option<RestCriterion<T>>,
     region: Option<Region<T>>,
+    terrain: Option<Domain<T>>,
     below_since: Option<T>,
 }
 
@@ -386,6 +408,10 @@ impl<T: RealField + Copy, S: Surface<T>> EventSet<T, RoverSystem<T, S>, STATE_LE
                         .min(yy - b.y_min)
                         .min(b.y_max - yy))
                 }
+                None => Ok(one),
+            },
+            TERRAIN => match self.terrain {
+                Some(d) => Ok(d.margin(y[3], y[4])),
                 None => Ok(one),
             },
             _ => Ok(one),
@@ -453,13 +479,21 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
                 });
             }
         }
-        let mut system =
-            RoverSystem::new(dynamics, options.projection, options.projection_tolerance);
-        system.keep_terms = options.lost_contact;
+        let terrain = dynamics.surface().domain();
+        if let Some(d) = terrain {
+            if !(d.margin(initial.0[3], initial.0[4]) >= T::zero()) {
+                return Err(SimError::InvalidInput {
+                    field: "initial",
+                    reason: "the contact point is off the terrain (outside the surface's domain)",
+                });
+            }
+        }
+        let system = RoverSystem::new(dynamics, options.projection, options.projection_tolerance);
         let events = RoverEvents {
             lost_contact: options.lost_contact,
             rest: options.rest,
             region: options.region,
+            terrain,
             below_since: None,
         };
         let solver = Dopri5::with_events(system, events, T::zero(), initial.0, options.t_end, opts)
@@ -496,8 +530,7 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
 
     /// As [`step`](Self::step), feeding `metrics` with the accepted step (also with the part
     /// of it up to a terminal event, lost contact included). The steps are the same as
-    /// without; nothing allocates. The right-hand side's terms at the step end come from the
-    /// last stage (FSAL) when the lost-contact event is on, else cost one more evaluation.
+    /// without; nothing allocates.
     pub fn step_observed(&mut self, metrics: &mut Metrics<T>) -> Result<Progress<T>, SimError<T>> {
         loop {
             let reason = self.solver.step().map_err(SimError::from_integration)?;
@@ -588,6 +621,10 @@ impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
                     });
                 }
                 HOLD => Some(Progress::Finished(Finish::AtRest { t: hit.t })),
+                TERRAIN => Some(Progress::Finished(Finish::LeftTerrain {
+                    t: hit.t,
+                    r_w: State(hit.y).r_w(),
+                })),
                 _ => Some(Progress::Finished(Finish::LeftRegion {
                     t: hit.t,
                     r_s: State(hit.y).r_s(),

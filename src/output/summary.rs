@@ -20,6 +20,8 @@ pub enum Finish {
     AtRest,
     /// The centre left `stop.region`.
     LeftRegion,
+    /// The contact point left the terrain model's grid.
+    LeftTerrain,
     /// The integration failed part-way (`error` says why, with time and state).
     Failed,
     /// The run could not start (a bad value of a sweep or study point).
@@ -33,6 +35,7 @@ impl Finish {
             Finish::ReachedEnd => "reached_end",
             Finish::AtRest => "at_rest",
             Finish::LeftRegion => "left_region",
+            Finish::LeftTerrain => "left_terrain",
             Finish::Failed => "failed",
             Finish::Error => "error",
         }
@@ -296,6 +299,10 @@ pub struct Summary {
     pub final_state: Option<FinalState>,
     /// Rows written to `trajectory.csv`; `null` for a run without output samples.
     pub samples: Option<u64>,
+    /// The files of the run's output folder, by name (summary.json included): the folder holds
+    /// exactly these ([`crate::output::OutputDir`]). Empty where nothing else is written.
+    #[serde(default)]
+    pub files: Vec<String>,
 }
 
 fn vec3(v: &Vector3<f64>) -> [f64; 3] {
@@ -380,6 +387,7 @@ impl Summary {
             metrics,
             final_state: final_state.map(|(t, s)| FinalState::new(t, &s)),
             samples: samples.map(|n| n as u64),
+            files: Vec::new(),
         }
     }
 }
