@@ -28,12 +28,13 @@ use nalgebra::{RealField, SVector, Vector3};
 
 use crate::control::{gauss_nodes, ControlLoop, Controller, NoController, Rate};
 use crate::diagnostics::Residuals;
-use crate::dynamics::{ContactTerms, Dynamics, DynamicsError};
+use crate::dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
 use crate::integrate::{
-    Crossing, Direction, Dopri5, EventHit, EventSet, EventSpec, IntegrationError, OdeSystem,
-    Options, Sampler, Stats, StopReason,
+    Crossing, DenseStep, Direction, Dopri5, EventHit, EventSet, EventSpec, IntegrationError,
+    OdeSystem, Options, Sampler, Stats, StopReason,
 };
 use crate::kinematics::lit;
+use crate::metrics::Metrics;
 use crate::projection::{project_from, residuals_from};
 use crate::state::{State, STATE_LEN};
 use crate::surface::{Domain, Surface};
@@ -318,6 +319,11 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
             _ => self.dynamics.normal_force(y),
         }
     }
+    /// The full terms of the right-hand side at `y` (for the metrics at a step end; one
+    /// evaluation of the terms, the FSAL cache keeps only the contact terms).
+    pub fn terms_at(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
+        self.dynamics.terms(y)
+    }
     /// The model.
     pub fn dynamics(&self) -> &Dynamics<T, S> {
         &self.dynamics
@@ -594,6 +600,68 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         }
     }
 
+    /// The lean metrics ([`crate::metrics`]) started at the current state; feed them with
+    /// [`step_observed`](Self::step_observed).
+    pub fn metrics(&self) -> Result<Metrics<T>, SimError<T>> {
+        let (t, y) = (self.solver.t(), *self.solver.y());
+        let terms = self
+            .solver
+            .system()
+            .terms_at(&y)
+            .map_err(|source| SimError::Dynamics {
+                t,
+                state: State(y),
+                source,
+            })?;
+        Ok(Metrics::new(self.dynamics(), t, &y, &terms))
+    }
+
+    /// As [`step`](Self::step), feeding `metrics` with the accepted step (also with the part
+    /// of it up to a terminal event, lost contact included), before a controller changes the
+    /// held torque. The steps are the same as without; nothing allocates.
+    pub fn step_observed(&mut self, metrics: &mut Metrics<T>) -> Result<Progress<T>, SimError<T>> {
+        loop {
+            let reason = self.solver.step().map_err(SimError::from_integration)?;
+            let t = match &reason {
+                StopReason::Event(_) => None,
+                StopReason::Stepped { t } | StopReason::ReachedEnd { t } => Some(*t),
+                StopReason::TerminalEvent(hit) => Some(hit.t),
+            };
+            if let Some(t) = t {
+                self.observe(metrics, t)?;
+            }
+            let reason = self.control_step(reason)?;
+            match self.interpret(reason)? {
+                Some(p) => return Ok(p),
+                None => continue,
+            }
+        }
+    }
+
+    /// Runs to the end feeding `metrics` ([`step_observed`](Self::step_observed)).
+    pub fn run_observed(&mut self, metrics: &mut Metrics<T>) -> Result<Finish<T>, SimError<T>> {
+        loop {
+            if let Progress::Finished(f) = self.step_observed(metrics)? {
+                return Ok(f);
+            }
+        }
+    }
+
+    fn observe(&mut self, metrics: &mut Metrics<T>, t: T) -> Result<(), SimError<T>> {
+        let y = *self.solver.y();
+        let Some(dense) = self.solver.dense_output().copied() else {
+            return Ok(());
+        };
+        let system = self.solver.system();
+        let terms = system.terms_at(&y).map_err(|source| SimError::Dynamics {
+            t,
+            state: State(y),
+            source,
+        })?;
+        metrics.accept(system.dynamics(), &dense, t, &y, &terms);
+        Ok(())
+    }
+
     /// The controller's part of a step: the motor work over it, the commit of a continuous
     /// controller, and at a control instant short of the end the new held torque, after which
     /// the step is reported as [`StopReason::Stepped`].
@@ -808,5 +876,9 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
     /// The state at `t` inside the last accepted step (dense output).
     pub fn interpolate(&mut self, t: T) -> Option<State<T>> {
         self.solver.interpolate(t).map(State)
+    }
+    /// The interpolant of the last accepted step (`None` before the first).
+    pub fn dense_output(&mut self) -> Option<DenseStep<T, STATE_LEN>> {
+        self.solver.dense_output().copied()
     }
 }

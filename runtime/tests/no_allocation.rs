@@ -87,3 +87,35 @@ fn ten_thousand_steps_allocate_nothing() {
     assert_eq!(sim.stats().n_accepted, 10_000);
     assert_eq!(after - before, 0, "heap allocations during 10,000 steps");
 }
+
+#[test]
+fn the_lean_metrics_allocate_nothing() {
+    // The crater run as `simulate` integrates it, with every metric fed from every step
+    // (quadratures, extremes and their refinement through the dense output, N and μ_req),
+    // to its end at 60 s.
+    let dynamics = common::dynamics(Crater, common::paper_rover::<f64>(), true);
+    let y0 = common::crater_initial::<f64>().build(&Crater, 1.0).unwrap();
+    let mut options = SimulationOptions::new(1e-6, 1e-6, 60.0);
+    options.rest = Some(tumbleweed_runtime::RestCriterion {
+        speed: 1e-9,
+        hold: 5.0,
+    });
+    let mut sim = Simulation::new(dynamics, y0, &options).unwrap();
+    let mut metrics = sim.metrics().unwrap();
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
+    let finish = sim.run_observed(&mut metrics);
+    let report = metrics.report();
+    COUNTING.with(|c| c.set(false));
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert!(
+        matches!(finish, Ok(tumbleweed_runtime::Finish::ReachedEnd { .. })),
+        "{finish:?}"
+    );
+    assert_eq!(report.steps, sim.stats().n_accepted);
+    assert!(
+        report.steps > 500 && report.integrals.distance > 100.0,
+        "{report:?}"
+    );
+    assert_eq!(after - before, 0, "heap allocations in a run with metrics");
+}
