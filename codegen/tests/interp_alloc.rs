@@ -6,20 +6,20 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
 thread_local! {
+    /// Allocations counted in this thread (each test counts its own, so tests running in
+    /// parallel cannot see each other's).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
     /// Counting is on only in the thread under test.
     static COUNTING: Cell<bool> = const { Cell::new(false) };
 }
 
 fn note() {
     if COUNTING.with(Cell::get) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
     }
 }
 
@@ -63,7 +63,7 @@ fn eval_and_value_do_not_allocate() {
         .map(InterpretedSurface::new)
         .collect();
     let p = Vector3::new(1.3, -0.7, 0.2); // inside every sample's domain
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = ALLOCATIONS.with(Cell::get);
     COUNTING.with(|c| c.set(true));
     let mut sum = 0.0;
     for s in &surfaces {
@@ -73,7 +73,7 @@ fn eval_and_value_do_not_allocate() {
         }
     }
     COUNTING.with(|c| c.set(false));
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = ALLOCATIONS.with(Cell::get);
     assert!(sum.is_finite());
     assert_eq!(after - before, 0, "allocations during eval/value");
 }

@@ -5,16 +5,16 @@ mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::Crater;
 use tumbleweed_runtime::{Progress, Simulation, SimulationOptions};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
 thread_local! {
+    /// Allocations counted in this thread (each test counts its own, so tests running in
+    /// parallel cannot see each other's).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
     /// Counting is on only in the thread under test: the test harness's own threads may
     /// allocate meanwhile (output capture, timers).
     static COUNTING: Cell<bool> = const { Cell::new(false) };
@@ -22,7 +22,7 @@ thread_local! {
 
 fn count() {
     if COUNTING.with(Cell::get) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
     }
 }
 
@@ -70,8 +70,8 @@ fn ten_thousand_steps_allocate_nothing() {
     COUNTING.with(|c| c.set(true));
     let probe = std::hint::black_box(vec![1u8; 16]);
     COUNTING.with(|c| c.set(false));
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) >= 1 && probe.len() == 16);
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    assert!(ALLOCATIONS.with(Cell::get) >= 1 && probe.len() == 16);
+    let before = ALLOCATIONS.with(Cell::get);
     COUNTING.with(|c| c.set(true));
     let mut energy = 0.0;
     for _ in 0..10_000 {
@@ -82,7 +82,7 @@ fn ten_thousand_steps_allocate_nothing() {
         energy += sim.dynamics().diagnostics(&sim.state().0).unwrap().energy;
     }
     COUNTING.with(|c| c.set(false));
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = ALLOCATIONS.with(Cell::get);
     assert!(energy.is_finite());
     assert_eq!(sim.stats().n_accepted, 10_000);
     assert_eq!(after - before, 0, "heap allocations during 10,000 steps");
@@ -102,12 +102,12 @@ fn the_lean_metrics_allocate_nothing() {
     });
     let mut sim = Simulation::new(dynamics, y0, &options).unwrap();
     let mut metrics = sim.metrics().unwrap();
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = ALLOCATIONS.with(Cell::get);
     COUNTING.with(|c| c.set(true));
     let finish = sim.run_observed(&mut metrics);
     let report = metrics.report();
     COUNTING.with(|c| c.set(false));
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = ALLOCATIONS.with(Cell::get);
     assert!(
         matches!(finish, Ok(tumbleweed_runtime::Finish::ReachedEnd { .. })),
         "{finish:?}"
