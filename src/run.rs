@@ -13,12 +13,10 @@ use crate::output::summary::{Finish as Reason, RunMetrics};
 use crate::output::Sample;
 use crate::scenario::{Method, Resolved};
 use std::time::Instant;
-use tumbleweed_runtime::integrate::{DenseStep, Rk4, Sampler};
+use tumbleweed_runtime::integrate::{DenseStep, Method as Stepping, Sampler};
 use tumbleweed_runtime::metrics::Report;
 use tumbleweed_runtime::nalgebra::{SVector, Vector3};
-use tumbleweed_runtime::simulation::{
-    Finish, Progress as SimProgress, Region, RestCriterion, RoverSystem,
-};
+use tumbleweed_runtime::simulation::{Finish, Progress as SimProgress, Region, RestCriterion};
 use tumbleweed_runtime::{
     Diagnostics, Dynamics, Metrics, Residuals, SimError, Simulation, SimulationOptions, State,
     Surface, STATE_LEN,
@@ -38,11 +36,30 @@ pub enum Ending {
     LeftTerrain {
         t: f64,
     },
+    /// The normal force reached zero: the rover would leave the ground, where the model no
+    /// longer holds. The metrics and samples up to the event are kept.
+    LostContact {
+        t: f64,
+        message: String,
+    },
     /// The run failed part-way; the metrics and samples up to here are kept.
     Failed {
         t: f64,
         message: String,
     },
+}
+
+impl Ending {
+    /// The time and message of a run that did not finish normally (lost contact or a
+    /// failure).
+    pub fn failure(&self) -> Option<(f64, &str)> {
+        match self {
+            Ending::LostContact { t, message } | Ending::Failed { t, message } => {
+                Some((*t, message))
+            }
+            _ => None,
+        }
+    }
 }
 
 /// Integrator statistics, whatever the method.
@@ -121,10 +138,7 @@ fn drive<S: Surface<f64>>(
     progress: &mut dyn Progress,
 ) -> RunResult {
     let started = Instant::now();
-    let stopped = match scenario.integrator.method {
-        Method::Dopri5 => drive_dopri5(dynamics, initial, scenario, recorder, progress),
-        Method::Rk4 => drive_rk4(dynamics, initial, scenario, recorder, progress),
-    };
+    let stopped = integrate(dynamics, initial, scenario, recorder, progress);
     progress.finish();
     let wall_time_s = started.elapsed().as_secs_f64();
     let metrics = run_metrics(&stopped, wall_time_s);
@@ -136,18 +150,19 @@ fn drive<S: Surface<f64>>(
     }
 }
 
-fn drive_dopri5<S: Surface<f64>>(
-    dynamics: Dynamics<f64, S>,
-    initial: State<f64>,
-    scenario: &Resolved,
-    mut recorder: Option<&mut Recorder>,
-    progress: &mut dyn Progress,
-) -> Stopped {
+/// The simulation options of `scenario`: its method, tolerances, step limit and stop rules.
+fn options(scenario: &Resolved) -> SimulationOptions<f64> {
     let mut options = SimulationOptions::new(
         scenario.integrator.rtol,
         scenario.integrator.atol,
         scenario.duration,
     );
+    options.method = match scenario.integrator.method {
+        Method::Dopri5 => Stepping::Dopri5,
+        Method::Rk4 => Stepping::Rk4 {
+            step: scenario.integrator.step,
+        },
+    };
     options.max_steps = usize::try_from(scenario.integrator.max_steps).unwrap_or(usize::MAX);
     options.rest = (scenario.stop.at_rest_speed > 0.0).then_some(RestCriterion {
         speed: scenario.stop.at_rest_speed,
@@ -162,6 +177,19 @@ fn drive_dopri5<S: Surface<f64>>(
             y_min,
             y_max,
         });
+    options
+}
+
+/// The run, either method: step by step through [`Simulation`], feeding the metrics and the
+/// recorder with every accepted step, until the end, a stop rule or a failure.
+fn integrate<S: Surface<f64>>(
+    dynamics: Dynamics<f64, S>,
+    initial: State<f64>,
+    scenario: &Resolved,
+    mut recorder: Option<&mut Recorder>,
+    progress: &mut dyn Progress,
+) -> Stopped {
+    let options = options(scenario);
     let not_started = |e: &SimError<f64>| Stopped {
         ending: failed(e),
         final_state: None,
@@ -228,157 +256,23 @@ fn drive_dopri5<S: Surface<f64>>(
     }
 }
 
-/// RK4 with the scenario's fixed step, the last one shortened to end at the duration; the
-/// metrics are fed after every step with the cubic Hermite interpolant of the step (RK4's
-/// natural dense output). It stops when the normal force is not positive at a step end
-/// (Dormand–Prince locates that event exactly).
-fn drive_rk4<S: Surface<f64>>(
-    dynamics: Dynamics<f64, S>,
-    initial: State<f64>,
-    scenario: &Resolved,
-    mut recorder: Option<&mut Recorder>,
-    progress: &mut dyn Progress,
-) -> Stopped {
-    let system = RoverSystem::new(dynamics, true, scenario.integrator.atol * 0.1);
-    let h = scenario.integrator.step;
-    let mut stopped = Stopped {
-        ending: Ending::ReachedEnd,
-        final_state: None,
-        stats: StepStats::default(),
-        residuals: Residuals::default(),
-        report: None,
-    };
-    let mut rk4 = match Rk4::new(system, 0.0, initial.0, h) {
-        Ok(rk4) => rk4,
-        Err(e) => {
-            stopped.ending = Ending::Failed {
-                t: 0.0,
-                message: e.to_string(),
-            };
-            return stopped;
-        }
-    };
-    let derivative = |rk4: &Rk4<f64, RoverSystem<f64, S>, STATE_LEN>, t: f64| {
-        let mut f = SVector::<f64, STATE_LEN>::zeros();
-        let terms = rk4.system().dynamics().rhs_terms(rk4.y(), &mut f);
-        terms.map(|k| (f, k)).map_err(|e| Ending::Failed {
-            t,
-            message: format!("at t = {t}: {e}"),
-        })
-    };
-    let (mut f, terms) = match derivative(&rk4, 0.0) {
-        Ok(v) => v,
-        Err(ending) => {
-            stopped.ending = ending;
-            return stopped;
-        }
-    };
-    let mut metrics = Metrics::new(rk4.system().dynamics(), 0.0, &initial.0, &terms);
-    if let Some(r) = recorder.as_deref_mut() {
-        r.emit(
-            rk4.system().dynamics(),
-            &metrics,
-            None,
-            0.0,
-            &initial.0,
-            false,
-        );
-    }
-    let duration = scenario.duration;
-    while rk4.t() < duration {
-        let (t0, y0, f0) = (rk4.t(), *rk4.y(), f);
-        let stepped = if duration - t0 > h * (1.0 + 1e-3) {
-            rk4.step().map(|_| ())
-        } else {
-            rk4.integrate_to(duration, |_, _| {})
-        };
-        if let Err(e) = stepped {
-            stopped.ending = Ending::Failed {
-                t: rk4.t(),
-                message: e.to_string(),
-            };
-            break;
-        }
-        let t = rk4.t();
-        let (f1, terms) = match derivative(&rk4, t) {
-            Ok(v) => v,
-            Err(ending) => {
-                stopped.ending = ending;
-                break;
-            }
-        };
-        f = f1;
-        let zero = SVector::zeros();
-        let k = [f0, zero, zero, zero, zero, zero, f1];
-        let dense = DenseStep::new(t0, t - t0, &y0, rk4.y(), &k, &[0.0; 7]);
-        let dynamics = rk4.system().dynamics();
-        metrics.accept(dynamics, &dense, t, rk4.y(), &terms);
-        if let Some(r) = recorder.as_deref_mut() {
-            r.emit(dynamics, &metrics, Some(&dense), t, rk4.y(), t >= duration);
-        }
-        progress.update(t, duration);
-        let r_w = State(*rk4.y()).r_w();
-        if dynamics
-            .surface()
-            .domain()
-            .is_some_and(|d| !(d.margin(r_w.x, r_w.y) >= 0.0))
-        {
-            stopped.ending = Ending::LeftTerrain { t };
-            break;
-        }
-        let n = dynamics.normal_force_from(&terms);
-        if n.is_nan() || n <= 0.0 {
-            let r_w = State(*rk4.y()).r_w();
-            stopped.ending = Ending::Failed {
-                t,
-                message: format!(
-                    "lost contact at t = {t}: the normal force reached zero with the contact point \
-                     at ({}, {}, {})",
-                    r_w.x, r_w.y, r_w.z
-                ),
-            };
-            break;
-        }
-    }
-    let stats = rk4.stats();
-    stopped.stats = StepStats {
-        accepted: stats.n_accepted,
-        rejected: 0,
-        evaluations: stats.n_eval,
-        projections: rk4.system().projections(),
-    };
-    stopped.residuals = rk4.system().max_residuals();
-    stopped.final_state = Some((rk4.t(), State(*rk4.y())));
-    stopped.report = Some(metrics.report());
-    stopped
-}
-
+/// The ending of a run that stopped with `e`: lost contact, or a failure, with the time and
+/// the state in the message.
 fn failed(e: &SimError<f64>) -> Ending {
-    let t = match e {
-        SimError::LostContact { t, .. }
-        | SimError::Dynamics { t, .. }
-        | SimError::StepSizeTooSmall { t, .. }
-        | SimError::NonFinite { t, .. }
-        | SimError::TooManySteps { t, .. } => *t,
-        SimError::InvalidInput { .. } => 0.0,
-    };
+    let t = e.t();
     let mut message = e.to_string();
-    let state = match e {
-        SimError::LostContact { state, .. }
-        | SimError::Dynamics { state, .. }
-        | SimError::StepSizeTooSmall { state, .. }
-        | SimError::NonFinite { state, .. }
-        | SimError::TooManySteps { state, .. } => Some(state),
-        SimError::InvalidInput { .. } => None,
-    };
-    if let Some(s) = state {
+    if let Some(s) = e.state() {
         let (r_s, w) = (s.r_s(), s.omega_s());
         message.push_str(&format!(
             " (state: r_s = ({:.6}, {:.6}, {:.6}) m, ω_s = ({:.6}, {:.6}, {:.6}) rad/s, θ̇ = {:.6} rad/s)",
             r_s.x, r_s.y, r_s.z, w.x, w.y, w.z, s.theta_dot()
         ));
     }
-    Ending::Failed { t, message }
+    if matches!(e, SimError::LostContact { .. }) {
+        Ending::LostContact { t, message }
+    } else {
+        Ending::Failed { t, message }
+    }
 }
 
 /// The summary figures of a stopped run.
@@ -388,6 +282,7 @@ fn run_metrics(s: &Stopped, wall_time_s: f64) -> RunMetrics {
         Ending::AtRest { t } => (Reason::AtRest, Some(*t), None),
         Ending::LeftRegion { .. } => (Reason::LeftRegion, None, None),
         Ending::LeftTerrain { .. } => (Reason::LeftTerrain, None, None),
+        Ending::LostContact { message, .. } => (Reason::LostContact, None, Some(message.clone())),
         Ending::Failed { message, .. } => (Reason::Failed, None, Some(message.clone())),
     };
     let mut m = RunMetrics::not_run(String::new());

@@ -648,7 +648,7 @@ fn lost_contact_stops_both_integrators_at_the_same_time() {
         let err = stderr(&out);
         assert!(err.contains("lost contact"), "{method}: {err}");
         let summary = read_summary(&dir);
-        assert_eq!(summary.metrics.finish, Finish::Failed);
+        assert_eq!(summary.metrics.finish, Finish::LostContact);
         let (header, rows) = read_csv(&dir.join("trajectory.csv"));
         let t = rows.last().unwrap()[column(&header, "t")];
         assert!(t > 6.0 && t < 7.0, "{method}: sampled up to {t}");

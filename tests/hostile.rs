@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
+use tumbleweed::output::summary::{Finish, Summary};
 
 fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_tumbleweed"));
@@ -48,6 +49,44 @@ fn names(dir: &Path) -> Vec<String> {
         .collect();
     names.sort();
     names
+}
+
+fn read_summary(dir: &Path) -> Summary {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("summary.json: {e}\n{text}"))
+}
+
+/// The `t` column of a run's trajectory.csv.
+fn sample_times(dir: &Path) -> Vec<f64> {
+    let text = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = header.iter().position(|h| *h == "t").unwrap();
+    lines
+        .map(|l| l.split(',').nth(at).unwrap().parse().unwrap())
+        .collect()
+}
+
+/// `simulate SCENARIO --no-plots -q --out OUT` with `--set` for each of `sets`.
+fn simulate(scenario: &str, out: &Path, extra: &[&str], sets: &[&str]) -> Output {
+    let mut c = bin();
+    c.args(["simulate", scenario, "--no-plots", "-q"])
+        .arg("--out")
+        .arg(out)
+        .args(extra);
+    for set in sets {
+        c.args(["--set", set]);
+    }
+    c.output().expect("the binary runs")
+}
+
+/// A scenario on a `.surf` terrain written next to it.
+fn scenario_on(dir: &Path, name: &str, surf: &str, toml: &str) -> PathBuf {
+    std::fs::write(dir.join(format!("{name}.surf")), surf).unwrap();
+    let path = dir.join(format!("{name}.toml"));
+    let surface = dir.join(format!("{name}.surf"));
+    std::fs::write(&path, format!("surface = {:?}\n{toml}", s(&surface))).unwrap();
+    path
 }
 
 /// Class 1: panics and aborts. A stdout whose reader is gone ends the program quietly;
@@ -526,6 +565,140 @@ fn class8_no_negative_zero_in_outputs() {
                 !(t.starts_with("-0") && t.trim_start_matches('-').parse::<f64>() == Ok(0.0)),
                 "{what} has {t:?}"
             );
+        }
+    }
+}
+
+/// Class 2: RK4 is a first-class integrator. It ends exactly at the duration (the last step
+/// shortened), honours `max_steps`, and stops on every rule — at rest, left the region, lost
+/// contact — where Dormand–Prince does, because both go through the same events.
+#[test]
+fn class2_rk4_ends_exactly_and_honours_every_stop_rule() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let rk4 = "integrator.method=\"rk4\"";
+    // Exact end times: a duration shorter than the step, and one that is not a multiple.
+    for (duration, step, steps) in [("0.001", "1e-3", 1), ("1.03", "0.0625", 17)] {
+        let step_set = format!("integrator.step={step}");
+        let r = simulate("crater", &out, &["--duration", duration], &[rk4, &step_set]);
+        assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
+        let m = read_summary(&out).metrics;
+        assert_eq!(m.finish, Finish::ReachedEnd);
+        assert_eq!(m.t_end, duration.parse::<f64>().unwrap(), "{duration}");
+        assert_eq!(m.steps_accepted, steps, "{duration} with step {step}");
+        // Four evaluations a step, one more at the start.
+        assert_eq!(m.evaluations, 4 * steps + 1 + m.projections);
+    }
+    // A step so small that the run never ends: `max_steps` stops it.
+    let r = simulate(
+        "crater",
+        &out,
+        &["--duration", "5"],
+        &[rk4, "integrator.step=1e-300", "integrator.max_steps=1000"],
+    );
+    assert_error(&r, &["too many steps (1000)"]);
+    let m = read_summary(&out).metrics;
+    assert_eq!((m.finish, m.steps_accepted), (Finish::Failed, 1000));
+
+    // The stop rules: RK4 at 1 ms stops where Dormand–Prince at rtol = atol = 1e-10 does
+    // (4e-10 s apart leaving the region; Dormand–Prince at the default 1e-6 is 5e-5 s off).
+    let flat = scenario_on(
+        dir.path(),
+        "flat",
+        "surface Flat { f = z; }\n",
+        "[initial]\nomega_s = [0, 0.05, 0]\n[stop]\nat_rest_speed = 0.02\nat_rest_hold = 0.25\n",
+    );
+    let cases: [(&str, &[&str], Finish); 2] = [
+        (s(&flat), &["rover.b_r=20"], Finish::AtRest),
+        (
+            "crater",
+            &["stop.region=[-41, -30, 30, 50]"],
+            Finish::LeftRegion,
+        ),
+    ];
+    for (scenario, sets, finish) in cases {
+        let mut ends = Vec::new();
+        let reference = "integrator.rtol=1e-10";
+        for method in [reference, rk4] {
+            let mut all = sets.to_vec();
+            all.extend([method, "integrator.atol=1e-10"]);
+            let r = simulate(scenario, &out, &["--duration", "10"], &all);
+            assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
+            let m = read_summary(&out).metrics;
+            assert_eq!(m.finish, finish, "{scenario} {method}");
+            assert!(
+                m.t_end > 0.1 && m.t_end < 9.0,
+                "{scenario} {method}: {}",
+                m.t_end
+            );
+            ends.push(m.t_end);
+        }
+        assert!((ends[0] - ends[1]).abs() < 1e-8, "{scenario}: {ends:?}");
+    }
+}
+
+/// Class 3: stop rules that already hold at t = 0 end the run there, with that state as the
+/// one row of trajectory.csv and a summary saying why — for both methods.
+#[test]
+fn class3_stops_that_hold_at_the_start_end_the_run_there() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let flat = scenario_on(
+        dir.path(),
+        "still",
+        "surface Flat { f = z; }\n",
+        "[environment]\nair_density = 0\n",
+    );
+    // Over a ridge z = -x²/2 (curvature 1/m) at 20 m/s the centripetal demand far exceeds
+    // g: the normal force is negative from the start.
+    let ridge = scenario_on(
+        dir.path(),
+        "ridge",
+        "surface Ridge { f = z + 0.5 * x^2; }\n",
+        "[initial]\ncontact_xy = [0, 0]\nomega_s = [0, 20, 0]\n",
+    );
+    for method in ["integrator.method=\"dopri5\"", "integrator.method=\"rk4\""] {
+        // (scenario, sets, finish, end time)
+        let cases: [(&str, Vec<&str>, Finish, f64); 5] = [
+            (s(&flat), vec!["stop.at_rest_hold=0"], Finish::AtRest, 0.0),
+            (
+                "crater",
+                vec!["stop.region=[0, 10, 0, 10]"],
+                Finish::LeftRegion,
+                0.0,
+            ),
+            ("crater", vec!["duration=0"], Finish::ReachedEnd, 0.0),
+            (s(&ridge), vec![], Finish::LostContact, 0.0),
+            // Already slow at the start: at rest once the hold has passed, not never.
+            (s(&flat), vec!["stop.at_rest_hold=0.3"], Finish::AtRest, 0.3),
+        ];
+        for (scenario, case, finish, t) in cases {
+            // Later `--set`s override earlier ones.
+            let mut sets = vec!["duration=5"];
+            sets.extend(case);
+            sets.push(method);
+            let r = simulate(scenario, &out, &[], &sets);
+            let m = read_summary(&out).metrics;
+            assert_eq!(m.finish, finish, "{scenario} {sets:?}: {}", text(&r.stderr));
+            assert!(
+                (m.t_end - t).abs() < 1e-9,
+                "{scenario} {sets:?}: {}",
+                m.t_end
+            );
+            let times = sample_times(&out);
+            if t == 0.0 {
+                assert_eq!(times, [0.0], "{scenario} {sets:?}");
+            }
+            assert!(names(&out).contains(&"summary.json".to_owned()));
+            if finish == Finish::LostContact {
+                assert_error(&r, &["lost contact at t = 0", "normal force"]);
+                let summary = read_summary(&out);
+                let error = summary.metrics.error.as_deref().unwrap();
+                assert!(error.starts_with("lost contact at t = 0"), "{error}");
+                assert_eq!(summary.final_state.map(|f| f.t), Some(0.0));
+            } else {
+                assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
+            }
         }
     }
 }

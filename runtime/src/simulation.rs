@@ -1,18 +1,9 @@
 //! Running a rover: the rover as an [`OdeSystem`] (right-hand side of Eq. 28 and projection
-//! after every accepted step), the built-in events, and [`Simulation`], which drives the
-//! Dormand–Prince integrator and turns its outcomes into the rover's terms.
-//!
-//! Built-in events (each optional):
-//! - **lost contact**: the normal force `N = F_c·n` falls through zero. The rover would leave
-//!   the ground and the model no longer holds, so the run stops with
-//!   [`SimError::LostContact`] giving the time and where.
-//! - **at rest**: the centre's speed `‖ṙ_s‖` stays below a threshold for a hold time. Two
-//!   event functions: `‖ṙ_s‖ − v_rest` (both directions, arms and disarms a timer) and
-//!   `t − t_below − hold` (terminal, while armed).
-//! - **left the region**: the centre leaves an `x`–`y` box (`min` of the four signed
-//!   distances falls through zero).
-//! - **left the terrain**: the contact point leaves the surface's [`Surface::domain`] (a
-//!   terrain model's grid), likewise; always on when the surface has a domain.
+//! after every accepted step), the stop rules ([`stops`]: lost contact, at rest, left the
+//! region, left the terrain — watched as events and checked at the start), and
+//! [`Simulation`], which drives the integrator — adaptive Dormand–Prince or fixed-step RK4
+//! ([`Method`]), through one path, so both honour every stop rule, `max_steps` and the end
+//! time exactly — and turns its outcomes into the rover's terms.
 //!
 //! A hinge-motor controller ([`crate::control`]) joins through
 //! [`Simulation::with_control`]: continuous, it sets the torque before every right-hand
@@ -30,48 +21,23 @@ use crate::control::{gauss_nodes, ControlLoop, Controller, NoController, Rate};
 use crate::diagnostics::Residuals;
 use crate::dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
 use crate::integrate::{
-    Crossing, DenseStep, Direction, Dopri5, EventHit, EventSet, EventSpec, IntegrationError,
-    OdeSystem, Options, Sampler, Stats, StopReason,
+    DenseStep, Dopri5, IntegrationError, Method, OdeSystem, Options, Sampler, Stats, StopReason,
 };
 use crate::kinematics::lit;
 use crate::metrics::Metrics;
 use crate::projection::{project_from, residuals_from};
 use crate::state::{State, STATE_LEN};
-use crate::surface::{Domain, Surface};
+use crate::surface::Surface;
 
-/// Number of built-in event functions.
-pub const EVENT_COUNT: usize = 5;
-const LOST_CONTACT: usize = 0;
-const SPEED: usize = 1;
-const HOLD: usize = 2;
-const REGION: usize = 3;
-const TERRAIN: usize = 4;
-
-/// "At rest": speed below `speed` (m/s) for `hold` seconds.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RestCriterion<T> {
-    /// Speed threshold of the centre (m/s).
-    pub speed: T,
-    /// How long the speed must stay below it (s).
-    pub hold: T,
-}
-
-/// An axis-aligned box in `x`, `y` that the sphere centre must stay in.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Region<T> {
-    /// Smallest x.
-    pub x_min: T,
-    /// Largest x.
-    pub x_max: T,
-    /// Smallest y.
-    pub y_min: T,
-    /// Largest y.
-    pub y_max: T,
-}
+pub mod stops;
+pub use stops::{Region, RestCriterion, RoverEvents, EVENT_COUNT};
 
 /// How a run is integrated and when it stops.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimulationOptions<T: RealField + Copy> {
+    /// Adaptive Dormand–Prince (the default) or fixed-step RK4; every other option applies
+    /// to both (RK4 ignores the tolerances and `max_step`).
+    pub method: Method<T>,
     /// Relative tolerance of Dormand–Prince (every component).
     pub rtol: T,
     /// Absolute tolerance (every component).
@@ -80,7 +46,7 @@ pub struct SimulationOptions<T: RealField + Copy> {
     pub t_end: T,
     /// Largest step (s); `None`: unlimited.
     pub max_step: Option<T>,
-    /// Largest number of step attempts.
+    /// Largest number of step attempts (either method).
     pub max_steps: usize,
     /// Project onto the constraints after accepted steps (SPEC 5); on by default.
     pub projection: bool,
@@ -104,6 +70,7 @@ impl<T: RealField + Copy> SimulationOptions<T> {
     /// criterion, at most 10⁶ step attempts.
     pub fn new(rtol: T, atol: T, t_end: T) -> Self {
         SimulationOptions {
+            method: Method::Dopri5,
             rtol,
             atol,
             t_end,
@@ -238,6 +205,42 @@ pub enum SimError<T: RealField + Copy> {
 }
 
 impl<T: RealField + Copy> SimError<T> {
+    /// Lost contact at `t` in `state`, with its contact point.
+    pub fn lost_contact(t: T, state: State<T>) -> Self {
+        let r_w = state.r_w();
+        SimError::LostContact {
+            t,
+            x: r_w.x,
+            y: r_w.y,
+            z: r_w.z,
+            state,
+        }
+    }
+
+    /// The time of the failure (0 for an invalid option).
+    pub fn t(&self) -> T {
+        match *self {
+            SimError::LostContact { t, .. }
+            | SimError::Dynamics { t, .. }
+            | SimError::StepSizeTooSmall { t, .. }
+            | SimError::NonFinite { t, .. }
+            | SimError::TooManySteps { t, .. } => t,
+            SimError::InvalidInput { .. } => T::zero(),
+        }
+    }
+
+    /// The state where it failed (`None` for an invalid option).
+    pub fn state(&self) -> Option<State<T>> {
+        match *self {
+            SimError::LostContact { state, .. }
+            | SimError::Dynamics { state, .. }
+            | SimError::StepSizeTooSmall { state, .. }
+            | SimError::NonFinite { state, .. }
+            | SimError::TooManySteps { state, .. } => Some(state),
+            SimError::InvalidInput { .. } => None,
+        }
+    }
+
     fn from_integration(e: IntegrationError<T, DynamicsError<T>, STATE_LEN>) -> Self {
         match e {
             IntegrationError::StepSizeTooSmall { t, h, y } => SimError::StepSizeTooSmall {
@@ -399,102 +402,17 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
     }
 }
 
-/// The built-in event functions (module documentation).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RoverEvents<T: RealField + Copy> {
-    lost_contact: bool,
-    rest: Option<RestCriterion<T>>,
-    region: Option<Region<T>>,
-    terrain: Option<Domain<T>>,
-    below_since: Option<T>,
-}
-
-impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>>
-    EventSet<T, RoverSystem<T, S, C>, STATE_LEN, EVENT_COUNT> for RoverEvents<T>
-{
-    fn spec(&self, index: usize) -> EventSpec {
-        match index {
-            LOST_CONTACT => EventSpec::terminal(Direction::Falling),
-            SPEED => EventSpec::report(Direction::Either),
-            HOLD => EventSpec::terminal(Direction::Rising),
-            _ => EventSpec::terminal(Direction::Falling),
-        }
-    }
-
-    fn value(
-        &mut self,
-        system: &RoverSystem<T, S, C>,
-        index: usize,
-        t: T,
-        y: &SVector<T, STATE_LEN>,
-    ) -> Result<T, DynamicsError<T>> {
-        let one = T::one();
-        match index {
-            LOST_CONTACT if self.lost_contact => system.normal_force(y),
-            SPEED => match self.rest {
-                Some(rest) => Ok(speed(&system.dynamics, y)? - rest.speed),
-                None => Ok(one),
-            },
-            HOLD => match (self.rest, self.below_since) {
-                (Some(rest), Some(t0)) => Ok(t - t0 - rest.hold),
-                (Some(rest), None) => Ok(-rest.hold - one),
-                _ => Ok(-one),
-            },
-            REGION => match self.region {
-                Some(b) => {
-                    let (x, yy) = (y[0], y[1]);
-                    Ok((x - b.x_min)
-                        .min(b.x_max - x)
-                        .min(yy - b.y_min)
-                        .min(b.y_max - yy))
-                }
-                None => Ok(one),
-            },
-            TERRAIN => match self.terrain {
-                Some(d) => Ok(d.margin(y[3], y[4])),
-                None => Ok(one),
-            },
-            _ => Ok(one),
-        }
-    }
-
-    fn on_event(&mut self, hit: &EventHit<T, STATE_LEN>) {
-        if hit.index == SPEED {
-            self.below_since = match hit.crossing {
-                Crossing::Falling => Some(hit.t),
-                Crossing::Rising => None,
-            };
-        }
-    }
-}
-
-/// `‖ṙ_s‖ = r ‖n × C_siᵀ ω_s‖` (one surface evaluation, no dynamics).
-fn speed<T: RealField + Copy, S: Surface<T>>(
-    dynamics: &Dynamics<T, S>,
-    y: &SVector<T, STATE_LEN>,
-) -> Result<T, DynamicsError<T>> {
-    let s = State(*y);
-    let r_w = s.r_w();
-    let g = dynamics.surface().eval(&r_w).grad;
-    let gn = g.norm();
-    if !(gn > T::zero()) {
-        return Err(DynamicsError::VanishingGradient {
-            x: r_w.x,
-            y: r_w.y,
-            z: r_w.z,
-        });
-    }
-    let c_si = crate::kinematics::dcm(&s.q_si());
-    Ok((g / gn).cross(&c_si.tr_mul(&s.omega_s())).norm() * dynamics.rover().params().r)
-}
-
-/// A run of a rover on a surface: Dormand–Prince 5(4) with the built-in events.
+/// A run of a rover on a surface: Dormand–Prince 5(4) or RK4 ([`SimulationOptions::method`])
+/// with the built-in stop rules ([`stops`]).
 #[derive(Clone, Debug)]
 pub struct Simulation<T: RealField + Copy, S: Surface<T>, C: Controller<T> = NoController> {
     solver: Dopri5<T, RoverSystem<T, S, C>, STATE_LEN, RoverEvents<T>, EVENT_COUNT>,
     /// The run's end time (the integrator's own end time is the next control instant when
     /// a sampled controller drives the motor).
     t_end: T,
+    /// A stop rule that already held at the start: the run is over there, and every step
+    /// returns this.
+    over_at_start: Option<Result<Finish<T>, SimError<T>>>,
 }
 
 impl<T: RealField + Copy, S: Surface<T>> Simulation<T, S> {
@@ -527,6 +445,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         mut control: Option<ControlLoop<T, C>>,
     ) -> Result<Self, SimError<T>> {
         let mut opts = Options::new(options.rtol, options.atol).with_max_steps(options.max_steps);
+        opts.method = options.method;
         if let Some(h) = options.max_step {
             opts = opts.with_h_max(h);
         }
@@ -544,15 +463,6 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
                 });
             }
         }
-        let terrain = dynamics.surface().domain();
-        if let Some(d) = terrain {
-            if !(d.margin(initial.0[3], initial.0[4]) >= T::zero()) {
-                return Err(SimError::InvalidInput {
-                    field: "initial",
-                    reason: "the contact point is off the terrain (outside the surface's domain)",
-                });
-            }
-        }
         let mut solver_end = options.t_end;
         if let Some(control) = &mut control {
             control
@@ -566,30 +476,42 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
                 solver_end = solver_end.min(next);
             }
         }
+        let mut events = RoverEvents::new(
+            options.lost_contact,
+            options.rest,
+            options.region,
+            dynamics.surface().domain(),
+        );
+        let over_at_start = match events.at_start(&dynamics, T::zero(), &initial.0) {
+            Ok(None) => None,
+            Ok(Some(finish)) => Some(Ok(finish)),
+            Err(e) => Some(Err(e)),
+        };
         let system = RoverSystem::with_control(
             dynamics,
             options.projection,
             options.projection_tolerance,
             control,
         );
-        let events = RoverEvents {
-            lost_contact: options.lost_contact,
-            rest: options.rest,
-            region: options.region,
-            terrain,
-            below_since: None,
-        };
+        // A run over at the start takes no step: the integrator ends where it begins.
+        if over_at_start.is_some() {
+            solver_end = T::zero();
+        }
         let solver = Dopri5::with_events(system, events, T::zero(), initial.0, solver_end, opts)
             .map_err(SimError::from_integration)?;
         Ok(Simulation {
             solver,
             t_end: options.t_end,
+            over_at_start,
         })
     }
 
     /// Takes one accepted step (never allocates). With a sampled controller, a step that
     /// ends on a control instant sets the new torque there.
     pub fn step(&mut self) -> Result<Progress<T>, SimError<T>> {
+        if let Some(over) = self.over_at_start {
+            return over.map(Progress::Finished);
+        }
         loop {
             let reason = self.solver.step().map_err(SimError::from_integration)?;
             let reason = self.control_step(reason)?;
@@ -620,6 +542,9 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
     /// of it up to a terminal event, lost contact included), before a controller changes the
     /// held torque. The steps are the same as without; nothing allocates.
     pub fn step_observed(&mut self, metrics: &mut Metrics<T>) -> Result<Progress<T>, SimError<T>> {
+        if let Some(over) = self.over_at_start {
+            return over.map(Progress::Finished);
+        }
         loop {
             let reason = self.solver.step().map_err(SimError::from_integration)?;
             let t = match &reason {
@@ -730,14 +655,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         if self.solver.events().lost_contact
             && !(self.solver.system().normal_force(&y).map_err(fail)? > T::zero())
         {
-            let r_w = State(y).r_w();
-            return Err(SimError::LostContact {
-                t,
-                x: r_w.x,
-                y: r_w.y,
-                z: r_w.z,
-                state: State(y),
-            });
+            return Err(SimError::lost_contact(t, State(y)));
         }
         self.solver
             .resume(next)
@@ -752,7 +670,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         dt: T,
         mut on_sample: impl FnMut(T, &State<T>),
     ) -> Result<Finish<T>, SimError<T>> {
-        if self.solver.system().control.is_some() {
+        if self.solver.system().control.is_some() || self.over_at_start.is_some() {
             return self.run_controlled(dt, on_sample);
         }
         let reason = self
@@ -766,7 +684,8 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         }
     }
 
-    /// [`run`](Self::run) step by step, so that every step passes the control loop.
+    /// [`run`](Self::run) step by step, so that every step passes the control loop (and a
+    /// run over at the start still gives its sample there).
     fn run_controlled(
         &mut self,
         dt: T,
@@ -812,28 +731,9 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
             StopReason::Stepped { t } => Some(Progress::Stepped { t }),
             StopReason::ReachedEnd { t } => Some(Progress::Finished(Finish::ReachedEnd { t })),
             StopReason::Event(_) => None,
-            StopReason::TerminalEvent(hit) => match hit.index {
-                LOST_CONTACT => {
-                    let s = State(hit.y);
-                    let r_w = s.r_w();
-                    return Err(SimError::LostContact {
-                        t: hit.t,
-                        x: r_w.x,
-                        y: r_w.y,
-                        z: r_w.z,
-                        state: s,
-                    });
-                }
-                HOLD => Some(Progress::Finished(Finish::AtRest { t: hit.t })),
-                TERRAIN => Some(Progress::Finished(Finish::LeftTerrain {
-                    t: hit.t,
-                    r_w: State(hit.y).r_w(),
-                })),
-                _ => Some(Progress::Finished(Finish::LeftRegion {
-                    t: hit.t,
-                    r_s: State(hit.y).r_s(),
-                })),
-            },
+            StopReason::TerminalEvent(hit) => {
+                Some(Progress::Finished(RoverEvents::<T>::finish(&hit)?))
+            }
         })
     }
 

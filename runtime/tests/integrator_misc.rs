@@ -180,3 +180,72 @@ fn rk4_backwards() {
         "t_end behind the direction of h"
     );
 }
+
+/// `Method::Rk4` inside the event-capable integrator takes the same steps as `Rk4` (the
+/// same states, bit for bit, on the grid `n·h`), ends exactly at `t_end` with a shortened
+/// last step, costs four evaluations a step, and stops at a terminal event located on its
+/// cubic Hermite interpolant.
+#[test]
+fn the_rk4_method_steps_like_rk4_and_sees_events() {
+    let h = 0.1;
+    let mut reference = Rk4::new(Oscillator, 0.0f64, Vector2::new(0.0, 1.0), h).unwrap();
+    let options = Options::new(1e-6, 1e-6).with_rk4(h);
+    let mut s = Dopri5::new(Oscillator, 0.0, Vector2::new(0.0, 1.0), 1.05, options).unwrap();
+    let mut times = Vec::new();
+    loop {
+        let reason = s.step().unwrap();
+        times.push(s.t());
+        if reason.is_finished() {
+            assert_eq!(reason, StopReason::ReachedEnd { t: 1.05 });
+            break;
+        }
+        reference.step().unwrap();
+        assert_eq!(s.t(), reference.t());
+        assert_eq!(s.y(), reference.y());
+    }
+    assert_eq!(times.len(), 11);
+    assert_eq!(*times.last().unwrap(), 1.05);
+    assert_eq!(s.stats().n_eval, 1 + 4 * 11);
+    assert_eq!(s.stats().n_rejected, 0);
+    // A remainder under h/1000 joins the last step instead of becoming a step of its own.
+    let mut s = Dopri5::new(Oscillator, 0.0, Vector2::new(0.0, 1.0), 1.00005, options).unwrap();
+    assert_eq!(s.solve().unwrap(), StopReason::ReachedEnd { t: 1.00005 });
+    assert_eq!(s.stats().n_accepted, 10);
+
+    // y₀ = sin t falls through zero at π.
+    struct CrossZero;
+    impl EventSet<f64, Oscillator, 2, 1> for CrossZero {
+        fn spec(&self, _: usize) -> EventSpec {
+            EventSpec::terminal(Direction::Falling)
+        }
+        fn value(
+            &mut self,
+            _: &Oscillator,
+            _: usize,
+            _: f64,
+            y: &Vector2<f64>,
+        ) -> Result<f64, Infallible> {
+            Ok(y[0])
+        }
+    }
+    let mut s = Dopri5::with_events(
+        Oscillator,
+        CrossZero,
+        0.0,
+        Vector2::new(0.0, 1.0),
+        10.0,
+        Options::new(1e-6, 1e-6).with_rk4(0.01),
+    )
+    .unwrap();
+    let StopReason::TerminalEvent(hit) = s.solve().unwrap() else {
+        panic!("no event")
+    };
+    assert!((hit.t - core::f64::consts::PI).abs() < 1e-8, "{}", hit.t);
+    // The step limit holds for the fixed step too.
+    let tiny = Options::new(1e-6, 1e-6).with_rk4(1e-300).with_max_steps(50);
+    let mut s = Dopri5::new(Oscillator, 0.0, Vector2::new(0.0, 1.0), 1.0, tiny).unwrap();
+    assert!(matches!(
+        s.solve(),
+        Err(tumbleweed_runtime::integrate::IntegrationError::TooManySteps { max_steps: 50, .. })
+    ));
+}

@@ -4,7 +4,7 @@
 use super::{prepare, Error, SimulateArgs};
 use crate::output;
 use crate::output::summary::Summary;
-use crate::run::{self, Ending, Progress};
+use crate::run::{self, Progress};
 use crate::scenario::{self, Resolved};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -118,26 +118,26 @@ impl prepare::TerrainJob for &Job<'_> {
         let written: Vec<PathBuf> = out.files().iter().map(|f| out.path().join(f)).collect();
         out.commit()?;
         // The time the run ended, the same on stdout and (for a failure) stderr.
-        let ended = match &result.ending {
-            Ending::Failed { t, .. } => *t,
-            _ => summary.metrics.t_end,
-        };
+        let ended = result
+            .ending
+            .failure()
+            .map_or(summary.metrics.t_end, |(t, _)| t);
         if self.report {
             // A closed stdout does not hide a failed run.
             if let Err(e) = print_report(&summary, ended, &written) {
-                if !matches!(result.ending, Ending::Failed { .. }) {
+                if result.ending.failure().is_none() {
                     return Err(e.into());
                 }
             }
         }
-        match result.ending {
-            Ending::Failed { t, message } => Err(RunFailed {
+        match result.ending.failure() {
+            Some((t, message)) => Err(RunFailed {
                 t,
-                message,
+                message: message.to_owned(),
                 dir: self.out_dir.to_owned(),
             }
             .into()),
-            _ => Ok(()),
+            None => Ok(()),
         }
     }
 }

@@ -22,6 +22,9 @@ pub enum Finish {
     LeftRegion,
     /// The contact point left the terrain model's grid.
     LeftTerrain,
+    /// The normal force reached zero: the rover would leave the ground, where the model no
+    /// longer holds (`error` says when and where; the figures cover the run up to there).
+    LostContact,
     /// The integration failed part-way (`error` says why, with time and state).
     Failed,
     /// The run could not start (a bad value of a sweep or study point).
@@ -36,9 +39,16 @@ impl Finish {
             Finish::AtRest => "at_rest",
             Finish::LeftRegion => "left_region",
             Finish::LeftTerrain => "left_terrain",
+            Finish::LostContact => "lost_contact",
             Finish::Failed => "failed",
             Finish::Error => "error",
         }
+    }
+
+    /// Whether the run stopped short of a normal ending (lost contact, a failure, or it
+    /// could not start).
+    pub fn is_failure(self) -> bool {
+        matches!(self, Finish::LostContact | Finish::Failed | Finish::Error)
     }
 }
 

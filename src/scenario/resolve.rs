@@ -36,7 +36,8 @@ pub struct StopSettings {
     pub at_rest_speed: f64,
     /// …for this long (s).
     pub at_rest_hold: f64,
-    /// `[x_min, x_max, y_min, y_max]` the contact point must stay in.
+    /// `[x_min, x_max, y_min, y_max]` the sphere centre must stay in (a centre outside it at
+    /// the start ends the run there, `left_region` at t = 0).
     pub region: Option<[f64; 4]>,
 }
 
@@ -207,7 +208,11 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
             Err(src.error(key, format!("must be in [{lo:e}, {hi:e}], got {v:e}")))
         }
     };
-    let duration = positive("duration", file.duration.unwrap_or(60.0))?;
+    // A zero duration is a run that ends where it starts: one sample, the initial state.
+    let duration = match file.duration.unwrap_or(60.0) {
+        v if v >= 0.0 && v.is_finite() => v,
+        v => return Err(src.error("duration", format!("must be finite and >= 0, got {v}"))),
+    };
 
     // The rover: the component table, then direct overrides of derived quantities.
     let rover_section = file.rover.clone().unwrap_or_default();
@@ -370,10 +375,15 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         method,
         rtol: within("integrator.rtol", int.rtol.unwrap_or(1e-6), RTOL_RANGE)?,
         atol: within("integrator.atol", int.atol.unwrap_or(1e-6), ATOL_RANGE)?,
+        // RK4 ends exactly at the duration (its last step shortened), so a step up to the
+        // whole duration is meaningful; with a zero duration no step is taken.
         step: within(
             "integrator.step",
             int.step.unwrap_or(1e-3),
-            (f64::MIN_POSITIVE, duration),
+            (
+                f64::MIN_POSITIVE,
+                if duration > 0.0 { duration } else { f64::MAX },
+            ),
         )?,
         sample: positive("integrator.sample", int.sample.unwrap_or(0.05))?,
         max_steps: match int.max_steps.unwrap_or(10_000_000) {
@@ -391,12 +401,6 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
             return Err(src.error(
                 "stop.region",
                 "expected [x_min, x_max, y_min, y_max] with min < max",
-            ));
-        }
-        if !(x0 <= x && x <= x1 && y0 <= y && y <= y1) {
-            return Err(src.error(
-                "stop.region",
-                "the initial contact point is outside the region",
             ));
         }
     }

@@ -5,7 +5,7 @@
 use super::store::{self, Store};
 use super::{Keep, Study};
 use crate::output::row::Kind;
-use crate::output::summary::{Finish, RunMetrics};
+use crate::output::summary::RunMetrics;
 use crate::scenario::Override;
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -178,7 +178,7 @@ pub fn run(
                 let overrides = study.overrides(run);
                 let values = study.design.values(run);
                 let metrics = runner.run(run, &overrides);
-                if matches!(metrics.finish, Finish::Failed | Finish::Error) {
+                if metrics.finish.is_failure() {
                     failed.fetch_add(1, Ordering::Relaxed);
                 }
                 let row = row_cells(study, run, &values, &metrics);

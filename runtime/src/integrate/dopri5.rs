@@ -6,11 +6,12 @@ use super::controller::PiController;
 use super::dense::DenseStep;
 use super::error::IntegrationError;
 use super::events::{Crossing, EventHit, EventSet, NoEvents};
-use super::options::{Options, Stats};
+use super::options::{Method, Options, Stats};
 use super::sampling::Sampler;
 use super::system::OdeSystem;
 use super::tableau::Coefficients;
 
+mod fixed;
 mod hinit;
 mod scan;
 
@@ -73,6 +74,8 @@ pub struct Dopri5<T, S, const N: usize, E = NoEvents, const M: usize = 0> {
     t_end: T,
     /// +1 or −1: the direction of integration.
     dir: T,
+    /// The origin of [`Method::Rk4`]'s step grid (the time of the last `restart`).
+    t_grid: T,
     /// The next step size to try (signed).
     h: T,
     h_max: T,
@@ -150,6 +153,7 @@ where
             f: SVector::zeros(),
             t_end,
             dir: T::one(),
+            t_grid: t0,
             h: zero,
             h_max: zero,
             rejected: false,
@@ -191,6 +195,7 @@ where
         }
         self.t = t;
         self.y = y;
+        self.t_grid = t;
         self.dir = if self.t_end >= t { T::one() } else { -T::one() };
         self.h_max = self.options.h_max.unwrap_or((self.t_end - t).abs());
         self.controller = PiController::new(self.options.controller);
@@ -211,9 +216,10 @@ where
             self.phase = Phase::Finished(StopReason::ReachedEnd { t });
             return Ok(());
         }
-        self.h = match self.options.h_init {
-            Some(h) => self.dir * h.min(self.h_max),
-            None => self.initial_step()?,
+        self.h = match (self.options.method, self.options.h_init) {
+            (Method::Rk4 { step }, _) => self.dir * step,
+            (Method::Dopri5, Some(h)) => self.dir * h.min(self.h_max),
+            (Method::Dopri5, None) => self.initial_step()?,
         };
         self.phase = Phase::Stepping;
         Ok(())
@@ -236,7 +242,10 @@ where
             Phase::Finished(StopReason::ReachedEnd { t: t_end })
         } else {
             if self.h == T::zero() {
-                self.h = self.initial_step()?;
+                self.h = match self.options.method {
+                    Method::Rk4 { step } => self.dir * step,
+                    Method::Dopri5 => self.initial_step()?,
+                };
             }
             Phase::Stepping
         };
@@ -260,7 +269,10 @@ where
             Phase::Finished(reason) => Ok(reason),
             Phase::Reporting { at_end } => self.report_next(at_end),
             Phase::Stepping => {
-                let at_end = self.advance()?;
+                let at_end = match self.options.method {
+                    Method::Dopri5 => self.advance()?,
+                    Method::Rk4 { step } => self.advance_rk4(step)?,
+                };
                 self.project()?;
                 if M > 0 {
                     self.find_roots()?;
@@ -381,13 +393,19 @@ where
             return None;
         }
         if self.dense.is_none() {
+            // RK4's stages carry no continuous extension: with `d = 0` the interpolant is the
+            // cubic Hermite one through the step's ends and their derivatives `k₁`, `k₇`.
+            let d = match self.options.method {
+                Method::Dopri5 => self.coef.d,
+                Method::Rk4 { .. } => [T::zero(); 7],
+            };
             self.dense = Some(DenseStep::new(
                 self.t_old,
                 self.h_last,
                 &self.y_old,
                 &self.y_raw,
                 &self.k,
-                &self.coef.d,
+                &d,
             ));
         }
         self.dense.as_ref()

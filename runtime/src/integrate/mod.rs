@@ -87,7 +87,7 @@ pub use dense::DenseStep;
 pub use dopri5::{Dopri5, ErrorFor, StopReason};
 pub use error::IntegrationError;
 pub use events::{Crossing, Direction, EventAction, EventHit, EventSet, EventSpec, NoEvents};
-pub use options::{Options, Stats};
+pub use options::{Method, Options, Stats};
 pub use rk4::Rk4;
 pub use sampling::Sampler;
 pub use system::{FnSystem, OdeSystem};

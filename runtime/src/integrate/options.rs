@@ -4,6 +4,26 @@ use nalgebra::{RealField, SVector};
 
 use super::controller::ControllerOptions;
 
+/// The Runge–Kutta method [`Dopri5`](super::Dopri5) steps with. Everything else — events,
+/// dense output, sampling, projection, `max_steps`, [`resume`](super::Dopri5::resume) — is
+/// the same for both, so a fixed-step run honours every stop rule an adaptive one does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method<T> {
+    /// The adaptive Dormand–Prince 5(4) pair (the tolerances and the controller apply).
+    Dopri5,
+    /// The classic RK4 ([`super::tableau::rk4`]) on the grid `t0 + n·step`: every step is
+    /// `step` long except one shortened to land on `t_end` or on a time given to
+    /// [`resume`](super::Dopri5::resume) (a remainder under `step/1000` joins the step before
+    /// it). Four evaluations per step, the fourth `f(t + h, y₁)`, which is also the next
+    /// step's first stage; the dense output is the cubic Hermite interpolant through
+    /// `y₀, y₁, f₀, f₁` (`O(h⁴)`, the order of the method). No error control: the
+    /// tolerances are not used.
+    Rk4 {
+        /// The step (s, > 0).
+        step: T,
+    },
+}
+
 /// Options of [`Dopri5`](super::Dopri5). Build with [`Options::new`] (scalar tolerances) and
 /// change fields or use the `with_*` methods.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,6 +48,8 @@ pub struct Options<T, const N: usize> {
     pub event_rtol: T,
     /// The step-size controller's constants.
     pub controller: ControllerOptions<T>,
+    /// Adaptive Dormand–Prince (the default) or fixed-step RK4.
+    pub method: Method<T>,
 }
 
 impl<T: RealField + Copy, const N: usize> Options<T, N> {
@@ -42,7 +64,14 @@ impl<T: RealField + Copy, const N: usize> Options<T, N> {
             max_steps: 100_000,
             event_rtol: nalgebra::convert(1e-12),
             controller: ControllerOptions::default(),
+            method: Method::Dopri5,
         }
+    }
+
+    /// Fixed-step RK4 with step `step` instead of the adaptive pair ([`Method::Rk4`]).
+    pub fn with_rk4(mut self, step: T) -> Self {
+        self.method = Method::Rk4 { step };
+        self
     }
 
     /// Per-component absolute tolerances.
@@ -105,6 +134,11 @@ impl<T: RealField + Copy, const N: usize> Options<T, N> {
         }
         if self.max_steps == 0 {
             return Err(("max_steps", "must be > 0"));
+        }
+        if let Method::Rk4 { step } = self.method {
+            if !(step > zero && step.is_finite()) {
+                return Err(("step", "must be finite and > 0"));
+            }
         }
         if !(self.event_rtol >= zero && self.event_rtol < T::one()) {
             return Err(("event_rtol", "must be in [0, 1)"));

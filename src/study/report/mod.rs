@@ -172,7 +172,7 @@ pub fn write(dir: &Path, asked: &[String]) -> Result<Report, String> {
         let record = record.map_err(|e| format!("{}: {e}", path.display()))?;
         runs += 1;
         let reason = finish_col.map_or("", |i| &record[i]).to_owned();
-        let failed = reason == "failed" || reason == "error";
+        let failed = matches!(reason.as_str(), "failed" | "lost_contact" | "error");
         *finish.entry(reason.clone()).or_default() += 1;
         let x: Vec<f64> = (1..=p)
             .map(|i| record[i].parse().unwrap_or(f64::NAN))
