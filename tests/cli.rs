@@ -384,7 +384,7 @@ fn bad_scenario_inputs_are_clear_errors_with_exit_code_1() {
             "negative duration",
             "surface = \"crater\"\n".into(),
             vec!["--duration", "-1"],
-            &["--duration", "positive"],
+            &["--duration", "finite and >= 0, got -1"],
         ),
     ];
     for (what, text, extra, expected) in cases {
@@ -661,8 +661,9 @@ fn lost_contact_stops_both_integrators_at_the_same_time() {
             .unwrap_or_else(|| panic!("time in {message}"));
         times.push(at);
     }
-    // Dormand–Prince locates the event; RK4 checks on its 6.25 ms output grid.
-    assert!((times[0] - times[1]).abs() < 0.01, "{times:?}");
+    // Both locate the event on their step's interpolant (found 2.3e-5 s apart: Dormand–Prince
+    // at rtol 1e-6, RK4 at its 1 ms step).
+    assert!((times[0] - times[1]).abs() < 1e-4, "{times:?}");
 }
 
 #[test]
