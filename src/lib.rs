@@ -3,6 +3,7 @@
 pub mod commands;
 pub mod output;
 pub mod plot;
+pub mod replay;
 pub mod run;
 pub mod scenario;
 pub mod surfaces;

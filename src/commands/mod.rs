@@ -46,6 +46,9 @@ pub struct SimulateArgs {
     /// Skip the plots (trajectory and summary only).
     #[arg(long)]
     pub no_plots: bool,
+    /// Skip `replay.html`, the self-contained 3D replay page.
+    #[arg(long)]
+    pub no_replay: bool,
 }
 
 /// `tumbleweed sweep`.

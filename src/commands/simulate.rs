@@ -94,6 +94,22 @@ impl prepare::TerrainJob for &Job<'_> {
             };
             written.extend(crate::plot::write_plots(self.out_dir, &input)?);
         }
+        if !self.args.no_replay {
+            let run = crate::replay::ReplayRun {
+                name: scenario.name.clone(),
+                samples: result.samples.iter().map(Into::into).collect(),
+                geometry: (&scenario.components).into(),
+                wind: scenario.environment.wind.into(),
+            };
+            let title = format!("{} on {}", scenario.name, info.name);
+            let input = crate::replay::ReplayInput {
+                title: &title,
+                runs: std::slice::from_ref(&run),
+                height: &|x: f64, y: f64| height_at(&terrain, x, y),
+                extent: scenario.plot_extent,
+            };
+            written.push(crate::replay::write_replay(self.out_dir, &input)?);
+        }
         print_report(&summary, &written, result.wall_time_s);
         match result.ending {
             Ending::Failed { t, message } => Err(RunFailed {

@@ -22,6 +22,8 @@ mod series;
 mod side;
 mod style;
 
+pub(crate) use scene::extent;
+
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;

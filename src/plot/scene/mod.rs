@@ -249,7 +249,7 @@ impl Scene {
 /// The mesh extent: the given one if it is finite and not inverted (a zero width is widened),
 /// else the bounding box of the trajectories with a 20 % margin, its short side at least half
 /// its long one so a straight run still shows terrain either side.
-fn extent(given: Option<[f64; 4]>, xy: impl Iterator<Item = (f64, f64)>) -> [f64; 4] {
+pub(crate) fn extent(given: Option<[f64; 4]>, xy: impl Iterator<Item = (f64, f64)>) -> [f64; 4] {
     if let Some([x0, x1, y0, y1]) = given {
         if [x0, x1, y0, y1].iter().all(|v| v.is_finite()) && x1 >= x0 && y1 >= y0 {
             let xr = Range { lo: x0, hi: x1 }.padded(0.0);

@@ -1,0 +1,62 @@
+//! `replay.html`: a self-contained 3D replay of one run (or several on one terrain), and
+//! frames of the same scene rendered in Rust for a video.
+//!
+//! The page is one file that opens offline from disk: its HTML, CSS and JavaScript come from
+//! `assets/replay/` (compiled in with `include_str!`), and the run's data is embedded in it as
+//! JSON with base64 little-endian `Float32Array`s — the samples (thinned to at most
+//! [`MAX_SAMPLES`] per run) and a grid of terrain heights sampled through the run's
+//! [`Surface`](tumbleweed_runtime::Surface) by the caller's height function. The scene is
+//! drawn with WebGL written directly (no library): the terrain mesh, the sphere, its central
+//! rod, annulus, pendulum rod and payload at their true geometry (SPEC §6), the contact point,
+//! the lateral points A and B, tracks and a wind arrow.
+
+mod data;
+mod page;
+pub mod serve;
+
+pub use data::{Geometry, ReplaySample, Terrain, MAX_SAMPLES};
+pub use page::page;
+
+use crate::output::{write_atomic, WriteError};
+use std::path::{Path, PathBuf};
+
+/// One run of a replay: its samples, the rover's geometry and the wind.
+#[derive(Debug, Clone)]
+pub struct ReplayRun {
+    /// What the page calls the run (the scenario's name, or the run folder's).
+    pub name: String,
+    pub samples: Vec<ReplaySample>,
+    pub geometry: Geometry,
+    /// Wind velocity (m/s, F_i).
+    pub wind: [f64; 3],
+}
+
+/// What a replay shows: runs over one terrain.
+pub struct ReplayInput<'a> {
+    /// The page's title.
+    pub title: &'a str,
+    /// One or more runs; the first one is followed by the camera and read out at start.
+    pub runs: &'a [ReplayRun],
+    /// Surface height z at (x, y), `None` where there is none (the mesh has a hole there).
+    pub height: &'a dyn Fn(f64, f64) -> Option<f64>,
+    /// `[x0, x1, y0, y1]` of the terrain mesh; default: the tracks' box with a margin.
+    pub extent: Option<[f64; 4]>,
+}
+
+impl std::fmt::Debug for ReplayInput<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ReplayInput")
+            .field("title", &self.title)
+            .field("runs", &self.runs.len())
+            .field("extent", &self.extent)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Writes `<dir>/replay.html` (whole or not at all) and returns its path.
+pub fn write_replay(dir: &Path, input: &ReplayInput) -> Result<PathBuf, WriteError> {
+    let path = dir.join("replay.html");
+    let html = page(input);
+    write_atomic(&path, |w| w.write_all(html.as_bytes()))?;
+    Ok(path)
+}
