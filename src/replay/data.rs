@@ -103,9 +103,28 @@ impl From<&tumbleweed_runtime::Components<f64>> for Geometry {
 
 /// The columns of a run's `data` array, per sample, in order (the page reads them by name).
 pub(crate) const FIELDS: &[&str] = &[
-    "t", "rs_x", "rs_y", "rs_z", "vs_x", "vs_y", "vs_z", "rw_x", "rw_y", "rw_z", "q_e1", "q_e2",
-    "q_e3", "q_eta", "qps_e2", "qps_eta", "speed", "roll_deg", "swing_deg", "normal_force",
-    "mu_req", "harvested",
+    "t",
+    "rs_x",
+    "rs_y",
+    "rs_z",
+    "vs_x",
+    "vs_y",
+    "vs_z",
+    "rw_x",
+    "rw_y",
+    "rw_z",
+    "q_e1",
+    "q_e2",
+    "q_e3",
+    "q_eta",
+    "qps_e2",
+    "qps_eta",
+    "speed",
+    "roll_deg",
+    "swing_deg",
+    "normal_force",
+    "mu_req",
+    "harvested",
 ];
 
 fn row(s: &ReplaySample) -> [f64; 22] {
@@ -188,7 +207,11 @@ pub(crate) fn base64(bytes: &[u8]) -> String {
     const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
-        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         for (k, shift) in [18, 12, 6, 0].into_iter().enumerate() {
             if k <= chunk.len() {
