@@ -204,10 +204,11 @@ fn run_page(b: &Browser, page: &Path, out: &Path, probes: &[f64]) -> Report {
 
 /// No console errors, no page errors, no request but the page itself.
 fn assert_clean(report: &Report, page: &Path) {
-    let errors: Vec<&ConsoleMessage> = report
+    let errors: Vec<&str> = report
         .console
         .iter()
         .filter(|m| m.kind == "error")
+        .map(|m| m.text.as_str())
         .collect();
     assert!(errors.is_empty(), "console errors: {errors:?}");
     assert!(report.page_errors.is_empty(), "{:?}", report.page_errors);

@@ -4,6 +4,7 @@ mod prepare;
 mod simulate;
 mod surface;
 mod sweep;
+mod view;
 
 pub use prepare::ScenarioArgs;
 
@@ -25,6 +26,9 @@ pub enum Command {
     /// Run a scenario over a grid of values of some of its keys (a design sweep) and write
     /// one row of results per run.
     Sweep(SweepArgs),
+    /// Rebuild the 3D replay page of run folders (several: their tracks on one terrain);
+    /// serve it on localhost, or render a video.
+    View(ViewArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// Check, evaluate or compile a terrain (`.surf`) file.
@@ -76,6 +80,38 @@ pub struct SweepArgs {
     pub quiet: bool,
 }
 
+/// `tumbleweed view`.
+#[derive(Debug, clap::Args)]
+pub struct ViewArgs {
+    /// Output folders of `tumbleweed simulate` (each with trajectory.csv and summary.json).
+    #[arg(required = true, value_name = "OUT_DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Where to write the page [default: OUT_DIR/replay.html; ./replay.html for several].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Serve the page on http://127.0.0.1:PORT/ and print the address (until stopped).
+    #[arg(long)]
+    pub serve: bool,
+    /// Port for --serve [default: a free one].
+    #[arg(long, default_value_t = 0)]
+    pub port: u16,
+    /// Render a video of the first run: `NAME.mp4` (needs ffmpeg) or `NAME.gif`.
+    #[arg(long, value_name = "FILE")]
+    pub video: Option<PathBuf>,
+    /// Video frames per second.
+    #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(1..=60))]
+    pub fps: u32,
+    /// Video playback speed (simulated seconds per second of video).
+    #[arg(long, default_value_t = 2.0)]
+    pub video_speed: f64,
+    /// Video frame size, `WIDTHxHEIGHT`.
+    #[arg(long, default_value = "640x360")]
+    pub size: String,
+    /// Terrain mesh extent `X0,X1,Y0,Y1` (m) [default: the tracks' box with a margin].
+    #[arg(long, allow_hyphen_values = true)]
+    pub extent: Option<String>,
+}
+
 /// `tumbleweed surface …`.
 #[derive(Debug, Subcommand)]
 pub enum SurfaceCommand {
@@ -116,6 +152,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Simulate(args) => simulate::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::View(args) => view::run(&args),
         Command::Scenarios => {
             for b in crate::scenario::BUILTIN_SCENARIOS {
                 println!("{:<22} {}", b.name, b.summary);

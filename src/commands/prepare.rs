@@ -90,6 +90,21 @@ pub fn on_terrain<J: TerrainJob>(
     job: J,
 ) -> Result<J::Output, Error> {
     let source = resolved.surface.as_str();
+    match on_surface(source, quiet, job)? {
+        Some(output) => Ok(output),
+        None => Err(sources
+            .error("surface.source", unknown_surface(source))
+            .into()),
+    }
+}
+
+/// Runs `job` on the surface `source` names (a built-in's key or `FILE.surf[:NAME]`);
+/// `None` when it names neither (see [`unknown_surface`] for the message).
+pub fn on_surface<J: TerrainJob>(
+    source: &str,
+    quiet: bool,
+    job: J,
+) -> Result<Option<J::Output>, Error> {
     let (path, name) = terrain::split_spec(source);
     if path.ends_with(".surf") {
         let file = terrain::compile_file(Path::new(path))?;
@@ -98,24 +113,19 @@ pub fn on_terrain<J: TerrainJob>(
         }
         let ir = terrain::select(path, &file.surfaces, name)?;
         let surface = tumbleweed_codegen::interp::InterpretedSurface::new(ir);
-        return job.run(surface, "interpreted");
+        return job.run(surface, "interpreted").map(Some);
     }
     let key = source.to_ascii_lowercase();
-    match with_builtin_surface!(key.as_str(), |s| job.run(s, "compiled")) {
-        Some(result) => result,
-        None => {
-            let names: Vec<&str> = BUILTIN_SURFACES.iter().map(|b| b.key).collect();
-            Err(sources
-                .error(
-                    "surface.source",
-                    format!(
-                        "`{source}` is neither a built-in surface ({}) nor a .surf file",
-                        names.join(", ")
-                    ),
-                )
-                .into())
-        }
-    }
+    with_builtin_surface!(key.as_str(), |s| job.run(s, "compiled")).transpose()
+}
+
+/// Why `source` is no terrain.
+pub fn unknown_surface(source: &str) -> String {
+    let names: Vec<&str> = BUILTIN_SURFACES.iter().map(|b| b.key).collect();
+    format!(
+        "`{source}` is neither a built-in surface ({}) nor a .surf file",
+        names.join(", ")
+    )
 }
 
 /// A run ready to start: the model, the initial state, and the terrain as configured.

@@ -101,12 +101,17 @@ impl prepare::TerrainJob for &Job<'_> {
                 geometry: (&scenario.components).into(),
                 wind: scenario.environment.wind.into(),
             };
+            let runs = std::slice::from_ref(&run);
+            let ground = crate::replay::sample_terrain(
+                runs,
+                &|x, y| height_at(&terrain, x, y),
+                scenario.plot_extent,
+            );
             let title = format!("{} on {}", scenario.name, info.name);
             let input = crate::replay::ReplayInput {
                 title: &title,
-                runs: std::slice::from_ref(&run),
-                height: &|x: f64, y: f64| height_at(&terrain, x, y),
-                extent: scenario.plot_extent,
+                runs,
+                terrain: &ground,
             };
             written.push(crate::replay::write_replay(self.out_dir, &input)?);
         }

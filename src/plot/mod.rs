@@ -23,6 +23,7 @@ mod side;
 mod style;
 
 pub(crate) use scene::extent;
+pub(crate) use style::{ensure_font, FONT};
 
 use std::path::{Path, PathBuf};
 

@@ -12,10 +12,14 @@
 
 mod data;
 mod page;
+mod pose;
+mod raster;
 pub mod serve;
+pub mod video;
 
 pub use data::{Geometry, ReplaySample, Terrain, MAX_SAMPLES};
 pub use page::page;
+pub use pose::Pose;
 
 use crate::output::{write_atomic, WriteError};
 use std::path::{Path, PathBuf};
@@ -32,25 +36,31 @@ pub struct ReplayRun {
 }
 
 /// What a replay shows: runs over one terrain.
+#[derive(Debug, Clone, Copy)]
 pub struct ReplayInput<'a> {
     /// The page's title.
     pub title: &'a str,
     /// One or more runs; the first one is followed by the camera and read out at start.
     pub runs: &'a [ReplayRun],
-    /// Surface height z at (x, y), `None` where there is none (the mesh has a hole there).
-    pub height: &'a dyn Fn(f64, f64) -> Option<f64>,
-    /// `[x0, x1, y0, y1]` of the terrain mesh; default: the tracks' box with a margin.
-    pub extent: Option<[f64; 4]>,
+    /// The terrain's heights, from [`sample_terrain`].
+    pub terrain: &'a Terrain,
 }
 
-impl std::fmt::Debug for ReplayInput<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("ReplayInput")
-            .field("title", &self.title)
-            .field("runs", &self.runs.len())
-            .field("extent", &self.extent)
-            .finish_non_exhaustive()
-    }
+/// The terrain under `runs`: `height` (surface height z at (x, y), `None` where there is
+/// none — the mesh has a hole there) sampled over `extent`, or by default over the tracks'
+/// box with a margin (the rule the 3D plot uses, so both show the same ground).
+pub fn sample_terrain(
+    runs: &[ReplayRun],
+    height: &dyn Fn(f64, f64) -> Option<f64>,
+    extent: Option<[f64; 4]>,
+) -> Terrain {
+    let xy = runs
+        .iter()
+        .flat_map(|run| run.samples.iter())
+        .flat_map(|s| [s.r_s, s.r_w])
+        .filter(|p| p.iter().all(|v| v.is_finite()))
+        .map(|p| (p[0], p[1]));
+    Terrain::sample(height, crate::plot::extent(extent, xy))
 }
 
 /// Writes `<dir>/replay.html` (whole or not at all) and returns its path.

@@ -1,29 +1,16 @@
 //! The page: `assets/replay/replay.html` with its stylesheet, script and the run's data put
 //! in place.
 
-use super::data::{PageData, RunJson, Terrain, TerrainJson};
+use super::data::{PageData, RunJson, TerrainJson};
 use super::ReplayInput;
 
 const TEMPLATE: &str = include_str!("../../assets/replay/replay.html");
 const STYLE: &str = include_str!("../../assets/replay/replay.css");
 const SCRIPT: &str = include_str!("../../assets/replay/replay.js");
 
-/// The extent of the terrain mesh: the input's, or the tracks' box with a margin (the rule
-/// the 3D plot uses, so both show the same ground).
-fn extent(input: &ReplayInput) -> [f64; 4] {
-    let xy = input
-        .runs
-        .iter()
-        .flat_map(|run| run.samples.iter())
-        .flat_map(|s| [s.r_s, s.r_w])
-        .filter(|p| p.iter().all(|v| v.is_finite()))
-        .map(|p| (p[0], p[1]));
-    crate::plot::extent(input.extent, xy)
-}
-
 /// The whole page as one HTML string.
 pub fn page(input: &ReplayInput) -> String {
-    let terrain = Terrain::sample(input.height, extent(input));
+    let terrain = input.terrain;
     let data = PageData {
         title: input.title,
         generator: format!("tumbleweed {}", env!("CARGO_PKG_VERSION")),
@@ -88,11 +75,11 @@ mod tests {
     #[test]
     fn page_is_one_offline_file_with_the_data_in_place() {
         let runs = [run(1201)];
+        let terrain = crate::replay::sample_terrain(&runs, &|x, y| Some(0.01 * x * y), None);
         let input = ReplayInput {
             title: "t <1>",
             runs: &runs,
-            height: &|x, y| Some(0.01 * x * y),
-            extent: None,
+            terrain: &terrain,
         };
         let html = page(&input);
         assert!(!html.contains("{{"), "every placeholder filled");

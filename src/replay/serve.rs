@@ -19,11 +19,9 @@ pub fn address(listener: &TcpListener) -> std::io::Result<String> {
 /// Answers requests until the process is stopped: `/` and `/replay.html` get the page,
 /// anything else 404.
 pub fn serve(listener: &TcpListener, html: &str) -> std::io::Result<()> {
-    for stream in listener.incoming() {
-        // A client that hangs up mid-request is its problem, not the server's.
-        if let Ok(stream) = stream {
-            let _ = answer(stream, html);
-        }
+    // A client that hangs up mid-request is its problem, not the server's.
+    for stream in listener.incoming().flatten() {
+        let _ = answer(stream, html);
     }
     Ok(())
 }

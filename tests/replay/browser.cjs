@@ -61,6 +61,7 @@ try {
     s.value = '12.5';
     s.dispatchEvent(new Event('input'));
   });
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
   report.afterSlider = await state();
   report.afterSliderHash = await page.evaluate(() => location.hash);
   }
