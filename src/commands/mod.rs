@@ -2,6 +2,7 @@
 
 mod prepare;
 mod simulate;
+mod study;
 mod surface;
 mod sweep;
 mod view;
@@ -26,6 +27,10 @@ pub enum Command {
     /// Run a scenario over a grid of values of some of its keys (a design sweep) and write
     /// one row of results per run.
     Sweep(SweepArgs),
+    /// Design studies: a scenario over a grid, Latin hypercube, Sobol or random design of
+    /// any of its keys, with Parquet/CSV results, resume, shards and Slurm, and a report.
+    #[command(subcommand)]
+    Study(study::StudyCommand),
     /// Rebuild the 3D replay page of run folders (several: their tracks on one terrain);
     /// serve it on localhost, or render a video.
     View(ViewArgs),
@@ -152,6 +157,7 @@ pub fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
         Command::Simulate(args) => simulate::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Study(command) => study::run(command),
         Command::View(args) => view::run(&args),
         Command::Scenarios => {
             for b in crate::scenario::BUILTIN_SCENARIOS {

@@ -1,36 +1,15 @@
 //! `tumbleweed sweep`: a scenario run over every combination of values of some of its keys
 //! (payload mass, damping, wind, surface parameters, initial speed…), the runs spread over the
-//! machine's cores, one row of results per run in `sweep.csv`.
+//! machine's cores. It is the quick form of a grid study (`tumbleweed study run`), on the same
+//! machinery: `results.parquet` and `results.csv` with a `run` column, one column per varied
+//! key, then the run's results.
 
-use super::{prepare, Error, SweepArgs};
-use crate::output;
-use crate::run::{self, Progress};
-use crate::scenario::{self, Origin, Override, ScenarioError};
-use std::io::IsTerminal;
+use super::{study, Error, SweepArgs};
+use crate::scenario::{self, Origin, ScenarioError};
+use crate::study::exec::ProgressMode;
+use crate::study::factor::{Dist, Factor};
+use crate::study::Study;
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
-use tumbleweed_runtime::{Surface, SurfaceParams};
-
-/// The result columns of `sweep.csv`, after one column per varied key; each is the
-/// `summary.json` field of the same name (`final_x` etc. from `final_state.r_s`).
-pub const RESULT_COLUMNS: &[&str] = &[
-    "finish",
-    "distance",
-    "final_x",
-    "final_y",
-    "final_z",
-    "max_abs_roll_deg",
-    "swing_min_deg",
-    "swing_max_deg",
-    "harvested_energy",
-    "min_normal_force",
-    "max_mu_req",
-    "energy_balance_relative",
-    "steps",
-    "wall_time_s",
-    "error",
-];
 
 /// One varied key and its values.
 #[derive(Debug, Clone, PartialEq)]
@@ -85,222 +64,73 @@ fn parse_axis(text: &str) -> Result<Axis, ScenarioError> {
     })
 }
 
-/// Every combination of the axes' values (the last axis varying fastest).
-fn grid(axes: &[Axis]) -> Vec<Vec<f64>> {
-    axes.iter().fold(vec![Vec::new()], |points, axis| {
-        points
-            .iter()
-            .flat_map(|p| {
-                axis.values.iter().map(move |&v| {
-                    let mut q = p.clone();
-                    q.push(v);
-                    q
-                })
-            })
-            .collect()
-    })
-}
-
-/// Runs the sweep.
+/// Runs the sweep: a grid study of the axes, on the study machinery.
 pub fn run(args: &SweepArgs) -> Result<(), Error> {
     let axes: Vec<Axis> = args
         .vary
         .iter()
         .map(|v| parse_axis(v))
         .collect::<Result<_, _>>()?;
-    let points = grid(&axes);
-    const MAX_RUNS: usize = 1_000_000;
-    if points.len() > MAX_RUNS {
-        return Err(format!("the sweep has {} runs, more than {MAX_RUNS}", points.len()).into());
+    for (i, a) in axes.iter().enumerate() {
+        if let Some(b) = axes[..i].iter().find(|b| b.key == a.key) {
+            return Err(ScenarioError {
+                origin: Origin::Option(a.option.clone()),
+                key: Some(a.key.clone()),
+                message: format!("varied twice (also by `{}`)", b.option),
+            }
+            .into());
+        }
     }
-    let overrides_at = |point: &[f64]| -> Vec<Override> {
-        axes.iter()
-            .zip(point)
-            .map(|(axis, &v)| Override::number(&axis.key, v, Origin::Option(axis.option.clone())))
-            .collect()
-    };
-    // The first point is checked up front: a bad key or value is a user error before any run.
-    let first = scenario::load(
-        &args.scenario.scenario,
-        &args.scenario.overrides(&overrides_at(&points[0]))?,
+    let base = scenario::read(&args.scenario.scenario)?;
+    let fixed = args.scenario.overrides(&[])?;
+    let name = base.load(&fixed)?.name;
+    let factors = axes
+        .iter()
+        .map(|a| Factor {
+            key: a.key.clone(),
+            dist: Dist::Values(a.values.clone()),
+            line: None,
+        })
+        .collect();
+    let study = Study::grid(
+        format!("{name}-sweep"),
+        "--vary".into(),
+        base,
+        fixed,
+        factors,
     )?;
-    scenario::resolve(&first)?;
     let out_dir = args
         .out
         .clone()
-        .unwrap_or_else(|| Path::new("out").join(format!("{}-sweep", first.name)));
-    std::fs::create_dir_all(&out_dir)
-        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
-
+        .unwrap_or_else(|| Path::new("out").join(&study.name));
+    // The quick form starts afresh: what an earlier sweep wrote here goes.
+    for stale in ["study.json", "results.csv", "results.parquet"] {
+        let _ = std::fs::remove_file(out_dir.join(stale));
+    }
+    let _ = std::fs::remove_dir_all(out_dir.join("parts"));
     let jobs = args
         .jobs
         .map(|n| n.get())
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .min(points.len());
-    let show_progress = !args.quiet && std::io::stderr().is_terminal();
-    let next = AtomicUsize::new(0);
-    let done = AtomicUsize::new(0);
-    let rows: Mutex<Vec<Option<Vec<String>>>> = Mutex::new(vec![None; points.len()]);
-    std::thread::scope(|scope| {
-        for _ in 0..jobs {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(point) = points.get(i) else { break };
-                let row = run_point(args, &overrides_at(point));
-                let mut cells: Vec<String> = point.iter().map(|v| v.to_string()).collect();
-                cells.extend(row);
-                rows.lock().expect("a sweep worker panicked")[i] = Some(cells);
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if show_progress {
-                    eprint!("\rrun {n} of {}", points.len());
-                }
-            });
-        }
-    });
-    if show_progress {
-        eprintln!();
-    }
-    let rows: Vec<Vec<String>> = rows
-        .into_inner()
-        .expect("a sweep worker panicked")
-        .into_iter()
-        .map(|r| r.expect("every point was run"))
-        .collect();
-    let failed = rows
-        .iter()
-        .filter(|r| r[axes.len()] == "failed" || r[axes.len()] == "error")
-        .count();
-
-    let path = out_dir.join("sweep.csv");
-    output::write_atomic(&path, |w| {
-        let header: Vec<&str> = axes
-            .iter()
-            .map(|a| a.key.as_str())
-            .chain(RESULT_COLUMNS.iter().copied())
-            .collect();
-        writeln!(w, "{}", header.join(","))?;
-        for row in &rows {
-            writeln!(
-                w,
-                "{}",
-                row.iter()
-                    .map(|c| csv_cell(c))
-                    .collect::<Vec<_>>()
-                    .join(",")
-            )?;
-        }
-        Ok(())
-    })?;
-    println!(
-        "{} runs ({} failed) on {jobs} threads; wrote {}",
-        rows.len(),
-        failed,
-        path.display()
-    );
-    if failed > 0 {
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let outcome = study::execute(
+        &study,
+        &out_dir,
+        jobs,
+        None,
+        false,
+        ProgressMode::detect(args.quiet),
+        false,
+    )?;
+    if outcome.failed > 0 {
         return Err(format!(
-            "{failed} of {} runs failed; see the `error` column of {}",
-            rows.len(),
-            path.display()
+            "{} of {} runs failed; see the `error` column of {}",
+            outcome.failed,
+            outcome.ran,
+            out_dir.join("results.csv").display()
         )
         .into());
     }
     Ok(())
-}
-
-/// Quotes a CSV cell that needs it.
-fn csv_cell(cell: &str) -> String {
-    if cell.contains([',', '"', '\n']) {
-        format!("\"{}\"", cell.replace('"', "\"\""))
-    } else {
-        cell.to_owned()
-    }
-}
-
-/// One run of the sweep: its [`RESULT_COLUMNS`]. A failure is a row, not an abort.
-fn run_point(args: &SweepArgs, point: &[Override]) -> Vec<String> {
-    let error_row = |message: String| {
-        let mut row = vec!["error".to_owned()];
-        row.extend(std::iter::repeat_n(String::new(), RESULT_COLUMNS.len() - 2));
-        row.push(message);
-        row
-    };
-    let result = (|| -> Result<serde_json::Value, Error> {
-        let overrides = args.scenario.overrides(point)?;
-        let loaded = scenario::load(&args.scenario.scenario, &overrides)?;
-        let resolved = scenario::resolve(&loaded)?;
-        prepare::on_terrain(
-            &resolved,
-            &loaded.sources,
-            true,
-            SweepJob {
-                scenario: &resolved,
-                sources: &loaded.sources,
-            },
-        )
-    })();
-    match result {
-        Ok(s) => {
-            let num = |v: &serde_json::Value| v.as_f64().map_or(String::new(), |x| x.to_string());
-            let r_s = &s["final_state"]["r_s"];
-            vec![
-                s["finish"].as_str().unwrap_or("").to_owned(),
-                num(&s["distance"]),
-                num(&r_s[0]),
-                num(&r_s[1]),
-                num(&r_s[2]),
-                num(&s["max_abs_roll_deg"]),
-                num(&s["swing_range_deg"][0]),
-                num(&s["swing_range_deg"][1]),
-                num(&s["harvested_energy"]),
-                num(&s["min_normal_force"]),
-                num(&s["max_mu_req"]),
-                num(&s["energy_balance_residual"]["relative"]),
-                s["steps"]["accepted"]
-                    .as_u64()
-                    .map_or(String::new(), |n| n.to_string()),
-                num(&s["wall_time_s"]),
-                s["error"].as_str().unwrap_or("").to_owned(),
-            ]
-        }
-        Err(e) => error_row(e.to_string()),
-    }
-}
-
-struct SweepJob<'a> {
-    scenario: &'a scenario::Resolved,
-    sources: &'a scenario::Sources,
-}
-
-impl prepare::TerrainJob for SweepJob<'_> {
-    type Output = serde_json::Value;
-
-    fn run<S: Surface<f64> + SurfaceParams + Clone>(
-        self,
-        surface: S,
-        evaluation: &'static str,
-    ) -> Result<serde_json::Value, Error> {
-        let prepared = prepare::prepare(surface, evaluation, self.scenario, self.sources, true)?;
-        let result = run::run(
-            prepared.dynamics,
-            prepared.initial,
-            self.scenario,
-            &mut Silent,
-        );
-        Ok(output::summary::summary(
-            self.scenario,
-            &prepared.info,
-            &result,
-        ))
-    }
-}
-
-/// No progress reporting for the runs of a sweep (the sweep reports runs done).
-struct Silent;
-
-impl Progress for Silent {
-    fn update(&mut self, _t: f64, _duration: f64) {}
-    fn finish(&mut self) {}
 }
 
 #[cfg(test)]
@@ -325,23 +155,5 @@ mod tests {
         ] {
             assert!(parse_axis(bad).is_err(), "{bad}");
         }
-    }
-
-    #[test]
-    fn the_grid_is_every_combination() {
-        let axes = [
-            parse_axis("a=1,2").unwrap(),
-            parse_axis("b=10,20,30").unwrap(),
-        ];
-        let g = grid(&axes);
-        assert_eq!(g.len(), 6);
-        assert_eq!(g[0], vec![1.0, 10.0]);
-        assert_eq!(g[5], vec![2.0, 30.0]);
-    }
-
-    #[test]
-    fn csv_cells_are_quoted_when_needed() {
-        assert_eq!(csv_cell("plain"), "plain");
-        assert_eq!(csv_cell("a, \"b\""), "\"a, \"\"b\"\"\"");
     }
 }

@@ -2,9 +2,9 @@
 //! overlay several runs on one terrain, serve the page on localhost, or render a video.
 
 use super::{prepare, simulate::height_at, Error, ViewArgs};
+use crate::output::summary::{ComponentValues, Params, Summary};
 use crate::replay::{self, Geometry, ReplayRun, ReplaySample, Terrain};
 use serde::Deserialize;
-use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use tumbleweed_runtime::{Surface, SurfaceParams};
@@ -31,7 +31,7 @@ pub enum ViewError {
         csv: PathBuf,
         summary: PathBuf,
         rows: usize,
-        samples: usize,
+        samples: u64,
     },
     #[error("{}: the terrain is `{other}`, not `{first}` like {}'s: runs overlaid on one page need one terrain", b.display(), a.display())]
     OtherTerrain {
@@ -46,33 +46,6 @@ pub enum ViewError {
         source_name: String,
         message: String,
     },
-}
-
-/// The part of summary.json a replay needs.
-#[derive(Debug, Deserialize)]
-struct RunSummary {
-    scenario: String,
-    samples: usize,
-    parameters: Parameters,
-}
-
-#[derive(Debug, Deserialize)]
-struct Parameters {
-    surface: SurfaceUsed,
-    components: Geometry,
-    environment: EnvironmentUsed,
-}
-
-#[derive(Debug, Deserialize, PartialEq)]
-struct SurfaceUsed {
-    source: String,
-    name: String,
-    params: BTreeMap<String, f64>,
-}
-
-#[derive(Debug, Deserialize)]
-struct EnvironmentUsed {
-    wind: [f64; 3],
 }
 
 /// The columns of trajectory.csv a replay reads (by header name; others are ignored).
@@ -125,7 +98,7 @@ impl From<Row> for ReplaySample {
 #[derive(Debug)]
 struct RunFolder {
     dir: PathBuf,
-    summary: RunSummary,
+    summary: Summary,
     run: ReplayRun,
 }
 
@@ -141,7 +114,7 @@ fn existing(dir: &Path, name: &str) -> Result<PathBuf, ViewError> {
     }
 }
 
-fn read_summary(path: &Path) -> Result<RunSummary, ViewError> {
+fn read_summary(path: &Path) -> Result<Summary, ViewError> {
     let text = std::fs::read_to_string(path).map_err(|source| ViewError::Read {
         path: path.to_owned(),
         source,
@@ -183,12 +156,12 @@ fn read_folder(dir: &Path) -> Result<RunFolder, ViewError> {
     let json = existing(dir, "summary.json")?;
     let summary = read_summary(&json)?;
     let samples = read_trajectory(&csv)?;
-    if samples.len() < summary.samples {
+    if let Some(n) = summary.samples.filter(|&n| (samples.len() as u64) < n) {
         return Err(ViewError::Truncated {
             csv,
             summary: json,
             rows: samples.len(),
-            samples: summary.samples,
+            samples: n,
         });
     }
     let name = if summary.scenario.is_empty() {
@@ -199,7 +172,7 @@ fn read_folder(dir: &Path) -> Result<RunFolder, ViewError> {
     let run = ReplayRun {
         name,
         samples,
-        geometry: summary.parameters.components,
+        geometry: geometry(&summary.parameters.components),
         wind: summary.parameters.environment.wind,
     };
     Ok(RunFolder {
@@ -209,9 +182,22 @@ fn read_folder(dir: &Path) -> Result<RunFolder, ViewError> {
     })
 }
 
+fn geometry(c: &ComponentValues) -> Geometry {
+    Geometry {
+        r: c.r,
+        l_cr: c.l_cr,
+        w_cr: c.w_cr,
+        l_pr: c.l_pr,
+        w_pr: c.w_pr,
+        h_p: c.h_p,
+        w_sa: c.w_sa,
+        m_sa: c.m_sa,
+    }
+}
+
 /// Samples the terrain of the first run with its parameters.
 struct SampleTerrain<'a> {
-    params: &'a BTreeMap<String, f64>,
+    params: &'a Params,
     runs: &'a [ReplayRun],
     extent: Option<[f64; 4]>,
 }
@@ -225,7 +211,7 @@ impl prepare::TerrainJob for SampleTerrain<'_> {
     ) -> Result<Terrain, Error> {
         crate::terrain::set_params(
             &mut surface,
-            self.params.iter().map(|(k, v)| (k.as_str(), *v)),
+            self.params.0.iter().map(|(k, v)| (k.as_str(), *v)),
         )?;
         Ok(replay::sample_terrain(
             self.runs,
@@ -244,7 +230,8 @@ pub fn run(args: &ViewArgs) -> Result<(), Error> {
     let first = &folders[0];
     let surface = &first.summary.parameters.surface;
     for other in &folders[1..] {
-        if other.summary.parameters.surface != *surface {
+        let theirs = &other.summary.parameters.surface;
+        if (&theirs.source, &theirs.params) != (&surface.source, &surface.params) {
             return Err(ViewError::OtherTerrain {
                 a: first.dir.join("summary.json"),
                 b: other.dir.join("summary.json"),

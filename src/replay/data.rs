@@ -2,7 +2,7 @@
 //! height grid, the rover's geometry; all serialized to JSON with the arrays as base64.
 
 use crate::output::Sample;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use tumbleweed_runtime::kinematics::dcm;
 use tumbleweed_runtime::nalgebra::{Vector3, Vector4};
 
@@ -69,7 +69,7 @@ impl ReplaySample {
 }
 
 /// The lengths the page draws the rover with (SPEC §6, m).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Geometry {
     /// Sphere radius `r`.
     pub r: f64,
