@@ -11,3 +11,8 @@ for scenario in crater wavefield wavefield-no-annulus; do
     cp "out/$scenario/$plot.png" "docs/img/${scenario}_$plot.png"
   done
 done
+# The replay page's screenshot: headless Chromium (bash .ci/services-chromium.sh start first)
+# opens out/…/replay.html of the crater at #t=30 in tests/replay_browser.rs.
+echo "== replay (headless chromium)"
+TUMBLEWEED_REQUIRE_SERVICES=1 cargo test --release --quiet --test replay_browser replay_page_in_headless_chromium
+cp "${CARGO_TARGET_DIR:-target}/ci-artifacts/replay-t30.png" docs/img/replay_crater_t30.png

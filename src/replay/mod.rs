@@ -21,9 +21,6 @@ pub use data::{Geometry, ReplaySample, Terrain, MAX_SAMPLES};
 pub use page::page;
 pub use pose::Pose;
 
-use crate::output::{write_atomic, WriteError};
-use std::path::{Path, PathBuf};
-
 /// One run of a replay: its samples, the rover's geometry and the wind.
 #[derive(Debug, Clone)]
 pub struct ReplayRun {
@@ -61,12 +58,4 @@ pub fn sample_terrain(
         .filter(|p| p.iter().all(|v| v.is_finite()))
         .map(|p| (p[0], p[1]));
     Terrain::sample(height, crate::plot::extent(extent, xy))
-}
-
-/// Writes `<dir>/replay.html` (whole or not at all) and returns its path.
-pub fn write_replay(dir: &Path, input: &ReplayInput) -> Result<PathBuf, WriteError> {
-    let path = dir.join("replay.html");
-    let html = page(input);
-    write_atomic(&path, |w| w.write_all(html.as_bytes()))?;
-    Ok(path)
 }
