@@ -11,8 +11,16 @@ for scenario in crater wavefield wavefield-no-annulus; do
     cp "out/$scenario/$plot.png" "docs/img/${scenario}_$plot.png"
   done
 done
+# The design-study example (README, "Design studies").
+echo "== studies/crater-payload-damping.toml"
+rm -rf out/crater-payload-damping
+"${CARGO_TARGET_DIR:-target}/release/tumbleweed" study run studies/crater-payload-damping.toml \
+  --out out/crater-payload-damping --quiet
+for plot in heatmap_not_failed heatmap_harvested_energy scatter_harvested_energy; do
+  cp "out/crater-payload-damping/report/$plot.png" "docs/img/study_$plot.png"
+done
 # The replay page's screenshot: headless Chromium (bash .ci/services-chromium.sh start first)
-# opens out/…/replay.html of the crater at #t=30 in tests/replay_browser.rs.
+# opens the crater's replay.html at #t=30 in tests/replay_browser.rs.
 echo "== replay (headless chromium)"
 TUMBLEWEED_REQUIRE_SERVICES=1 cargo test --release --quiet --test replay_browser replay_page_in_headless_chromium
 cp "${CARGO_TARGET_DIR:-target}/ci-artifacts/replay-t30.png" docs/img/replay_crater_t30.png
