@@ -176,7 +176,7 @@ fn class4_an_output_folder_describes_exactly_one_run() {
     assert_eq!(result.status.code(), Some(0), "{}", text(&result.stderr));
     assert_eq!(
         names(&out),
-        ["summary.json", "trajectory.csv"],
+        ["replay.html", "summary.json", "trajectory.csv"],
         "no older plots"
     );
     assert_eq!(names(dir.path()), ["run"], "no staging folder left");
