@@ -87,6 +87,23 @@ fn view_rebuilds_the_page_simulate_wrote() {
     assert_eq!(std::fs::read(tmp.path("wf/replay.html")).unwrap(), written);
 }
 
+/// `view` rebuilds the page of a run on a terrain model (its `[surface.terrain]` comes from
+/// summary.json) and of a run with a `[plot] extent` (the crater), byte for byte.
+#[test]
+fn view_rebuilds_terrain_model_and_plot_extent_runs() {
+    let tmp = TempDir::new("model");
+    for scenario in ["jacksboro", "crater"] {
+        let run = simulate(&tmp.path(scenario), scenario, &["--duration", "2"]);
+        let written = std::fs::read(tmp.path(&format!("{scenario}/replay.html"))).unwrap();
+        let out = tmp.path(&format!("{scenario}.html"));
+        ok(tumbleweed(&["view", &run, "--out", out.to_str().unwrap()]));
+        assert!(
+            std::fs::read(&out).unwrap() == written,
+            "{scenario}: the rebuilt page equals simulate's"
+        );
+    }
+}
+
 #[test]
 fn no_replay_skips_the_page() {
     let tmp = TempDir::new("skip");

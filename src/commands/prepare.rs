@@ -174,6 +174,7 @@ pub fn prepare<S: Surface<f64> + SurfaceParams + Clone>(
                 .map(|i| (surface.param_name(i).to_owned(), surface.param_value(i)))
                 .collect(),
         ),
+        terrain: terrain::is_model(&scenario.surface).then(|| scenario.terrain.clone()),
     };
     let r = scenario.rover.params().r;
     let (x, y) = (scenario.initial.x, scenario.initial.y);

@@ -231,7 +231,9 @@ pub fn run(args: &ViewArgs) -> Result<(), Error> {
     let surface = &first.summary.parameters.surface;
     for other in &folders[1..] {
         let theirs = &other.summary.parameters.surface;
-        if (&theirs.source, &theirs.params) != (&surface.source, &surface.params) {
+        if (&theirs.source, &theirs.params, &theirs.terrain)
+            != (&surface.source, &surface.params, &surface.terrain)
+        {
             return Err(ViewError::OtherTerrain {
                 a: first.dir.join("summary.json"),
                 b: other.dir.join("summary.json"),
@@ -250,11 +252,24 @@ pub fn run(args: &ViewArgs) -> Result<(), Error> {
     let job = SampleTerrain {
         params: &surface.params,
         runs: &runs,
-        extent: args.extent.as_deref().map(parse_extent).transpose()?,
+        // The extent asked for, else the first run's `[plot] extent` (as simulate drew it).
+        extent: match args.extent.as_deref() {
+            Some(text) => Some(parse_extent(text)?),
+            None => first.summary.parameters.plot_extent,
+        },
     };
-    let terrain = prepare::on_surface(&surface.source, true, job)
-        .map_err(|e| terrain_error(e.to_string()))?
-        .ok_or_else(|| terrain_error(prepare::unknown_surface(&surface.source)))?;
+    let terrain = match &surface.terrain {
+        // A terrain model: rebuilt from its file with the run's `[surface.terrain]`.
+        Some(options) => {
+            let model = crate::terrain::load(&surface.source, options)
+                .map_err(|e| terrain_error(e.to_string()))?;
+            prepare::TerrainJob::run(job, model.surface, "terrain model")
+                .map_err(|e| terrain_error(e.to_string()))?
+        }
+        None => prepare::on_surface(&surface.source, true, job)
+            .map_err(|e| terrain_error(e.to_string()))?
+            .ok_or_else(|| terrain_error(prepare::unknown_surface(&surface.source)))?,
+    };
 
     let title = if runs.len() == 1 {
         format!("{} on {}", runs[0].name, surface.name)

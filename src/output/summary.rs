@@ -163,6 +163,10 @@ pub struct SurfaceInfo {
     pub evaluation: String,
     /// Every parameter's value as used, in declaration order (a JSON object).
     pub params: Params,
+    /// For a terrain model, `[surface.terrain]` as used (window, smoothing, spacing, offset):
+    /// with `source` it rebuilds the model, as `tumbleweed view` does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<crate::terrain::TerrainOptions>,
 }
 
 /// Named values in order, written as a JSON object.
@@ -260,6 +264,10 @@ pub struct Parameters {
     pub initial: InitialValues,
     pub integrator: IntegratorSettings,
     pub stop: StopSettings,
+    /// `[plot] extent` (`[x0, x1, y0, y1]`, m) when the scenario sets one: the terrain shown
+    /// by the plots and the replay page (which `tumbleweed view` rebuilds the same).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plot_extent: Option<[f64; 4]>,
 }
 
 /// The state where the run ended.
@@ -367,6 +375,7 @@ impl Parameters {
             },
             integrator: scenario.integrator,
             stop: scenario.stop,
+            plot_extent: scenario.plot_extent,
         }
     }
 }
