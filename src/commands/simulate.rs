@@ -101,6 +101,28 @@ impl prepare::TerrainJob for &Job<'_> {
                 out.add(path);
             }
         }
+        if !self.args.no_replay {
+            let run = crate::replay::ReplayRun {
+                name: scenario.name.clone(),
+                samples: result.samples.iter().map(Into::into).collect(),
+                geometry: (&scenario.components).into(),
+                wind: scenario.environment.wind.into(),
+            };
+            let runs = std::slice::from_ref(&run);
+            let ground = crate::replay::sample_terrain(
+                runs,
+                &|x, y| height_at(&terrain, x, y),
+                scenario.plot_extent,
+            );
+            let title = format!("{} on {}", scenario.name, info.name);
+            let input = crate::replay::ReplayInput {
+                title: &title,
+                runs,
+                terrain: &ground,
+            };
+            let html = crate::replay::page(&input);
+            out.write("replay.html", |w| w.write_all(html.as_bytes()))?;
+        }
         // The summary comes last and lists every file of the run, itself included.
         out.add("summary.json");
         let mut summary = Summary::new(

@@ -23,6 +23,9 @@ mod series;
 mod side;
 pub(crate) mod style;
 
+pub(crate) use scene::extent;
+pub(crate) use style::{ensure_font, FONT};
+
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
