@@ -10,6 +10,8 @@
 //! compare rhs crater|wavefield PASSES STATES.bin  PASSES passes over the states in the file
 //! compare run RUNS                              RUNS whole 60 s crater runs at 1e-6
 //!                                               (projection and lost-contact event on)
+//! compare metrics RUNS                          the same runs with the lean metrics
+//!                                               (`Simulation::run_observed`)
 //! compare time rhs crater|wavefield STATES.bin   best and median ns per rhs over batches
 //! compare time kernel crater|wavefield           best and median ns per surface evaluation
 //! compare time run                              best and median ms per run, its counts
@@ -75,6 +77,22 @@ pub fn tw_probe_run_crater(
 ) -> (usize, usize) {
     let mut sim = Simulation::new(*d, *y0, opts).expect("starts");
     sim.run_to_end().expect("runs");
+    let s = sim.stats();
+    (s.n_eval, s.n_steps)
+}
+
+/// The same run with every lean metric computed inside it (`Simulation::run_observed`, as
+/// `run/crater_60s_1e-6_metrics` in `benches/dynamics.rs`); returns (evaluations, steps).
+#[inline(never)]
+pub fn tw_probe_metrics_crater(
+    d: &Dynamics<f64, Crater<f64>>,
+    y0: &State<f64>,
+    opts: &SimulationOptions<f64>,
+) -> (usize, usize) {
+    let mut sim = Simulation::new(*d, *y0, opts).expect("starts");
+    let mut metrics = sim.metrics().expect("starts");
+    sim.run_observed(&mut metrics).expect("runs");
+    black_box(metrics.report());
     let s = sim.stats();
     (s.n_eval, s.n_steps)
 }
@@ -241,6 +259,14 @@ fn main() {
                 println!("run evaluations {evals} steps {steps}");
             }
         }
+        (Some("metrics"), _, _) => {
+            let runs = num(1);
+            let (d, y0, opts) = crater_run_setup();
+            for _ in 0..runs {
+                let (evals, steps) = tw_probe_metrics_crater(black_box(&d), black_box(&y0), &opts);
+                println!("metrics run evaluations {evals} steps {steps}");
+            }
+        }
         (Some("time"), Some("rhs"), Some(surf)) => {
             let ys = read_states(arg(3).expect("STATES.bin"));
             match surf {
@@ -301,6 +327,7 @@ fn main() {
             short.t_end = 1.0;
             let (evals, steps) = tw_probe_run_crater(&d, &y0, &short);
             assert!(evals > steps && steps > 0);
+            assert_eq!(tw_probe_metrics_crater(&d, &y0, &short), (evals, steps));
             println!("compare: every probe ran");
         }
         _ => panic!("usage: compare kernel|rhs|run|time|check … (see benches/compare.rs)"),

@@ -113,9 +113,11 @@ pub enum DynamicsError<T: RealField + Copy> {
     },
 }
 
-/// The terms of one evaluation that the normal force ([`Dynamics::normal_force_of`]) and the
-/// constraint residuals need, kept by the integration between the last stage of a step and
-/// its end-of-step checks (frames as in [`Terms`]).
+/// The terms of one evaluation that the end-of-step checks need, kept by the integration
+/// between the last (FSAL) stage of a step and its end: the normal force
+/// ([`Dynamics::normal_force_of`]), the constraint residuals, and the full [`Terms`] of the
+/// metrics ([`Terms::from_contact`]), which add only the attitudes rebuilt from the state.
+/// Frames as in [`Terms`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactTerms<T: RealField + Copy> {
     /// `f(r_w)`.
@@ -124,6 +126,12 @@ pub struct ContactTerms<T: RealField + Copy> {
     pub n: Vector3<T>,
     /// `n_s = C_si n` (F_s).
     pub n_s: Vector3<T>,
+    /// `ṅ` (F_i).
+    pub n_dot: Vector3<T>,
+    /// `ṙ_s` (F_i).
+    pub r_s_dot: Vector3<T>,
+    /// `ṙ_w` (F_i).
+    pub r_w_dot: Vector3<T>,
     /// `C_ps = C2(θ)` as `(1 − 2ε2², 2ηε2)`.
     pub hinge: (T, T),
     /// `a₁` (F_i).
@@ -134,8 +142,35 @@ pub struct ContactTerms<T: RealField + Copy> {
     pub omega_p: Vector3<T>,
     /// `F = −b_r ṙ_s + f_w` (F_i).
     pub force: Vector3<T>,
+    /// The aerodynamic part `f_w` of it.
+    pub f_w: Vector3<T>,
     /// `ω̂̇`.
     pub omega_hat_dot: Vector4<T>,
+    /// `1 + r κ_min`, the conditioning of `1 + Q`.
+    pub margin: T,
+}
+
+impl<T: RealField + Copy> ContactTerms<T> {
+    /// What the caller keeps of one evaluation.
+    #[inline(always)]
+    fn from_reduced(k: &reduced::Reduced<T>) -> Self {
+        ContactTerms {
+            f: k.f,
+            n: k.n,
+            n_s: k.n_s,
+            n_dot: k.n_dot,
+            r_s_dot: k.r_s_dot,
+            r_w_dot: k.r_w_dot,
+            hinge: (k.hinge.c, k.hinge.s),
+            a1: k.a1,
+            a3: k.a3,
+            omega_p: k.omega_p,
+            force: k.force,
+            f_w: k.f_w,
+            omega_hat_dot: Vector4::new(k.dydt[12], k.dydt[13], k.dydt[14], k.dydt[15]),
+            margin: k.margin,
+        }
+    }
 }
 
 /// A rover on a surface in an environment: the system whose right-hand side is Eq. 28.
@@ -251,8 +286,8 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         Ok(())
     }
 
-    /// As [`Dynamics::rhs`], also returning the few terms the normal force and the
-    /// constraint residuals at `y` need ([`ContactTerms`]), which costs a few stores.
+    /// As [`Dynamics::rhs`], also returning the terms the end-of-step checks at `y` need
+    /// ([`ContactTerms`]), which costs a few stores.
     #[inline(always)]
     pub fn rhs_contact(
         &self,
@@ -261,17 +296,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
     ) -> Result<ContactTerms<T>, DynamicsError<T>> {
         let k = reduced::evaluate(self, y)?;
         *dydt = k.dydt;
-        Ok(ContactTerms {
-            f: k.f,
-            n: k.n,
-            n_s: k.n_s,
-            hinge: (k.hinge.c, k.hinge.s),
-            a1: k.a1,
-            a3: k.a3,
-            omega_p: k.omega_p,
-            force: k.force,
-            omega_hat_dot: Vector4::new(k.dydt[12], k.dydt[13], k.dydt[14], k.dydt[15]),
-        })
+        Ok(ContactTerms::from_reduced(&k))
     }
 
     /// The normal force `N = F_c·n` from the [`ContactTerms`] of an evaluation:
@@ -353,9 +378,10 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
 }
 
 impl<T: RealField + Copy> Terms<T> {
-    /// The public terms from what one evaluation computed (the attitudes rebuilt from `y`).
+    /// The full terms of an evaluation at `y` from its [`ContactTerms`] (the attitudes
+    /// `C_si`, `C_ps` rebuilt from `y`): equal, bit for bit, to [`Dynamics::terms`] at `y`.
     #[inline(always)]
-    fn from_reduced(y: &SVector<T, STATE_LEN>, k: &reduced::Reduced<T>) -> Self {
+    pub fn from_contact(y: &SVector<T, STATE_LEN>, k: &ContactTerms<T>) -> Self {
         let s = State(*y);
         Terms {
             c_si: dcm(&s.q_si()),
@@ -369,9 +395,15 @@ impl<T: RealField + Copy> Terms<T> {
             a3: k.a3,
             force: k.force,
             f_w: k.f_w,
-            omega_hat_dot: Vector4::new(k.dydt[12], k.dydt[13], k.dydt[14], k.dydt[15]),
+            omega_hat_dot: k.omega_hat_dot,
             margin: k.margin,
         }
+    }
+
+    /// The public terms from what one evaluation computed.
+    #[inline(always)]
+    fn from_reduced(y: &SVector<T, STATE_LEN>, k: &reduced::Reduced<T>) -> Self {
+        Terms::from_contact(y, &ContactTerms::from_reduced(k))
     }
 }
 

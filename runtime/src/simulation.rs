@@ -274,9 +274,10 @@ pub struct RoverSystem<T: RealField + Copy, S, C = NoController> {
     projection_tolerance: T,
     max_residuals: Residuals<T>,
     projections: usize,
-    /// The state of the last stage of the last step and its [`ContactTerms`]: the
-    /// end-of-step checks (residuals, the lost-contact event) see that state next, so the
-    /// normal force and the residuals cost no second right-hand side or surface evaluation.
+    /// The state of the last stage of the last step (or of the integrator's last refresh)
+    /// and its [`ContactTerms`]: the end-of-step checks (residuals, the lost-contact event,
+    /// the metrics) see that state next, so the normal force, the residuals and the metrics'
+    /// terms cost no second right-hand side or surface evaluation.
     cache: Option<(SVector<T, STATE_LEN>, ContactTerms<T>)>,
 }
 
@@ -319,10 +320,14 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
             _ => self.dynamics.normal_force(y),
         }
     }
-    /// The full terms of the right-hand side at `y` (for the metrics at a step end; one
-    /// evaluation of the terms, the FSAL cache keeps only the contact terms).
+    /// The full terms of the right-hand side at `y` (for the metrics at a step end): from
+    /// the last evaluation when it was at `y` (the FSAL stage of the step, or the refresh
+    /// after a projection), else one evaluation of the terms. The same numbers either way.
     pub fn terms_at(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
-        self.dynamics.terms(y)
+        match &self.cache {
+            Some((cy, k)) if cy == y => Ok(Terms::from_contact(y, k)),
+            _ => self.dynamics.terms(y),
+        }
     }
     /// The model.
     pub fn dynamics(&self) -> &Dynamics<T, S> {

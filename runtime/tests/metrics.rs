@@ -5,7 +5,9 @@
 mod common;
 
 use common::Crater;
-use tumbleweed_runtime::{Dynamics, Metrics, Report, Simulation, SimulationOptions, State};
+use tumbleweed_runtime::{
+    Dynamics, Metrics, Progress, Report, Simulation, SimulationOptions, State,
+};
 
 const DURATION: f64 = 60.0;
 
@@ -32,6 +34,32 @@ fn metrics_leave_the_steps_unchanged() {
     assert_eq!(bare.stats(), observed.stats());
     assert_eq!(bare.state(), observed.state(), "bit for bit");
     assert_eq!(report.steps, observed.stats().n_accepted);
+}
+
+/// The metrics take the terms at each step end from the integration's FSAL cache (the last
+/// stage, or the refresh after a projection): fed instead with a fresh evaluation of the
+/// terms at every step end, they give the same report, bit for bit.
+#[test]
+fn cached_step_end_terms_equal_fresh_evaluations() {
+    let (dynamics, y0, options) = crater();
+    let (observed, report) = with_metrics();
+    assert!(
+        observed.projections() > 0,
+        "the run exercises the projection path"
+    );
+    let mut sim = Simulation::new(dynamics, y0, &options).unwrap();
+    let mut fresh = Metrics::new(&dynamics, 0.0, &y0.0, &dynamics.terms(&y0.0).unwrap());
+    loop {
+        let progress = sim.step().unwrap();
+        let y = sim.state().0;
+        let t = sim.t();
+        let dense = sim.dense_output().unwrap();
+        fresh.accept(&dynamics, &dense, t, &y, &dynamics.terms(&y).unwrap());
+        if let Progress::Finished(_) = progress {
+            break;
+        }
+    }
+    assert_eq!(fresh.report(), report);
 }
 
 /// References from the dense output every 1 ms: composite Simpson for the integrals, the

@@ -200,7 +200,14 @@ where
         self.roots = [None; M];
         self.events_in_step = false;
         let mut f = SVector::zeros();
-        eval(&mut self.system, &mut self.stats, t, &y, &mut f)?;
+        eval(
+            At::Endpoint,
+            &mut self.system,
+            &mut self.stats,
+            t,
+            &y,
+            &mut f,
+        )?;
         if !is_finite(&f) {
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
         }
@@ -476,9 +483,9 @@ where
         // that the sums unroll and vectorise over the components.
         macro_rules! stage {
             ($s:literal) => {
-                stage!($s, eval)
+                stage!($s, At::Trial)
             };
-            ($s:literal, $eval:ident) => {{
+            ($s:literal, $at:expr) => {{
                 // A trial state built from finite stages can only overflow, which the next
                 // derivative then shows; the 5th-order result is checked on its own below.
                 let yt = trial_state::<T, N, $s>(&y, h, &self.coef.a[$s], &self.k);
@@ -487,7 +494,14 @@ where
                 } else {
                     t + self.coef.c[$s] * h
                 };
-                $eval(&mut self.system, &mut self.stats, ts, &yt, &mut self.k[$s])?;
+                eval(
+                    $at,
+                    &mut self.system,
+                    &mut self.stats,
+                    ts,
+                    &yt,
+                    &mut self.k[$s],
+                )?;
                 if !is_finite(&self.k[$s]) {
                     return Err(IntegrationError::NonFinite { t, h, y });
                 }
@@ -500,7 +514,7 @@ where
         stage!(4);
         stage!(5);
         // Row 7 of `a` is `b`, so the last trial state is the 5th-order solution.
-        let y_new = stage!(6, eval_last);
+        let y_new = stage!(6, At::Endpoint);
         if !is_finite(&y_new) {
             return Err(IntegrationError::NonFinite { t, h, y });
         }
@@ -553,7 +567,14 @@ where
         }
         self.y = y;
         let mut f = SVector::zeros();
-        eval(&mut self.system, &mut self.stats, t, &y, &mut f)?;
+        eval(
+            At::Endpoint,
+            &mut self.system,
+            &mut self.stats,
+            t,
+            &y,
+            &mut f,
+        )?;
         self.stats.n_refresh += 1;
         if !is_finite(&f) {
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
@@ -600,28 +621,23 @@ pub(crate) fn is_finite<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) 
     ok
 }
 
-/// As [`eval`], through [`OdeSystem::rhs_last_stage`] (the FSAL stage of a step).
-#[inline]
-fn eval_last<T, S, const N: usize>(
-    system: &mut S,
-    stats: &mut Stats,
-    t: T,
-    y: &SVector<T, N>,
-    out: &mut SVector<T, N>,
-) -> Result<(), ErrorFor<T, S, N>>
-where
-    T: RealField + Copy,
-    S: OdeSystem<T, N>,
-{
-    stats.n_eval += 1;
-    system
-        .rhs_last_stage(t, y, out)
-        .map_err(|source| IntegrationError::System { t, y: *y, source })
+/// Which right-hand side of the system an evaluation calls.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum At {
+    /// A trial state (the inner stages, the first-step estimate, RK4's stages):
+    /// [`OdeSystem::rhs`].
+    Trial,
+    /// A state the integration continues from if it is accepted: the last (FSAL) stage of a
+    /// step, and the current state after a restart, a projection or a refresh:
+    /// [`OdeSystem::rhs_last_stage`], whose terms the system may keep for its checks there.
+    Endpoint,
 }
 
-/// One counted right-hand-side evaluation, with the system's error wrapped.
+/// One counted right-hand-side evaluation at `(t, y)` (`at` picks the system's method), with
+/// the system's error wrapped.
 #[inline]
 pub(crate) fn eval<T, S, const N: usize>(
+    at: At,
     system: &mut S,
     stats: &mut Stats,
     t: T,
@@ -633,7 +649,9 @@ where
     S: OdeSystem<T, N>,
 {
     stats.n_eval += 1;
-    system
-        .rhs(t, y, out)
-        .map_err(|source| IntegrationError::System { t, y: *y, source })
+    match at {
+        At::Trial => system.rhs(t, y, out),
+        At::Endpoint => system.rhs_last_stage(t, y, out),
+    }
+    .map_err(|source| IntegrationError::System { t, y: *y, source })
 }

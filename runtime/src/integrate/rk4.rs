@@ -11,7 +11,7 @@
 
 use nalgebra::{RealField, SVector};
 
-use super::dopri5::{eval, is_finite, is_nan, ErrorFor};
+use super::dopri5::{eval, is_finite, is_nan, At, ErrorFor};
 use super::error::IntegrationError;
 use super::options::Stats;
 use super::system::OdeSystem;
@@ -117,22 +117,22 @@ where
         let mut k3 = SVector::zeros();
         let mut k4 = SVector::zeros();
         let nonfinite = IntegrationError::NonFinite { t, h, y };
-        eval(sys, st, t, &y, &mut k1)?;
+        eval(At::Trial, sys, st, t, &y, &mut k1)?;
         let y2 = y + k1 * (h * half);
         if !is_finite(&y2) {
             return Err(nonfinite);
         }
-        eval(sys, st, th, &y2, &mut k2)?;
+        eval(At::Trial, sys, st, th, &y2, &mut k2)?;
         let y3 = y + k2 * (h * half);
         if !is_finite(&y3) {
             return Err(nonfinite);
         }
-        eval(sys, st, th, &y3, &mut k3)?;
+        eval(At::Trial, sys, st, th, &y3, &mut k3)?;
         let y4 = y + k3 * h;
         if !is_finite(&y4) {
             return Err(nonfinite);
         }
-        eval(sys, st, t_new, &y4, &mut k4)?;
+        eval(At::Trial, sys, st, t_new, &y4, &mut k4)?;
         let b0: T = nalgebra::convert(tab::B[0]);
         let b1: T = nalgebra::convert(tab::B[1]);
         let mut y1 = y + (k1 * b0 + k2 * b1 + k3 * b1 + k4 * b0) * h;

@@ -17,11 +17,12 @@ pub trait OdeSystem<T: RealField + Copy, const N: usize> {
     fn rhs(&mut self, t: T, y: &SVector<T, N>, dydt: &mut SVector<T, N>)
         -> Result<(), Self::Error>;
 
-    /// The last stage of a Dormand–Prince step, `f(t, y)` at the candidate step end (the
-    /// first stage of the next step if the step is accepted, FSAL). The default calls
-    /// [`rhs`](Self::rhs); a system may also keep terms of this evaluation for
-    /// [`after_step`](Self::after_step) and the event functions, which see this `(t, y)` next
-    /// when the step is accepted.
+    /// `f(t, y)` at a state the integration continues from: the last stage of a
+    /// Dormand–Prince step, at the candidate step end (the first stage of the next step if
+    /// the step is accepted, FSAL), and the current state after a restart, a projection by
+    /// [`after_step`](Self::after_step) or a refresh. The default calls [`rhs`](Self::rhs);
+    /// a system may also keep terms of this evaluation for `after_step`, the event functions
+    /// and its own end-of-step observers, which see this `(t, y)` next.
     #[inline]
     fn rhs_last_stage(
         &mut self,

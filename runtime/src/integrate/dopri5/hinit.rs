@@ -2,7 +2,7 @@
 
 use nalgebra::{RealField, SVector};
 
-use super::{eval, is_finite, Dopri5, ErrorFor};
+use super::{eval, is_finite, At, Dopri5, ErrorFor};
 use crate::integrate::error::IntegrationError;
 use crate::integrate::events::EventSet;
 use crate::integrate::system::OdeSystem;
@@ -36,6 +36,7 @@ where
         let y1 = y + f0 * h_signed;
         let mut f1 = SVector::zeros();
         eval(
+            At::Trial,
             &mut self.system,
             &mut self.stats,
             t + h_signed,
