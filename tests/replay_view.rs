@@ -114,6 +114,19 @@ fn no_replay_skips_the_page() {
     );
     assert!(tmp.path("r/trajectory.csv").is_file());
     assert!(!tmp.path("r/replay.html").exists());
+    // `view` puts the page into the folder, and the summary then lists it.
+    let files = |dir: &str| -> Vec<String> {
+        let json = std::fs::read(tmp.path(dir).join("summary.json")).unwrap();
+        let summary: serde_json::Value = serde_json::from_slice(&json).unwrap();
+        let listed = summary["files"].as_array().unwrap().iter();
+        listed.map(|f| f.as_str().unwrap().to_owned()).collect()
+    };
+    assert_eq!(files("r"), ["trajectory.csv", "summary.json"]);
+    ok(tumbleweed(&["view", tmp.path("r").to_str().unwrap()]));
+    assert_eq!(
+        files("r"),
+        ["trajectory.csv", "replay.html", "summary.json"]
+    );
 }
 
 #[test]

@@ -133,10 +133,7 @@ impl prepare::TerrainJob for &Job<'_> {
             Some(result.samples.len()),
         );
         summary.files = out.files().to_vec();
-        out.write("summary.json", |w| {
-            serde_json::to_writer_pretty(&mut *w, &summary)?;
-            w.write_all(b"\n")
-        })?;
+        out.write("summary.json", |w| summary.write_json(w))?;
         let written: Vec<PathBuf> = out.files().iter().map(|f| out.path().join(f)).collect();
         out.commit()?;
         // The time the run ended, the same on stdout and (for a failure) stderr.

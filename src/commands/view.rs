@@ -294,6 +294,7 @@ pub fn run(args: &ViewArgs) -> Result<(), Error> {
     if !args.serve || args.out.is_some() {
         crate::output::write_atomic(&out, |w| w.write_all(page.as_bytes()))?;
         println!("wrote           {}", out.display());
+        list_in_summary(&folders, &out)?;
     }
     if args.serve {
         let listener = replay::serve::bind(args.port)
@@ -302,6 +303,32 @@ pub fn run(args: &ViewArgs) -> Result<(), Error> {
         println!("(Ctrl-C stops; from another machine: ssh -L PORT:127.0.0.1:PORT this-host)");
         std::io::stdout().flush()?;
         replay::serve::serve(&listener, &page)?;
+    }
+    Ok(())
+}
+
+/// A page written into a run's own folder joins the files its summary.json lists (a folder
+/// describes exactly its run; a `--no-replay` run's summary did not list the page).
+fn list_in_summary(folders: &[RunFolder], page: &Path) -> Result<(), Error> {
+    let (Some(dir), Some(name)) = (page.parent(), page.file_name().and_then(|n| n.to_str())) else {
+        return Ok(());
+    };
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    for folder in folders {
+        let same = std::fs::canonicalize(dir).ok() == std::fs::canonicalize(&folder.dir).ok();
+        if same && !folder.summary.files.iter().any(|f| f == name) {
+            let mut summary = folder.summary.clone();
+            // In the order written, as simulate lists them: before summary.json.
+            let at = (summary.files.iter().position(|f| f == "summary.json"))
+                .unwrap_or(summary.files.len());
+            summary.files.insert(at, name.to_owned());
+            let path = folder.dir.join("summary.json");
+            crate::output::write_atomic(&path, |w| summary.write_json(w))?;
+        }
     }
     Ok(())
 }

@@ -252,15 +252,7 @@ fn check_run_folder(dir: &Path) -> Result<(), OutputDirError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn names(dir: &Path) -> Vec<String> {
-        let mut names: Vec<String> = std::fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        names.sort();
-        names
-    }
+    use crate::output::atomic::tests::names;
 
     #[test]
     fn a_committed_folder_holds_only_the_new_runs_files() {

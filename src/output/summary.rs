@@ -399,6 +399,12 @@ impl Summary {
             files: Vec::new(),
         }
     }
+
+    /// summary.json's text: pretty-printed JSON and a final newline.
+    pub fn write_json(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        serde_json::to_writer_pretty(&mut *w, self)?;
+        w.write_all(b"\n")
+    }
 }
 
 #[cfg(test)]

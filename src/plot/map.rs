@@ -124,7 +124,7 @@ fn step(ticks: &[f64]) -> f64 {
 pub fn write_map(path: &Path, map: &MapImage) -> Result<(), PlotError> {
     style::ensure_font()?;
     let png = super::render_png(map).map_err(|message| PlotError::Render {
-        plot: "map",
+        plot: "map".to_owned(),
         message,
     })?;
     super::write_atomic(path, &png)

@@ -99,7 +99,7 @@ pub enum PlotError {
         source: std::io::Error,
     },
     #[error("cannot render plot `{plot}`: {message}")]
-    Render { plot: &'static str, message: String },
+    Render { plot: String, message: String },
     #[error("the embedded plot font could not be loaded")]
     Font,
 }
@@ -146,12 +146,12 @@ pub(crate) fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKi
 
 pub(crate) fn write_figure<F: Figure>(
     dir: &Path,
-    name: &'static str,
+    name: &str,
     fig: &F,
     written: &mut Vec<PathBuf>,
 ) -> Result<(), PlotError> {
     let render = |message| PlotError::Render {
-        plot: name,
+        plot: name.to_owned(),
         message,
     };
     let png = render_png(fig).map_err(render)?;

@@ -293,8 +293,8 @@ pub fn write(
             y: &points.y[m],
             failed: &points.failed,
         };
-        let name: &'static str = Box::leak(format!("scatter_{metric}").into_boxed_str());
-        write_figure(dir, name, &fig, &mut written).map_err(|e| e.to_string())?;
+        write_figure(dir, &format!("scatter_{metric}"), &fig, &mut written)
+            .map_err(|e| e.to_string())?;
     }
     // A grid of two lists of values (other factors drawn at random): a heatmap per metric,
     // and one of the share of runs that did not fail.
@@ -366,8 +366,7 @@ pub fn write(
                 levels,
                 cells,
             };
-            let name: &'static str = Box::leak(file.into_boxed_str());
-            write_figure(dir, name, &fig, &mut written).map_err(|e| e.to_string())?;
+            write_figure(dir, &file, &fig, &mut written).map_err(|e| e.to_string())?;
         }
     }
     Ok(written)
