@@ -8,7 +8,7 @@
 
 use nalgebra::{RealField, SVector};
 
-use super::{eval, eval_last, is_finite, Dopri5, ErrorFor};
+use super::{eval, is_finite, At, Dopri5, ErrorFor};
 use crate::integrate::error::IntegrationError;
 use crate::integrate::events::EventSet;
 use crate::integrate::system::OdeSystem;
@@ -47,17 +47,38 @@ where
         let mut k4 = SVector::zeros();
         let k1 = self.f;
         let y2 = y + k1 * (h * half);
-        eval(&mut self.system, &mut self.stats, th, &y2, &mut k2)?;
+        eval(
+            At::Trial,
+            &mut self.system,
+            &mut self.stats,
+            th,
+            &y2,
+            &mut k2,
+        )?;
         if !is_finite(&k2) {
             return Err(nonfinite);
         }
         let y3 = y + k2 * (h * half);
-        eval(&mut self.system, &mut self.stats, th, &y3, &mut k3)?;
+        eval(
+            At::Trial,
+            &mut self.system,
+            &mut self.stats,
+            th,
+            &y3,
+            &mut k3,
+        )?;
         if !is_finite(&k3) {
             return Err(nonfinite);
         }
         let y4 = y + k3 * h;
-        eval(&mut self.system, &mut self.stats, t_new, &y4, &mut k4)?;
+        eval(
+            At::Trial,
+            &mut self.system,
+            &mut self.stats,
+            t_new,
+            &y4,
+            &mut k4,
+        )?;
         if !is_finite(&k4) {
             return Err(nonfinite);
         }
@@ -69,7 +90,14 @@ where
             return Err(nonfinite);
         }
         let mut f_new = SVector::zeros();
-        eval_last(&mut self.system, &mut self.stats, t_new, &y_new, &mut f_new)?;
+        eval(
+            At::Endpoint,
+            &mut self.system,
+            &mut self.stats,
+            t_new,
+            &y_new,
+            &mut f_new,
+        )?;
         if !is_finite(&f_new) {
             return Err(nonfinite);
         }
