@@ -263,9 +263,17 @@ fn failed(e: &SimError<f64>) -> Ending {
     let mut message = e.to_string();
     if let Some(s) = e.state() {
         let (r_s, w) = (s.r_s(), s.omega_s());
+        // Six decimals, never "-0.000000".
+        let f = |x: f64| crate::output::fixed(x, 6);
         message.push_str(&format!(
-            " (state: r_s = ({:.6}, {:.6}, {:.6}) m, ω_s = ({:.6}, {:.6}, {:.6}) rad/s, θ̇ = {:.6} rad/s)",
-            r_s.x, r_s.y, r_s.z, w.x, w.y, w.z, s.theta_dot()
+            " (state: r_s = ({}, {}, {}) m, ω_s = ({}, {}, {}) rad/s, θ̇ = {} rad/s)",
+            f(r_s.x),
+            f(r_s.y),
+            f(r_s.z),
+            f(w.x),
+            f(w.y),
+            f(w.z),
+            f(s.theta_dot())
         ));
     }
     if matches!(e, SimError::LostContact { .. }) {

@@ -558,7 +558,12 @@ fn class8_no_negative_zero_in_outputs() {
     assert_eq!(result.status.code(), Some(0), "{}", text(&result.stderr));
     let report = text(&result.stdout);
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
-    for (what, body) in [("report", &report), ("trajectory.csv", &csv)] {
+    let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    for (what, body) in [
+        ("report", &report),
+        ("trajectory.csv", &csv),
+        ("summary.json", &json),
+    ] {
         for token in body.split([',', ' ', '(', '[', '\n']) {
             let t = token.trim_end_matches([',', ')', ']']);
             assert!(
@@ -596,7 +601,8 @@ fn class2_rk4_ends_exactly_and_honours_every_stop_rule() {
         &["--duration", "5"],
         &[rk4, "integrator.step=1e-300", "integrator.max_steps=1000"],
     );
-    assert_error(&r, &["too many steps (1000)"]);
+    // Its time in scientific notation, not 297 zeros.
+    assert_error(&r, &["too many steps (1000)", "failed at t = 1e-297 s"]);
     let m = read_summary(&out).metrics;
     assert_eq!((m.finish, m.steps_accepted), (Finish::Failed, 1000));
 
@@ -701,4 +707,69 @@ fn class3_stops_that_hold_at_the_start_end_the_run_there() {
             }
         }
     }
+}
+
+/// Class 6, the surface's part: an undefined surface value, an overflowing component, a
+/// missing or relative `.surf` file — each named by its actual cause, key and place.
+#[test]
+fn class6_surface_and_rover_errors_name_the_cause_key_and_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    // ln of a negative number at the start: f is NaN there, not "∇f vanishes".
+    let undefined = scenario_on(
+        dir.path(),
+        "undefined",
+        "surface Log { f = z - ln(x); }\n",
+        "[initial]\ncontact_xy = [-1, 0]\n",
+    );
+    let r = simulate(s(&undefined), &out, &[], &[]);
+    assert_error(
+        &r,
+        &[
+            "undefined.toml",
+            "`surface.source`",
+            "the surface's f is not finite at (-1, 0, 0) (f = NaN)",
+        ],
+    );
+    assert!(!text(&r.stderr).contains("vanishes"), "{}", text(&r.stderr));
+    // A mass so large that the derived inertias would overflow: the key and its line.
+    let heavy = dir.path().join("heavy.toml");
+    std::fs::write(
+        &heavy,
+        "surface = \"crater\"\n\n[rover]\nm_payload = 1e300\n",
+    )
+    .unwrap();
+    assert_error(
+        &tumbleweed(&["simulate", s(&heavy)]),
+        &["heavy.toml:4: `rover.m_payload`", "1e300 is too large"],
+    );
+    assert_error(
+        &tumbleweed(&["simulate", "crater", "--set", "rover.l_central_rod=1e200"]),
+        &["`rover.l_central_rod`", "--set rover.l_central_rod=1e200"],
+    );
+    // A missing .surf: the scenario file and its key, not only the path.
+    let missing = dir.path().join("missing.toml");
+    std::fs::write(&missing, "surface = \"nowhere.surf\"\n").unwrap();
+    assert_error(
+        &tumbleweed(&["simulate", s(&missing)]),
+        &["missing.toml", "`surface.source`", "nowhere.surf"],
+    );
+    // A relative .surf path in a scenario file is relative to that file's folder, whatever
+    // the current directory (the tests run in the repository).
+    let sub = dir.path().join("site");
+    std::fs::create_dir(&sub).unwrap();
+    std::fs::write(sub.join("level.surf"), "surface Level { f = z; }\n").unwrap();
+    std::fs::write(sub.join("here.toml"), "surface = \"level.surf\"\n").unwrap();
+    let r = simulate(s(&sub.join("here.toml")), &out, &["--duration", "0.1"], &[]);
+    assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
+    let source = read_summary(&out).parameters.surface.source;
+    assert_eq!(Path::new(&source), sub.join("level.surf"));
+    // On the command line a path stays relative to the current directory.
+    let r = simulate(
+        s(&sub.join("here.toml")),
+        &out,
+        &["--duration", "0.1", "--surface", "surfaces/plane.surf"],
+        &[],
+    );
+    assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
 }

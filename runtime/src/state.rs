@@ -101,6 +101,21 @@ pub enum StateError<T: RealField + Copy> {
         /// The offending field.
         field: &'static str,
     },
+    /// `f` or `∇f` is NaN or infinite where the contact point was sought: the surface's
+    /// expression is undefined there.
+    #[error("initial state: the surface's {what} is not finite at ({x}, {y}, {z}) ({what} = {value}): its expression is undefined there (e.g. ln or sqrt of a negative number, a division by zero, exp overflowing)")]
+    NotFiniteSurface {
+        /// `f` or `|∇f|`.
+        what: &'static str,
+        /// The value (NaN or infinite).
+        value: T,
+        /// Where.
+        x: T,
+        /// Where.
+        y: T,
+        /// Where.
+        z: T,
+    },
     /// `∇f` vanishes where the contact point was sought.
     #[error("initial state: ∇f vanishes near ({x}, {y}, {z})")]
     VanishingGradient {
@@ -224,7 +239,20 @@ fn contact_point<T: RealField + Copy, S: Surface<T>>(
         let e = surface.eval(&p);
         let f = e.f;
         let gn2 = e.grad.norm_squared();
-        if !f.is_finite() || !(gn2 > T::zero()) || !gn2.is_finite() {
+        let not_finite = |what, value: T| StateError::NotFiniteSurface {
+            what,
+            value,
+            x: p.x,
+            y: p.y,
+            z: p.z,
+        };
+        if !f.is_finite() {
+            return Err(not_finite("f", f));
+        }
+        if !(e.grad.x.is_finite() && e.grad.y.is_finite() && e.grad.z.is_finite()) {
+            return Err(not_finite("∇f", e.grad.norm()));
+        }
+        if !(gn2 > T::zero()) || !gn2.is_finite() {
             return Err(StateError::VanishingGradient {
                 x: p.x,
                 y: p.y,

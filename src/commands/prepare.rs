@@ -8,7 +8,7 @@ use crate::scenario::{Origin, Override, Resolved, ScenarioError, Sources};
 use crate::surfaces::{with_builtin_surface, BUILTIN_SURFACES};
 use crate::terrain;
 use std::path::Path;
-use tumbleweed_runtime::{Dynamics, State, Surface, SurfaceParams};
+use tumbleweed_runtime::{Dynamics, State, StateError, Surface, SurfaceParams};
 
 /// The scenario and the options that override its keys.
 #[derive(Debug, clap::Args)]
@@ -103,7 +103,15 @@ pub fn on_terrain<J: TerrainJob>(
             .map_err(|e| sources.error("surface.source", e.to_string()))?;
         return job.run(model.surface, "terrain model");
     }
-    match on_surface(source, quiet, job)? {
+    // A `.surf` file that cannot be read is the scenario key's fault: name it (a file that
+    // does not compile names its own line and column instead).
+    let named = |e: Error| match e.downcast_ref::<terrain::TerrainError>() {
+        Some(read @ terrain::TerrainError::Read { .. }) => {
+            sources.error("surface.source", read.to_string()).into()
+        }
+        _ => e,
+    };
+    match on_surface(source, quiet, job).map_err(named)? {
         Some(output) => Ok(output),
         None => Err(sources
             .error("surface.source", unknown_surface(source))
@@ -184,17 +192,22 @@ pub fn prepare<S: Surface<f64> + SurfaceParams + Clone>(
                 .error(
                     "initial.contact_xy",
                     format!(
-                        "({x}, {y}) is off the terrain model, which covers x in [{}, {}],                          y in [{}, {}] (m from its south-west node)",
+                        "({x}, {y}) is off the terrain model, which covers x in [{}, {}], \
+                         y in [{}, {}] (m from its south-west node)",
                         d.x_min, d.x_max, d.y_min, d.y_max
                     ),
                 )
                 .into());
         }
     }
-    let initial = scenario
-        .initial
-        .build(&surface, r)
-        .map_err(|e| sources.error("initial.contact_xy", e.to_string()))?;
+    let initial = scenario.initial.build(&surface, r).map_err(|e| {
+        // An undefined surface is the surface's fault, not the starting point's.
+        let key = match e {
+            StateError::NotFiniteSurface { .. } => "surface.source",
+            _ => "initial.contact_xy",
+        };
+        sources.error(key, e.to_string())
+    })?;
     // Where the surface is not a height field over (x, y), the builder walks along ∇f to the
     // nearest surface point; a contact point far from the one asked for is an error, not a
     // silent change of the scenario.

@@ -241,9 +241,15 @@ pub(crate) fn print_report(
 }
 
 /// A time as both the report and a failure's message print it: every digit needed to tell
-/// it apart (the shortest text that reads back as the same number).
+/// it apart (the shortest text that reads back as the same number), in scientific notation
+/// when tiny or huge (`1e-297`, not 297 zeros).
 pub(crate) fn time(t: f64) -> String {
-    output::unsigned_zero(t).to_string()
+    let t = output::unsigned_zero(t);
+    if t != 0.0 && (t.abs() < 1e-4 || t.abs() >= 1e16) {
+        format!("{t:e}")
+    } else {
+        t.to_string()
+    }
 }
 
 /// A number of the report: three decimals, or three significant digits in scientific

@@ -162,10 +162,54 @@ impl RunMetrics {
     }
 }
 
+/// `value` as pretty-printed JSON with a final newline, every zero written `0.0`.
+fn write_pretty<V: Serialize>(value: &V, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    let mut json = serde_json::Serializer::with_formatter(&mut *w, UnsignedZero::default());
+    value.serialize(&mut json)?;
+    w.write_all(b"\n")
+}
+
+/// serde_json's pretty printer writing every zero as `0.0`: a signed zero (a swing that never
+/// went below 0, a coordinate that stayed 0) is a zero, and `-0.0` reads as a small negative
+/// number that is not there. (Not-finite numbers are `null` before they reach the formatter.)
+#[derive(Default)]
+struct UnsignedZero(serde_json::ser::PrettyFormatter<'static>);
+
+/// Forwards each method to the pretty printer.
+macro_rules! forward {
+    ($($name:ident $(, $arg:ident: $ty:ty)?;)*) => {$(
+        fn $name<W: ?Sized + std::io::Write>(
+            &mut self,
+            w: &mut W
+            $(, $arg: $ty)?
+        ) -> std::io::Result<()> {
+            self.0.$name(w $(, $arg)?)
+        }
+    )*};
+}
+
+impl serde_json::ser::Formatter for UnsignedZero {
+    fn write_f64<W: ?Sized + std::io::Write>(&mut self, w: &mut W, v: f64) -> std::io::Result<()> {
+        self.0.write_f64(w, if v == 0.0 { 0.0 } else { v })
+    }
+    forward! {
+        begin_array;
+        end_array;
+        begin_array_value, first: bool;
+        end_array_value;
+        begin_object;
+        end_object;
+        begin_object_key, first: bool;
+        begin_object_value;
+        end_object_value;
+    }
+}
+
 /// The terrain of a run, as the summary reports it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SurfaceInfo {
-    /// The scenario's `surface.source`.
+    /// The scenario's `surface.source` (a relative path in a scenario file joined to the
+    /// file's folder).
     pub source: String,
     /// The surface's name in its `.surf` file.
     pub name: String,
@@ -410,10 +454,9 @@ impl Summary {
         }
     }
 
-    /// summary.json's text: pretty-printed JSON and a final newline.
+    /// summary.json's text: pretty-printed JSON and a final newline, with no `-0.0`.
     pub fn write_json(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
-        serde_json::to_writer_pretty(&mut *w, self)?;
-        w.write_all(b"\n")
+        write_pretty(self, w)
     }
 }
 
@@ -472,6 +515,21 @@ mod tests {
         assert_eq!(cells[at("max_mu_req")].text(), "");
         assert_eq!(cells[at("distance")].text(), "12.25");
         assert_eq!(cells[at("finish")].text(), "at_rest");
+    }
+
+    #[test]
+    fn json_has_no_negative_zero_and_is_otherwise_the_pretty_printer_s() {
+        let mut m = metrics();
+        (m.final_y, m.swing_max_deg, m.distance) = (-0.0, -0.0, -1.5);
+        let mut ours = Vec::new();
+        super::write_pretty(&m, &mut ours).unwrap();
+        let ours = String::from_utf8(ours).unwrap();
+        assert!(!ours.contains("-0.0"), "{ours}");
+        assert!(ours.contains("\"final_y\": 0.0,"), "{ours}");
+        assert!(ours.contains("\"distance\": -1.5,"), "{ours}");
+        let plain = serde_json::to_string_pretty(&m).unwrap();
+        assert!(plain.contains("-0.0"));
+        assert_eq!(ours, plain.replace("-0.0", "0.0") + "\n");
     }
 
     #[test]

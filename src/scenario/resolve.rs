@@ -64,6 +64,12 @@ pub struct Resolved {
     pub plot_extent: Option<[f64; 4]>,
 }
 
+/// Largest size of a value of the component table (kg, m, damping): with every mass and
+/// length at most this, the derived masses, first moments and inertias (sums of products of
+/// up to three of them) stay far from overflowing, so no derived quantity without a line of
+/// its own is blamed for a value that was written.
+const COMPONENT_LIMIT: f64 = 1e100;
+
 /// Scenario keys of the component table and the runtime's field names, in table order.
 const COMPONENT_KEYS: [(&str, &str); 15] = [
     ("m_inflated_sphere", "m_is"),
@@ -158,6 +164,36 @@ fn size_text(bytes: f64) -> String {
     format!("{value:.1} {}", units[unit])
 }
 
+/// `surface.source` as a path to read: a relative file path written in a scenario file is
+/// relative to that file's folder (as a study's `scenario` is to the study file); one given
+/// on the command line (`--surface`, `--set`) or by a built-in scenario is left as it is,
+/// relative to the current directory.
+fn surface_path(source: &str, src: &super::Sources) -> String {
+    let (path, name) = crate::terrain::split_spec(source);
+    let lower = path.to_ascii_lowercase();
+    let is_file = [".surf", ".tif", ".tiff", ".asc"]
+        .iter()
+        .any(|e| lower.ends_with(e));
+    let folder = match src.origin("surface.source") {
+        super::Origin::File { file, .. } if !file.starts_with("<built-in") => {
+            std::path::Path::new(&file)
+                .parent()
+                .map(|p| p.to_path_buf())
+        }
+        _ => None,
+    };
+    match folder {
+        Some(dir) if is_file && std::path::Path::new(path).is_relative() => {
+            let joined = dir.join(path).display().to_string();
+            match name {
+                Some(n) => format!("{joined}:{n}"),
+                None => joined,
+            }
+        }
+        _ => source.to_owned(),
+    }
+}
+
 /// Fills in defaults and checks every value.
 pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
     let file = &loaded.file;
@@ -167,7 +203,8 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
     let surface_section = file.surface.clone().unwrap_or_default();
     let surface = surface_section
         .source
-        .clone()
+        .as_deref()
+        .map(|source| surface_path(source, src))
         .ok_or_else(|| ScenarioError {
             origin: super::Origin::File {
                 file: src.file().to_owned(),
@@ -257,8 +294,17 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
             rover_section.b_s,
             rover_section.b_p,
         ];
-        for (field, value) in fields.into_iter().zip(given) {
+        for ((field, value), (key, _)) in fields.into_iter().zip(given).zip(COMPONENT_KEYS) {
             if let Some(v) = value {
+                if v.abs() > COMPONENT_LIMIT {
+                    return Err(src.error(
+                        &format!("rover.{key}"),
+                        format!(
+                            "{v:e} is too large: at most {COMPONENT_LIMIT:e} (the derived masses \
+                             and inertias would overflow)"
+                        ),
+                    ));
+                }
                 *field = v;
             }
         }
