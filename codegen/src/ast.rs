@@ -53,6 +53,14 @@ pub enum Stmt {
     Let { name: Name, value: Expr },
     /// `f = expr;` (`f` is the span of the `f`).
     F { f: Span, value: Expr },
+    /// `grid name = "file";`: an elevation grid, called as `name(u, v)` in expressions.
+    Grid {
+        name: Name,
+        /// The file, as written (resolved by the program against the `.surf`'s folder).
+        path: String,
+        /// The span of the string literal.
+        path_span: Span,
+    },
 }
 
 /// A binary operator.

@@ -143,7 +143,9 @@ fn ascii_names(file: &crate::ast::File, sink: &mut Sink) {
             Item::Surface(def) => {
                 names.push(&def.name);
                 names.extend(def.stmts.iter().filter_map(|stmt| match stmt {
-                    Stmt::Param { name, .. } | Stmt::Let { name, .. } => Some(name),
+                    Stmt::Param { name, .. } | Stmt::Let { name, .. } | Stmt::Grid { name, .. } => {
+                        Some(name)
+                    }
                     Stmt::F { .. } => None,
                 }));
             }

@@ -18,6 +18,10 @@
 //! | `a / b` | `(a' − (a/b) b') / b` (reuses the quotient) |
 //! | `a^n` | `n a^(n−1) a'` |
 //! | `a^b` | `a^b (b' ln a + b a'/a)`; `b a^(b−1) a'` for a constant `b` |
+//! | `h(u, v)` (a grid) | `h_u(u, v) u' + h_v(u, v) v'`, the spline's own derivatives |
+//!
+//! A grid's derivatives are the spline's exact ones up to the second order (all that f, ∇f
+//! and the Hessian need); a third derivative through a grid is NaN, never a wrong number.
 //!
 //! Nodes that do not depend on the variable have derivative 0 without looking inside, and the
 //! simplifier removes the zeros as they are made. Derivatives are computed bottom-up over the
@@ -26,7 +30,7 @@
 
 use std::collections::HashMap;
 
-use crate::graph::{Func, Graph, Id, Node, Var};
+use crate::graph::{Func, Graph, GridRef, Id, Node, Var};
 
 /// f, its gradient and the 6 distinct entries of its Hessian, all nodes of one graph.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -147,6 +151,21 @@ impl Differentiator {
                     let s = g.add(t1, t2);
                     g.mul(id, s)
                 }
+            }
+            Node::Grid(r, u, v) => {
+                let (du, dv) = (d(u), d(v));
+                let mut partial = |r: GridRef| {
+                    if r.dx + r.dy > GridRef::MAX_ORDER {
+                        g.constant(f64::NAN)
+                    } else {
+                        g.grid(r, u, v)
+                    }
+                };
+                let hu = partial(GridRef { dx: r.dx + 1, ..r });
+                let hv = partial(GridRef { dy: r.dy + 1, ..r });
+                let l = g.mul(hu, du);
+                let r = g.mul(hv, dv);
+                g.add(l, r)
             }
             Node::Call(func, u) => {
                 let du = d(u);

@@ -120,6 +120,49 @@ impl std::hash::Hash for Const {
     }
 }
 
+/// A partial derivative of one of a surface's elevation grids (`grid NAME = "file";`):
+/// `∂^(dx+dy) h / ∂u^dx ∂v^dy` of grid number `grid`, `h(u, v)` its bicubic spline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct GridRef {
+    /// The grid's index in [`crate::ir::SurfaceIr::grids`].
+    pub grid: u16,
+    /// Order of the derivative along the grid's first coordinate (east).
+    pub dx: u8,
+    /// Order of the derivative along the grid's second coordinate (north).
+    pub dy: u8,
+}
+
+impl GridRef {
+    /// The highest derivative order the spline evaluates (h, ∇h and the Hessian): enough for
+    /// f, ∇f and the Hessian of any expression, which is all the back ends ask for.
+    pub const MAX_ORDER: u8 = 2;
+
+    /// `h` itself of grid `grid`.
+    pub fn value(grid: u16) -> Self {
+        GridRef { grid, dx: 0, dy: 0 }
+    }
+
+    /// Which of the spline's six outputs this is: `h hx hy hxx hxy hyy` → `0 … 5`; `None`
+    /// above the second order.
+    pub fn part(self) -> Option<usize> {
+        match (self.dx, self.dy) {
+            (0, 0) => Some(0),
+            (1, 0) => Some(1),
+            (0, 1) => Some(2),
+            (2, 0) => Some(3),
+            (1, 1) => Some(4),
+            (0, 2) => Some(5),
+            _ => None,
+        }
+    }
+
+    /// The name of the output in [`tumbleweed_runtime::terrain::HeightEval`].
+    pub fn field(self) -> Option<&'static str> {
+        self.part()
+            .map(|k| ["h", "hx", "hy", "hxx", "hxy", "hyy"][k])
+    }
+}
+
 /// One node of the graph.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Node {
@@ -137,6 +180,8 @@ pub enum Node {
     /// `a^b` with a non-integer or non-constant exponent.
     Powf(Id, Id),
     Call(Func, Id),
+    /// A grid's spline (or one of its derivatives, see [`GridRef`]) at `(u, v)`.
+    Grid(GridRef, Id, Id),
 }
 
 /// A hash-consed expression graph.
@@ -235,6 +280,11 @@ impl Graph {
             Node::Powi(a, n) => (9, n as u32 as u64, [Some(a), None]),
             Node::Powf(a, b) => (10, 0, [Some(a), Some(b)]),
             Node::Call(f, a) => (11, f as u64, [Some(a), None]),
+            Node::Grid(r, a, b) => (
+                12,
+                u64::from(r.grid) << 16 | u64::from(r.dx) << 8 | u64::from(r.dy),
+                [Some(a), Some(b)],
+            ),
         };
         let mut hash = mix(tag.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ payload);
         let mut vars = match node {
@@ -305,6 +355,12 @@ impl Graph {
         crate::simplify::call(self, func, a)
     }
 
+    /// `h(u, v)` (or the derivative `r` names) of a grid. Not simplified: a spline has no
+    /// algebra to fold.
+    pub fn grid(&mut self, r: GridRef, u: Id, v: Id) -> Id {
+        self.insert(Node::Grid(r, u, v))
+    }
+
     /// The ids `roots` depend on (themselves included), ascending: children before parents.
     pub fn cone(&self, roots: &[Id]) -> Vec<Id> {
         let mut seen = vec![false; self.len()];
@@ -330,7 +386,7 @@ impl Node {
             Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) | Node::Div(a, b) => {
                 (Some(a), Some(b))
             }
-            Node::Powf(a, b) => (Some(a), Some(b)),
+            Node::Powf(a, b) | Node::Grid(_, a, b) => (Some(a), Some(b)),
             Node::Neg(a) | Node::Powi(a, _) | Node::Call(_, a) => (Some(a), None),
         };
         a.into_iter().chain(b)

@@ -22,10 +22,12 @@
 use std::collections::HashMap;
 
 use tumbleweed_runtime::nalgebra::{Matrix3, Vector3};
-use tumbleweed_runtime::{Surface, SurfaceEval, SurfaceParams};
+use tumbleweed_runtime::terrain::{grid_domain, SharedSpline};
+use tumbleweed_runtime::{Domain, Surface, SurfaceEval, SurfaceParams};
 
 use crate::diff::derivatives;
 use crate::graph::{Func, Graph, Id, Node};
+use crate::grid::grid_calls;
 use crate::ir::{ParamDef, SurfaceIr};
 use crate::plan::{formulas, Plan};
 
@@ -38,20 +40,43 @@ pub struct InterpretedSurface {
     eval_tape: Tape,
     /// f alone.
     value_tape: Tape,
+    /// The splines of the surface's `grid`s, in order (shared, not copied).
+    grids: Vec<SharedSpline>,
+    /// Per grid call: which grid, and the outputs `[u0, du, v0, dv]` of `domain_tape` at the
+    /// origin (see [`crate::grid`]).
+    calls: Vec<u16>,
+    domain_tape: Tape,
 }
 
 impl InterpretedSurface {
-    /// Differentiates `ir` and compiles the tapes of `eval` and `value`.
+    /// Differentiates `ir` and compiles the tapes of `eval` and `value`. A surface with
+    /// `grid`s needs their splines: see [`InterpretedSurface::with_grids`] (here they are NaN).
     pub fn new(ir: &SurfaceIr) -> Self {
+        Self::with_grids(ir, Vec::new())
+    }
+
+    /// [`InterpretedSurface::new`] for a surface with `grid`s: `grids[k]` is the spline of
+    /// `ir.grids[k]` (a grid not given evaluates to NaN, which stops a run, never to a number).
+    pub fn with_grids(ir: &SurfaceIr, grids: Vec<SharedSpline>) -> Self {
         let mut graph = ir.graph.clone();
         let d = derivatives(&mut graph, ir.f);
+        let calls = grid_calls(&mut graph, ir.f);
+        let domain_outputs: Vec<Id> = calls.iter().flat_map(|c| c.nodes()).collect();
         let values: Vec<f64> = ir.params.iter().map(|p| p.default).collect();
         InterpretedSurface {
             name: ir.name.clone(),
             params: ir.params.clone(),
             eval_tape: Tape::compile(&graph, &d.outputs(), &values),
             value_tape: Tape::compile(&graph, &[d.f], &values),
+            domain_tape: Tape::compile(&graph, &domain_outputs, &values),
+            calls: calls.iter().map(|c| c.grid).collect(),
+            grids,
         }
+    }
+
+    /// The splines of the surface's grids.
+    pub fn grids(&self) -> &[SharedSpline] {
+        &self.grids
     }
 
     /// Number of instructions of the `eval` tape.
@@ -68,7 +93,7 @@ impl InterpretedSurface {
 impl Surface<f64> for InterpretedSurface {
     fn eval(&self, p: &Vector3<f64>) -> SurfaceEval<f64> {
         let mut o = [0.0; 10];
-        self.eval_tape.run(p, &mut o);
+        self.eval_tape.run(p, &mut o, &self.grids);
         let [f, gx, gy, gz, xx, xy, xz, yy, yz, zz] = o;
         SurfaceEval {
             f,
@@ -79,8 +104,24 @@ impl Surface<f64> for InterpretedSurface {
 
     fn value(&self, p: &Vector3<f64>) -> f64 {
         let mut o = [0.0; 1];
-        self.value_tape.run(p, &mut o);
+        self.value_tape.run(p, &mut o, &self.grids);
         o[0]
+    }
+
+    /// The intersection of the boxes the grid calls cover; `None` without grids.
+    fn domain(&self) -> Option<Domain<f64>> {
+        let mut o = vec![0.0; 4 * self.calls.len()];
+        self.domain_tape.run(&Vector3::zeros(), &mut o, &self.grids);
+        let mut domain: Option<Domain<f64>> = None;
+        for (&k, c) in self.calls.iter().zip(o.chunks_exact(4)) {
+            let extent = self
+                .grids
+                .get(usize::from(k))
+                .map_or((f64::NAN, f64::NAN), |g| g.extent());
+            let b = grid_domain(extent, c[0], c[1], c[2], c[3]);
+            domain = Some(domain.map_or(b, |d| d.intersect(&b)));
+        }
+        domain
     }
 }
 
@@ -104,8 +145,15 @@ impl SurfaceParams for InterpretedSurface {
             self.name,
             self.params.len()
         );
-        self.eval_tape.init[FIRST_PARAM + index] = value;
-        self.value_tape.init[FIRST_PARAM + index] = value;
+        for tape in [
+            &mut self.eval_tape,
+            &mut self.value_tape,
+            &mut self.domain_tape,
+        ] {
+            if let Some(slot) = tape.init.get_mut(FIRST_PARAM + index) {
+                *slot = value;
+            }
+        }
     }
 }
 
@@ -135,6 +183,9 @@ enum Op {
     SinCos,
     /// `dst = sinh a`, `b = cosh a` (b is a destination here).
     SinhCosh,
+    /// Grid `.0`'s spline at `(a, b)`: `h hx hy hxx hxy hyy` into registers `dst … dst + 5`
+    /// (NaN for a grid not given).
+    Grid(u16),
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -191,6 +242,13 @@ impl Tape {
                     init.push(c.0);
                     to_reg(init.len() - 1)
                 }) as usize,
+                // A grid derivative above the second order is NaN (see `GridRef::MAX_ORDER`).
+                Node::Grid(gr, ..) if gr.part().is_none() => {
+                    *const_reg.entry(f64::NAN.to_bits()).or_insert_with(|| {
+                        init.push(f64::NAN);
+                        to_reg(init.len() - 1)
+                    }) as usize
+                }
                 _ => continue,
             };
             reg.insert(id, to_reg(r));
@@ -198,17 +256,49 @@ impl Tape {
         let first_temp = init.len();
         let mut free: Vec<u16> = Vec::new();
         let mut next = first_temp;
-        let mut alloc = |free: &mut Vec<u16>| {
+        let alloc = |free: &mut Vec<u16>, next: &mut usize| {
             free.pop().unwrap_or_else(|| {
-                next += 1;
-                to_reg(next - 1)
+                *next += 1;
+                to_reg(*next - 1)
             })
         };
         let mut code = Vec::new();
+        // Each grid call's 6 output registers (consecutive, never freed), by (grid, u, v).
+        let mut grid_base: HashMap<(u16, Id, Id), u16> = HashMap::new();
+        let mut pinned: Vec<u16> = Vec::new();
         for (pos, &id) in plan.order.iter().enumerate() {
             let node = g.node(id);
             if reg.contains_key(&id) {
                 // A leaf, or the partner of an earlier sin_cos / sinh_cosh.
+                continue;
+            }
+            if let Node::Grid(gr, u, v) = node {
+                let base = match grid_base.get(&(gr.grid, u, v)) {
+                    Some(&base) => base,
+                    None => {
+                        let base = to_reg(next);
+                        next += 6;
+                        pinned.extend(base..base + 6);
+                        grid_base.insert((gr.grid, u, v), base);
+                        code.push(Instr {
+                            op: Op::Grid(gr.grid),
+                            dst: base,
+                            a: reg[&u],
+                            b: reg[&v],
+                        });
+                        base
+                    }
+                };
+                // (Parts above the second order are NaN constants, placed with the leaves.)
+                reg.insert(id, base + gr.part().unwrap_or(0) as u16);
+                for c in [u, v] {
+                    if last_use.get(&c) == Some(&pos)
+                        && usize::from(reg[&c]) >= first_temp
+                        && !pinned.contains(&reg[&c])
+                    {
+                        free.push(reg[&c]);
+                    }
+                }
                 continue;
             }
             let r = |x: Id| reg[&x];
@@ -230,22 +320,25 @@ impl Tape {
                     (op, r(a), 0)
                 }
                 Node::Call(f, a) => (Op::Call(f), r(a), 0),
-                Node::Const(_) | Node::Var(_) | Node::Param(_) => continue,
+                Node::Const(_) | Node::Var(_) | Node::Param(_) | Node::Grid(..) => continue,
             };
             // Operands dead after this node free their registers first, so the destination
             // may reuse one of them (every instruction reads its operands before writing).
             let mut kids: Vec<Id> = node.children().collect();
             kids.dedup();
             for c in kids {
-                if last_use.get(&c) == Some(&pos) && usize::from(reg[&c]) >= first_temp {
+                if last_use.get(&c) == Some(&pos)
+                    && usize::from(reg[&c]) >= first_temp
+                    && !pinned.contains(&reg[&c])
+                {
                     free.push(reg[&c]);
                 }
             }
-            let dst = alloc(&mut free);
+            let dst = alloc(&mut free, &mut next);
             reg.insert(id, dst);
             let mut ins = Instr { op, dst, a, b };
             if let (Op::Call(f), Some(&other)) = (op, plan.partner.get(&id)) {
-                let other_reg = alloc(&mut free);
+                let other_reg = alloc(&mut free, &mut next);
                 reg.insert(other, other_reg);
                 let (first_is_sin, pair) = match f {
                     Func::Sin => (true, Op::SinCos),
@@ -277,14 +370,14 @@ impl Tape {
 
     /// Runs the tape at `p` and writes the outputs into `out`.
     #[inline]
-    fn run(&self, p: &Vector3<f64>, out: &mut [f64]) {
+    fn run(&self, p: &Vector3<f64>, out: &mut [f64], grids: &[SharedSpline]) {
         match self.registers {
-            0..=32 => self.run_in(&mut [0.0; 32], p, out),
-            33..=64 => self.run_in(&mut [0.0; 64], p, out),
-            65..=128 => self.run_in(&mut [0.0; 128], p, out),
-            129..=256 => self.run_in(&mut [0.0; 256], p, out),
-            257..=1024 => self.run_in(&mut [0.0; 1024], p, out),
-            n => self.run_in(&mut vec![0.0; n.next_power_of_two()], p, out),
+            0..=32 => self.run_in(&mut [0.0; 32], p, out, grids),
+            33..=64 => self.run_in(&mut [0.0; 64], p, out, grids),
+            65..=128 => self.run_in(&mut [0.0; 128], p, out, grids),
+            129..=256 => self.run_in(&mut [0.0; 256], p, out, grids),
+            257..=1024 => self.run_in(&mut [0.0; 1024], p, out, grids),
+            n => self.run_in(&mut vec![0.0; n.next_power_of_two()], p, out, grids),
         }
     }
 
@@ -292,7 +385,7 @@ impl Tape {
     /// `self.registers`. Register indices are masked with `len − 1` — a no-op for valid
     /// indices — which lets the compiler drop the bounds checks of the fixed-size files.
     #[inline(always)]
-    fn run_in(&self, r: &mut [f64], p: &Vector3<f64>, out: &mut [f64]) {
+    fn run_in(&self, r: &mut [f64], p: &Vector3<f64>, out: &mut [f64], grids: &[SharedSpline]) {
         debug_assert!(r.len().is_power_of_two() && r.len() >= self.registers);
         let mask = r.len() - 1;
         let at = |i: u16| usize::from(i) & mask;
@@ -325,6 +418,14 @@ impl Tape {
                     let (s, c) = formulas::sinh_cosh(a);
                     r[at(ins.b)] = c;
                     s
+                }
+                Op::Grid(k) => {
+                    let e = grids.get(usize::from(k)).map(|g| g.eval(a, b));
+                    let parts = e.map_or([f64::NAN; 6], |e| [e.h, e.hx, e.hy, e.hxx, e.hxy, e.hyy]);
+                    for (i, v) in parts.into_iter().enumerate().skip(1) {
+                        r[at(ins.dst + i as u16)] = v;
+                    }
+                    parts[0]
                 }
             };
             r[at(ins.dst)] = v;
@@ -375,6 +476,7 @@ mod tests {
                 name: "a".into(),
                 default: 2.0,
             }],
+            grids: Vec::new(),
             source: text.into(),
             graph,
             f,

@@ -69,6 +69,7 @@ pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 pub mod diff;
 pub mod emit;
 pub mod eval;
+pub mod grid;
 pub mod interp;
 pub mod opcount;
 mod plan;

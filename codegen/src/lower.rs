@@ -11,7 +11,10 @@ use std::collections::HashMap;
 
 use crate::ast::BinOp;
 use crate::diagnostic::{NoteExt, Sink};
-use crate::graph::{Func, Graph, Id, Node, Var};
+use proc_macro2::Span;
+
+use crate::diff::Differentiator;
+use crate::graph::{Func, Graph, GridRef, Id, Node, Var};
 use crate::ir::SurfaceIr;
 use crate::sema::{resolved, Program, RExpr, RFn, RSurface};
 
@@ -21,20 +24,22 @@ pub(crate) fn lower(program: &Program, sink: &mut Sink) -> Vec<SurfaceIr> {
         .surfaces
         .iter()
         .map(|s| {
-            let ir = surface(&program.fns, s);
+            let (mut ir, calls) = surface(&program.fns, s);
             check_dependence(&ir, s, sink);
+            check_grid_calls(&mut ir, &calls, sink);
             ir
         })
         .collect()
 }
 
 /// One surface.
-fn surface(fns: &[RFn], s: &RSurface) -> SurfaceIr {
+fn surface(fns: &[RFn], s: &RSurface) -> (SurfaceIr, Vec<(Id, Span)>) {
     let mut l = Lowerer {
         fns,
         graph: Graph::new(),
         lets: Vec::with_capacity(s.lets.len()),
         inlined: HashMap::new(),
+        grid_calls: Vec::new(),
     };
     // `lets` are in dependency order, so each one's uses are already built.
     for value in &s.lets {
@@ -42,13 +47,59 @@ fn surface(fns: &[RFn], s: &RSurface) -> SurfaceIr {
         l.lets.push(id);
     }
     let f = l.expr(&s.f);
-    SurfaceIr {
+    let calls = std::mem::take(&mut l.grid_calls);
+    let ir = SurfaceIr {
         name: s.name.clone(),
         doc: s.doc.clone(),
         params: s.params.clone(),
+        grids: s.grids.clone(),
         source: s.source.clone(),
         graph: l.graph,
         f,
+    };
+    (ir, calls)
+}
+
+/// Reports a grid called at arguments that do not map the grid onto a box of the x–y plane.
+///
+/// The first argument must be an affine function of `x` alone (`x`, `x - 100`, `s * x + x0`
+/// with constants and `param`s), the second one of `y` alone: then the grid covers a box,
+/// the surface's [`tumbleweed_runtime::Domain`], and a run stops where the terrain ends
+/// instead of extrapolating the spline.
+fn check_grid_calls(ir: &mut SurfaceIr, calls: &[(Id, Span)], sink: &mut Sink) {
+    let mut d = Differentiator::default();
+    for &(id, span) in calls {
+        let Node::Grid(r, u, v) = ir.graph.node(id) else {
+            continue;
+        };
+        let name = ir
+            .grids
+            .get(usize::from(r.grid))
+            .map_or("?", |g| g.name.as_str())
+            .to_owned();
+        for (which, arg, var, others) in [
+            ("first", u, Var::X, [Var::Y, Var::Z]),
+            ("second", v, Var::Y, [Var::X, Var::Z]),
+        ] {
+            let slope = d.derivative(&mut ir.graph, arg, var);
+            let g = &ir.graph;
+            let affine = g.depends_on(arg, var)
+                && !others.iter().any(|&o| g.depends_on(arg, o))
+                && !Var::ALL.iter().any(|&o| g.depends_on(slope, o));
+            if !affine {
+                let c = var.name();
+                sink.error(
+                    span,
+                    format!(
+                        "the {which} argument of grid `{name}` must be `{c}`, shifted or scaled (like `{c} - 100` or `2 * {c}`)"
+                    ),
+                )
+                .add_note(format!(
+                    "the grid's {} coordinate must be an affine function of {c} alone (constants and `param`s allowed), so that the terrain covers a box of the x–y plane and a run stops at its edge",
+                    if var == Var::X { "east" } else { "north" }
+                ));
+            }
+        }
     }
 }
 
@@ -59,6 +110,8 @@ struct Lowerer<'a> {
     lets: Vec<Id>,
     /// Inlined calls: the same `fn` on the same argument nodes is built once.
     inlined: HashMap<(usize, Vec<Id>), Id>,
+    /// Each grid call's node and where it is written.
+    grid_calls: Vec<(Id, Span)>,
 }
 
 /// A step of the iterative lowering (an explicit stack instead of recursion, so that long
@@ -96,7 +149,7 @@ impl Lowerer<'_> {
                         tasks.push(Task::Build(e));
                         tasks.push(Task::Visit(exponent, env));
                     }
-                    RExpr::Bin(_, a, b) => {
+                    RExpr::Bin(_, a, b) | RExpr::Grid(_, a, b, _) => {
                         tasks.push(Task::Build(e));
                         tasks.push(Task::Visit(b, env));
                         tasks.push(Task::Visit(a, env));
@@ -148,6 +201,14 @@ impl Lowerer<'_> {
                                 BinOp::Div => self.graph.div(a, b),
                                 BinOp::Pow => self.graph.powf(a, b),
                             }
+                        }
+                        RExpr::Grid(k, _, _, span) => {
+                            let b = pop();
+                            let a = pop();
+                            let r = GridRef::value(u16::try_from(*k).unwrap_or(u16::MAX));
+                            let id = self.graph.grid(r, a, b);
+                            self.grid_calls.push((id, *span));
+                            id
                         }
                         RExpr::User(k, args) => {
                             let at = values.len().saturating_sub(args.len());
@@ -254,7 +315,8 @@ fn used_vars(graph: &Graph, root: Id) -> Vec<Var> {
             | Node::Sub(a, b)
             | Node::Mul(a, b)
             | Node::Div(a, b)
-            | Node::Powf(a, b) => {
+            | Node::Powf(a, b)
+            | Node::Grid(_, a, b) => {
                 mark(a);
                 mark(b);
             }

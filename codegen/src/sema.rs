@@ -20,7 +20,7 @@ pub(crate) use names::suggest;
 use crate::ast::{self, BinOp, Item, Stmt};
 use crate::diagnostic::{NoteExt, Sink};
 use crate::graph::{Func, Var};
-use crate::ir::ParamDef;
+use crate::ir::{GridDef, ParamDef};
 use resolve::{Resolver, Scope};
 
 /// A resolved expression.
@@ -43,6 +43,8 @@ pub(crate) enum RExpr {
     Builtin(Func, Box<RExpr>),
     /// A call of [`Program::fns`]`[.0]`.
     User(usize, Vec<RExpr>),
+    /// Grid `.0` of the surface ([`RSurface::grids`]) at `(.1, .2)`; `.3` is the call's span.
+    Grid(usize, Box<RExpr>, Box<RExpr>, Span),
     /// A syntax or name error was reported here.
     Error,
 }
@@ -76,6 +78,8 @@ pub(crate) struct RSurface {
     pub(crate) doc: String,
     pub(crate) source: String,
     pub(crate) params: Vec<ParamDef>,
+    /// The `grid`s, in order of declaration.
+    pub(crate) grids: Vec<GridDef>,
     /// The `let`s, each after those it uses.
     pub(crate) lets: Vec<RExpr>,
     pub(crate) f: RExpr,
@@ -238,9 +242,44 @@ fn surface(
     let mut defined: HashMap<String, Span> = HashMap::new();
     let mut params: Vec<(&ast::Name, &ast::Expr)> = Vec::new();
     let mut lets: Vec<(&ast::Name, &ast::Expr)> = Vec::new();
+    let mut grids: Vec<(&ast::Name, &String)> = Vec::new();
     let mut f: Option<(Span, &ast::Expr)> = None;
     for stmt in &def.stmts {
         match stmt {
+            Stmt::Grid { name, path, .. } => {
+                if let Some(why) = names::reserved(&name.text) {
+                    sink.error(
+                        name.span,
+                        format!("`{}` {why} and cannot be redefined", name.text),
+                    );
+                    continue;
+                }
+                if Func::from_name(&name.text).is_some() || fn_index.contains_key(&name.text) {
+                    sink.error(
+                        name.span,
+                        format!("`{}` is a function and cannot name a grid", name.text),
+                    )
+                    .add_help(
+                        "a grid is called like a function, `name(x, y)`: give it another name",
+                    );
+                    continue;
+                }
+                if names::is_rust_keyword(&name.text) {
+                    sink.error(
+                        name.span,
+                        format!("`{}` is a Rust keyword and cannot name a grid", name.text),
+                    )
+                    .add_note("each `grid` becomes a field of the generated struct");
+                }
+                if let Some(&first) = defined.get(&name.text) {
+                    let first_at = names::location(sink, first);
+                    sink.error(name.span, format!("`{}` is defined twice", name.text))
+                        .add_note(format!("first defined at {first_at}"));
+                    continue;
+                }
+                defined.insert(name.text.clone(), name.span);
+                grids.push((name, path));
+            }
             Stmt::Param { name, value } | Stmt::Let { name, value } => {
                 let is_param = matches!(stmt, Stmt::Param { .. });
                 if let Some(why) = names::reserved(&name.text) {
@@ -335,13 +374,20 @@ fn surface(
         .enumerate()
         .map(|(i, (n, _))| (n.text.clone(), i))
         .collect();
+    let grid_index: HashMap<String, usize> = grids
+        .iter()
+        .enumerate()
+        .map(|(i, (n, _))| (n.text.clone(), i))
+        .collect();
     let scope = Scope::Surface {
         params: &param_index,
         lets: &let_index,
+        grids: &grid_index,
     };
     let mut let_exprs = Vec::new();
     let mut let_deps = Vec::new();
     let mut param_used = vec![false; params.len()];
+    let mut grid_used = vec![false; grids.len()];
     for (_, value) in &lets {
         let mut r = Resolver::new(sink, fn_index, fn_sigs, scope);
         let_exprs.push(r.expr(value));
@@ -349,12 +395,18 @@ fn surface(
         for p in r.params_used {
             param_used[p] = true;
         }
+        for k in r.grids_used {
+            grid_used[k] = true;
+        }
     }
     let mut r = Resolver::new(sink, fn_index, fn_sigs, scope);
     let f_resolved = r.expr(f_expr);
     let f_deps = std::mem::take(&mut r.lets_used);
     for p in std::mem::take(&mut r.params_used) {
         param_used[p] = true;
+    }
+    for k in std::mem::take(&mut r.grids_used) {
+        grid_used[k] = true;
     }
 
     let (order, cycles) = names::topo_order(&let_deps);
@@ -399,6 +451,11 @@ fn surface(
             sink.warning(name.span, format!("`param {}` is never used", name.text));
         }
     }
+    for (k, (name, _)) in grids.iter().enumerate() {
+        if !grid_used[k] {
+            sink.warning(name.span, format!("`grid {}` is never used", name.text));
+        }
+    }
     if !cycles.is_empty() {
         return None;
     }
@@ -417,6 +474,13 @@ fn surface(
         doc: def.doc.clone(),
         source: def.source.clone(),
         params: param_defs,
+        grids: grids
+            .iter()
+            .map(|(name, path)| GridDef {
+                name: name.text.clone(),
+                path: (*path).clone(),
+            })
+            .collect(),
         lets: ordered,
         f: resolved::renumber_lets(&f_resolved, &position),
         f_span,
@@ -450,6 +514,7 @@ pub(crate) mod resolved {
             | RExpr::Let(_)
             | RExpr::Arg(_)
             | RExpr::User(..)
+            | RExpr::Grid(..)
             | RExpr::Error => return None,
         })
     }
@@ -461,6 +526,7 @@ pub(crate) mod resolved {
             RExpr::Neg(a) | RExpr::Builtin(_, a) => has_error(a),
             RExpr::Bin(_, a, b) => has_error(a) || has_error(b),
             RExpr::User(_, args) => args.iter().any(has_error),
+            RExpr::Grid(_, a, b, _) => has_error(a) || has_error(b),
             _ => false,
         }
     }
@@ -477,6 +543,7 @@ pub(crate) mod resolved {
                 *k,
                 args.iter().map(|a| renumber_lets(a, position)).collect(),
             ),
+            RExpr::Grid(k, a, b, span) => RExpr::Grid(*k, r(a), r(b), *span),
             other => other.clone(),
         }
     }

@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use thiserror::Error;
 
 use crate::diff;
-use crate::graph::{Func, Graph, Id, Node, Var};
+use crate::graph::{Func, Graph, GridRef, Id, Node, Var};
 
 /// Why an S-expression does not parse.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
@@ -102,6 +102,11 @@ fn write(g: &Graph, id: Id, out: &mut String) {
             let _ = write!(out, "({} ", f.name());
             write(g, a, out);
             out.push(')');
+        }
+        Node::Grid(r, a, b) => {
+            let suffix = "x".repeat(r.dx.into()) + &"y".repeat(r.dy.into());
+            let sep = if suffix.is_empty() { "" } else { "_" };
+            bin(&format!("grid{}{sep}{suffix}", r.grid), a, b, out);
         }
     }
 }
@@ -200,6 +205,10 @@ fn build(g: &mut Graph, tree: &Tree) -> Result<Id, SexprError> {
                 ("/", &[a, b]) => Ok(g.div(a, b)),
                 ("+" | "*" | "/", _) => Err(arity("2")),
                 ("-", _) => Err(arity("1 or 2")),
+                (name, ids) if grid_ref(name).is_some() => match (grid_ref(name), ids) {
+                    (Some(r), &[u, v]) => Ok(g.grid(r, u, v)),
+                    _ => Err(arity("2")),
+                },
                 (name, ids) => {
                     let f = Func::from_name(name)
                         .ok_or_else(|| SexprError::UnknownOperator(name.to_string()))?;
@@ -211,6 +220,23 @@ fn build(g: &mut Graph, tree: &Tree) -> Result<Id, SexprError> {
             }
         }
     }
+}
+
+/// `grid3_xy` → grid 3, `dx = 1`, `dy = 1`.
+fn grid_ref(name: &str) -> Option<GridRef> {
+    let rest = name.strip_prefix("grid")?;
+    let (k, orders) = rest.split_once('_').unwrap_or((rest, ""));
+    let grid = k.parse::<u16>().ok()?;
+    let dx = orders.chars().take_while(|&c| c == 'x').count();
+    let dy = orders[dx..].chars().take_while(|&c| c == 'y').count();
+    if dx + dy != orders.len() || dx + dy > usize::from(GridRef::MAX_ORDER) + 1 {
+        return None;
+    }
+    Some(GridRef {
+        grid,
+        dx: dx as u8,
+        dy: dy as u8,
+    })
 }
 
 fn atom(g: &mut Graph, a: &str) -> Result<Id, SexprError> {

@@ -99,6 +99,7 @@ proptest! {
             name: "Random".into(),
             doc: String::new(),
             params: (0..PARAMS).map(|i| ParamDef { name: format!("p{i}"), default: 0.0 }).collect(),
+            grids: Vec::new(),
             source: to_sexpr(&graph, f_id),
             graph,
             f: f_id,

@@ -52,6 +52,17 @@ impl<T: RealField + Copy> Domain<T> {
             .min(y - self.y_min)
             .min(self.y_max - y)
     }
+
+    /// The box both boxes cover (empty — `min > max` — if they do not overlap).
+    #[inline]
+    pub fn intersect(&self, other: &Domain<T>) -> Domain<T> {
+        Domain {
+            x_min: self.x_min.max(other.x_min),
+            x_max: self.x_max.min(other.x_max),
+            y_min: self.y_min.max(other.y_min),
+            y_max: self.y_max.min(other.y_max),
+        }
+    }
 }
 
 impl<T: RealField + Copy, S: Surface<T> + ?Sized> Surface<T> for &S {

@@ -28,14 +28,7 @@ pub struct TerrainOptions {
 }
 
 /// The spline's coefficients, shared between copies of the surface (a run and its plots).
-#[derive(Debug, Clone)]
-pub struct Coefficients(Arc<Vec<f64>>);
-
-impl AsRef<[f64]> for Coefficients {
-    fn as_ref(&self) -> &[f64] {
-        self.0.as_slice()
-    }
-}
+pub use tumbleweed_runtime::terrain::SharedCoefficients as Coefficients;
 
 /// The surface a terrain model is.
 pub type TerrainSurface = HeightField<f64, Coefficients>;

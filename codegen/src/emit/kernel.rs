@@ -61,9 +61,23 @@ impl Ex {
 const MAX_INLINE_DEPTH: u32 = 24;
 
 /// Lowers `outputs` of `g`. `rt` is the path of the runtime crate; `params[i]` the field of
-/// parameter `i`.
-pub(crate) fn lower(g: &Graph, outputs: &[Id], rt: &TokenStream, params: &[Ident]) -> Kernel {
+/// parameter `i`, `grids[k]` the field holding grid `k`'s spline.
+pub(crate) fn lower(
+    g: &Graph,
+    outputs: &[Id],
+    rt: &TokenStream,
+    params: &[Ident],
+    grids: &[Ident],
+) -> Kernel {
     let plan = Plan::new(g, outputs);
+    // Per grid call: whether anything but `h` is needed (then one `eval` computes all six
+    // outputs; otherwise the cheaper `value`).
+    let mut derivatives_needed: HashMap<(u16, Id, Id), bool> = HashMap::new();
+    for &id in &plan.order {
+        if let Node::Grid(r, u, v) = g.node(id) {
+            *derivatives_needed.entry((r.grid, u, v)).or_default() |= r.part() != Some(0);
+        }
+    }
     let mut forced = vec![false; g.len()];
     for &id in &plan.order {
         match g.node(id) {
@@ -82,7 +96,9 @@ pub(crate) fn lower(g: &Graph, outputs: &[Id], rt: &TokenStream, params: &[Ident
             continue;
         }
         let bound = |c: Id| {
-            matches!(g.node(c), Node::Call(..)) || plan.uses[c.index()] > 1 || forced[c.index()]
+            matches!(g.node(c), Node::Call(..) | Node::Grid(..))
+                || plan.uses[c.index()] > 1
+                || forced[c.index()]
         };
         let d = 1 + node
             .children()
@@ -101,6 +117,10 @@ pub(crate) fn lower(g: &Graph, outputs: &[Id], rt: &TokenStream, params: &[Ident
         g,
         rt,
         params,
+        grids,
+        derivatives_needed,
+        grid_calls: HashMap::new(),
+        grid_parts: HashMap::new(),
         plan,
         forced,
         names: HashMap::new(),
@@ -121,6 +141,7 @@ pub(crate) fn lower(g: &Graph, outputs: &[Id], rt: &TokenStream, params: &[Ident
                 l.simple(name, quote!(p.#field));
             }
             Node::Const(_) | Node::Param(_) => {}
+            Node::Grid(..) => l.grid(id),
             _ if l.bound(id) && !l.names.contains_key(&id) => l.statement(id),
             _ => {}
         }
@@ -147,6 +168,13 @@ struct Lowerer<'a> {
     g: &'a Graph,
     rt: &'a TokenStream,
     params: &'a [Ident],
+    grids: &'a [Ident],
+    /// See [`lower`].
+    derivatives_needed: HashMap<(u16, Id, Id), bool>,
+    /// The name of each grid call's result (`g7`: a `HeightEval`, or `h` alone).
+    grid_calls: HashMap<(u16, Id, Id), Ident>,
+    /// Each grid node as an expression (`g7.hx`).
+    grid_parts: HashMap<Id, TokenStream>,
     plan: Plan,
     /// Nodes that must be a name because their user reads them twice.
     forced: Vec<bool>,
@@ -171,8 +199,60 @@ impl Lowerer<'_> {
         self.last_simple = None;
     }
 
+    /// The node `id` of a grid call, and the call's statement the first time:
+    /// `let g7 = self.dem.eval(u, v);` (or `.value(u, v)` when only `h` is needed).
+    fn grid(&mut self, id: Id) {
+        let Node::Grid(r, u, v) = self.g.node(id) else {
+            return;
+        };
+        let key = (r.grid, u, v);
+        let name = match self.grid_calls.get(&key) {
+            Some(name) => name.clone(),
+            None => {
+                let name = format_ident!("g{}", id.0);
+                let (a, b) = (self.expr(u).ts, self.expr(v).ts);
+                let all = self.derivatives_needed.get(&key).copied().unwrap_or(true);
+                let call = match self.grids.get(usize::from(r.grid)) {
+                    Some(field) if all => {
+                        self.count.call("grid_eval");
+                        quote!(self.#field.eval(#a, #b))
+                    }
+                    Some(field) => {
+                        self.count.call("grid_value");
+                        quote!(self.#field.value(#a, #b))
+                    }
+                    // A grid the surface does not declare has no value.
+                    None => {
+                        let k = self.lit(f64::NAN);
+                        quote!(#k)
+                    }
+                };
+                self.push(quote!(let #name = #call;));
+                self.grid_calls.insert(key, name.clone());
+                name
+            }
+        };
+        let known = self.grids.get(usize::from(r.grid)).is_some();
+        let part = match (r.field(), known) {
+            (Some(_), true) if !self.derivatives_needed.get(&key).copied().unwrap_or(true) => {
+                quote!(#name)
+            }
+            (Some(field), true) => {
+                let field = format_ident!("{field}");
+                quote!(#name.#field)
+            }
+            (Some(_), false) => quote!(#name),
+            // Above the second order (see `GridRef::MAX_ORDER`).
+            (None, _) => {
+                let k = self.lit(f64::NAN);
+                quote!(#k)
+            }
+        };
+        self.grid_parts.insert(id, part);
+    }
+
     fn bound(&self, id: Id) -> bool {
-        matches!(self.g.node(id), Node::Call(..))
+        matches!(self.g.node(id), Node::Call(..) | Node::Grid(..))
             || self.plan.uses[id.index()] > 1
             || self.forced[id.index()]
     }
@@ -232,6 +312,13 @@ impl Lowerer<'_> {
                 let k = self.lit(c.0);
                 Ex::atom(quote!(#k))
             }
+            Node::Grid(..) => match self.grid_parts.get(&id) {
+                Some(ts) => Ex::atom(ts.clone()),
+                None => {
+                    let k = self.lit(f64::NAN);
+                    Ex::atom(quote!(#k))
+                }
+            },
             _ => match self.names.get(&id) {
                 Some(n) => Ex::atom(quote!(#n)),
                 None => self.inline(id),
@@ -324,7 +411,7 @@ impl Lowerer<'_> {
                 self.count.call("powf");
                 Ex::atom(quote!(#rt::nalgebra::ComplexField::powf(#a, #b)))
             }
-            Node::Call(..) | Node::Const(_) | Node::Var(_) | Node::Param(_) => {
+            Node::Call(..) | Node::Grid(..) | Node::Const(_) | Node::Var(_) | Node::Param(_) => {
                 // Calls are always statements and leaves always atoms (see `lower`).
                 self.expr(id)
             }

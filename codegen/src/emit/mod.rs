@@ -79,6 +79,8 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
     let d = derivatives(&mut graph, ir.f);
     let name = ident(&ir.name);
     let fields: Vec<Ident> = ir.params.iter().map(|p| ident(&p.name)).collect();
+    let grid_fields: Vec<Ident> = ir.grids.iter().map(|g| ident(&g.name)).collect();
+    let calls = crate::grid::grid_calls(&mut graph, ir.f);
 
     // eval: Hessian entries off the diagonal appear twice in the matrix.
     let [h_xx, h_xy, h_xz, h_yy, h_yz, h_zz] = d.hessian;
@@ -86,14 +88,29 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
     let eval_outputs = [
         d.f, gx, gy, gz, h_xx, h_xy, h_xz, h_xy, h_yy, h_yz, h_xz, h_yz, h_zz,
     ];
-    let ek = kernel::lower(&graph, &eval_outputs, rt, &fields);
-    let vk = kernel::lower(&graph, &[d.f], rt, &fields);
+    let ek = kernel::lower(&graph, &eval_outputs, rt, &fields, &grid_fields);
+    let vk = kernel::lower(&graph, &[d.f], rt, &fields, &grid_fields);
+    let domain_outputs: Vec<_> = calls.iter().flat_map(|c| c.nodes()).collect();
+    let dk = kernel::lower(&graph, &domain_outputs, rt, &fields, &grid_fields);
     let counts = SurfaceOpCounts {
         eval: ek.count.clone(),
         value: vk.count.clone(),
     };
 
     let doc = doc_lines(ir, &counts);
+    if !ir.grids.is_empty() {
+        let parts = GridParts {
+            ir,
+            rt,
+            name: &name,
+            fields: &fields,
+            grid_fields: &grid_fields,
+            calls: &calls,
+            domain: &dk,
+        };
+        let tokens = with_grids(&parts, &doc, &ek, &vk);
+        return (tokens, counts);
+    }
     let struct_def = if fields.is_empty() {
         quote! {
             #(#[doc = #doc])*
@@ -124,6 +141,148 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
         quote!(Self { #( #fields: #rt::nalgebra::convert(#values), )* })
     };
 
+    let generics = quote!(<T: #rt::nalgebra::RealField + Copy>);
+    let ty = quote!(#name<T>);
+    let surface_impl = surface_impl(rt, &generics, &ty, &ek, &vk, None);
+    let params_impl = params_impl(ir, rt, &generics, &ty, &fields);
+    let tokens = quote! {
+        #struct_def
+
+        impl<T: #rt::nalgebra::RealField + Copy> ::core::default::Default for #name<T> {
+            fn default() -> Self {
+                #default_body
+            }
+        }
+
+        #surface_impl
+
+        #params_impl
+    };
+    (tokens, counts)
+}
+
+/// What [`with_grids`] emits from.
+struct GridParts<'a> {
+    ir: &'a SurfaceIr,
+    rt: &'a TokenStream,
+    name: &'a Ident,
+    fields: &'a [Ident],
+    grid_fields: &'a [Ident],
+    calls: &'a [crate::grid::GridCall],
+    /// The kernel of `[u0, du, v0, dv]` per call, at the origin.
+    domain: &'a kernel::Kernel,
+}
+
+/// The items of a surface with `grid`s: `Name<T, C>` holds each grid's spline (coefficients
+/// `C: AsRef<[T]>`: a `Vec`, shared, or a `&'static [T]` in flash), has no `Default`, is made
+/// by `new(grids…)` or `load(loader)`, and its [`Surface::domain`] is the box its grids cover.
+fn with_grids(
+    parts: &GridParts<'_>,
+    doc: &[String],
+    ek: &kernel::Kernel,
+    vk: &kernel::Kernel,
+) -> TokenStream {
+    let GridParts {
+        ir,
+        rt,
+        name,
+        fields,
+        grid_fields,
+        calls,
+        domain,
+    } = *parts;
+    let spline = quote!(#rt::terrain::BicubicSpline<T, C>);
+    let field_docs = ir
+        .params
+        .iter()
+        .map(|p| format!(" Parameter `{}` (default {}).", p.name, p.default));
+    let grid_docs = ir.grids.iter().map(|g| {
+        format!(
+            " Grid `{}` (from `{}`): its bicubic spline.",
+            g.name, g.path
+        )
+    });
+    let defaults = ir.params.iter().map(|p| f64_tokens(p.default));
+    let grid_names: Vec<&str> = ir.grids.iter().map(|g| g.name.as_str()).collect();
+    let grid_paths: Vec<&str> = ir.grids.iter().map(|g| g.path.as_str()).collect();
+    let generics = quote!(<T: #rt::nalgebra::RealField + Copy, C: ::core::convert::AsRef<[T]>>);
+    let ty = quote!(#name<T, C>);
+
+    // domain(): each call's box, intersected.
+    let (d_stmts, d_out) = (&domain.stmts, &domain.outputs);
+    let dp = point_ident(domain.uses_point);
+    let boxes = calls.iter().zip(d_out.chunks_exact(4)).map(|(c, o)| {
+        let field = &grid_fields[usize::from(c.grid)];
+        let [u0, du, v0, dv] = o else {
+            unreachable!("four outputs per call by construction")
+        };
+        quote!(#rt::terrain::grid_domain(self.#field.extent(), #u0, #du, #v0, #dv))
+    });
+    // `b0.intersect(&b1).intersect(&b2)…`
+    // (A grid declared but never called — a warning — leaves the default: no domain.)
+    let domain_fn = boxes
+        .reduce(|acc, b| quote!(#acc.intersect(&#b)))
+        .map(|domain_expr| {
+            quote! {
+                fn domain(&self) -> ::core::option::Option<#rt::Domain<T>> {
+                    let #dp: &#rt::nalgebra::Vector3<T> = &#rt::nalgebra::Vector3::zeros();
+                    #(#d_stmts)*
+                    ::core::option::Option::Some(#domain_expr)
+                }
+            }
+        });
+    let surface_impl = surface_impl(rt, &generics, &ty, ek, vk, domain_fn);
+    let params_impl = params_impl(ir, rt, &generics, &ty, fields);
+    let new_doc = format!(
+        " `{}` with its parameters' defaults and the splines of its grids ({}).",
+        ir.name,
+        grid_names.join(", ")
+    );
+    quote! {
+        #(#[doc = #doc])*
+        #[derive(Clone, Debug)]
+        pub struct #name<T, C> {
+            #( #[doc = #field_docs] pub #fields: T, )*
+            #( #[doc = #grid_docs] pub #grid_fields: #spline, )*
+        }
+
+        impl #generics #ty {
+            /// Each grid's name and file, as the surface declares them.
+            pub const GRID_FILES: &'static [(&'static str, &'static str)] =
+                &[#( (#grid_names, #grid_paths), )*];
+
+            #[doc = #new_doc]
+            pub fn new(#( #grid_fields: #spline ),*) -> Self {
+                Self {
+                    #( #fields: #rt::nalgebra::convert(#defaults), )*
+                    #( #grid_fields, )*
+                }
+            }
+
+            /// Loads each grid with `load(name, file)` (in declaration order) and makes the
+            /// surface: the first error is returned.
+            pub fn load<E>(
+                mut load: impl FnMut(&str, &str) -> ::core::result::Result<#spline, E>,
+            ) -> ::core::result::Result<Self, E> {
+                ::core::result::Result::Ok(Self::new(#( load(#grid_names, #grid_paths)? ),*))
+            }
+        }
+
+        #surface_impl
+
+        #params_impl
+    }
+}
+
+/// `impl Surface<T>`: `eval` and `value` from their kernels, and `domain` if given.
+fn surface_impl(
+    rt: &TokenStream,
+    generics: &TokenStream,
+    ty: &TokenStream,
+    ek: &kernel::Kernel,
+    vk: &kernel::Kernel,
+    domain: Option<TokenStream>,
+) -> TokenStream {
     let (e_stmts, e_out) = (&ek.stmts, &ek.outputs);
     let [ef, egx, egy, egz, m00, m01, m02, m10, m11, m12, m20, m21, m22] = &e_out[..] else {
         unreachable!("eval has 13 outputs by construction")
@@ -131,7 +290,39 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
     let ep = point_ident(ek.uses_point);
     let (v_stmts, vf) = (&vk.stmts, &vk.outputs[0]);
     let vp = point_ident(vk.uses_point);
+    quote! {
+        impl #generics #rt::Surface<T> for #ty {
+            #[inline]
+            fn eval(&self, #ep: &#rt::nalgebra::Vector3<T>) -> #rt::SurfaceEval<T> {
+                #(#e_stmts)*
+                #rt::SurfaceEval {
+                    f: #ef,
+                    grad: #rt::nalgebra::Vector3::new(#egx, #egy, #egz),
+                    hessian: #rt::nalgebra::Matrix3::new(
+                        #m00, #m01, #m02, #m10, #m11, #m12, #m20, #m21, #m22
+                    ),
+                }
+            }
 
+            #[inline]
+            fn value(&self, #vp: &#rt::nalgebra::Vector3<T>) -> T {
+                #(#v_stmts)*
+                #vf
+            }
+
+            #domain
+        }
+    }
+}
+
+/// `impl SurfaceParams`: the parameters by index.
+fn params_impl(
+    ir: &SurfaceIr,
+    rt: &TokenStream,
+    generics: &TokenStream,
+    ty: &TokenStream,
+    fields: &[Ident],
+) -> TokenStream {
     let surface_name = &ir.name;
     let count = fields.len();
     let indices: Vec<usize> = (0..count).collect();
@@ -157,7 +348,7 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
     let value_body = accessor(
         indices
             .iter()
-            .zip(&fields)
+            .zip(fields)
             .map(|(i, f)| {
                 quote!(#i => #rt::nalgebra::try_convert::<T, f64>(self.#f).unwrap_or(f64::NAN),)
             })
@@ -166,7 +357,7 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
     let set_body = accessor(
         indices
             .iter()
-            .zip(&fields)
+            .zip(fields)
             .map(|(i, f)| quote!(#i => self.#f = #rt::nalgebra::convert(value),))
             .collect(),
     );
@@ -175,37 +366,8 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
     } else {
         format_ident!("value")
     };
-
-    let tokens = quote! {
-        #struct_def
-
-        impl<T: #rt::nalgebra::RealField + Copy> ::core::default::Default for #name<T> {
-            fn default() -> Self {
-                #default_body
-            }
-        }
-
-        impl<T: #rt::nalgebra::RealField + Copy> #rt::Surface<T> for #name<T> {
-            #[inline]
-            fn eval(&self, #ep: &#rt::nalgebra::Vector3<T>) -> #rt::SurfaceEval<T> {
-                #(#e_stmts)*
-                #rt::SurfaceEval {
-                    f: #ef,
-                    grad: #rt::nalgebra::Vector3::new(#egx, #egy, #egz),
-                    hessian: #rt::nalgebra::Matrix3::new(
-                        #m00, #m01, #m02, #m10, #m11, #m12, #m20, #m21, #m22
-                    ),
-                }
-            }
-
-            #[inline]
-            fn value(&self, #vp: &#rt::nalgebra::Vector3<T>) -> T {
-                #(#v_stmts)*
-                #vf
-            }
-        }
-
-        impl<T: #rt::nalgebra::RealField + Copy> #rt::SurfaceParams for #name<T> {
+    quote! {
+        impl #generics #rt::SurfaceParams for #ty {
             fn surface_name(&self) -> &str {
                 #surface_name
             }
@@ -222,8 +384,7 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
                 #set_body
             }
         }
-    };
-    (tokens, counts)
+    }
 }
 
 /// The type's doc comment: the file's doc, the source, and the operation counts.
@@ -350,6 +511,7 @@ mod tests {
                 name: "type".into(),
                 default: f64::INFINITY,
             }],
+            grids: Vec::new(),
             source: "f = z * type + ?;".into(),
             graph,
             f,
@@ -388,6 +550,7 @@ mod deep {
             name: "Deep".into(),
             doc: String::new(),
             params: vec![],
+            grids: Vec::new(),
             source: String::new(),
             graph,
             f,

@@ -237,7 +237,7 @@ fn statement(sink: &mut Sink, s: &Stream<'_>) -> Option<Stmt> {
             let (span, found) = s.found();
             sink.error(
                 span,
-                format!("expected `param`, `let` or `f`, found {found}"),
+                format!("expected `param`, `let`, `grid` or `f`, found {found}"),
             );
             s.next();
             s.skip_statement();
@@ -262,6 +262,17 @@ fn statement(sink: &mut Sink, s: &Stream<'_>) -> Option<Stmt> {
                 Stmt::Let { name, value }
             })
         }
+        "grid" => {
+            s.next();
+            let name = match name(sink, s, "grid") {
+                Ok(name) => name,
+                Err(_) => {
+                    s.skip_statement();
+                    return None;
+                }
+            };
+            grid_file(sink, s, name)
+        }
         "f" => {
             s.next();
             let value = definition(sink, s);
@@ -273,7 +284,7 @@ fn statement(sink: &mut Sink, s: &Stream<'_>) -> Option<Stmt> {
         other => {
             let d = sink.error(
                 kw.span(),
-                format!("expected `param`, `let` or `f`, found `{other}`"),
+                format!("expected `param`, `let`, `grid` or `f`, found `{other}`"),
             );
             let is_eq = |tt: Option<TokenTree>| matches!(tt, Some(TokenTree::Punct(p)) if p.as_char() == '=');
             let best = suggest(other, ["param", "let"]);
@@ -309,6 +320,55 @@ fn statement(sink: &mut Sink, s: &Stream<'_>) -> Option<Stmt> {
             None
         }
     }
+}
+
+/// `= "file" ;` after `grid NAME`.
+fn grid_file(sink: &mut Sink, s: &Stream<'_>, name: Name) -> Option<Stmt> {
+    if punct(sink, s, '=').is_err() {
+        s.skip_statement();
+        return None;
+    }
+    let literal = match s.peek() {
+        Some(TokenTree::Literal(l)) => match syn::Lit::new(l.clone()) {
+            syn::Lit::Str(text) => Some((text.value(), l.span())),
+            _ => None,
+        },
+        _ => None,
+    };
+    let Some((path, path_span)) = literal else {
+        let (span, found) = s.found();
+        sink.error(
+            span,
+            format!("expected the grid's file as a string, found {found}"),
+        )
+        .add_help(format!(
+            "write `grid {} = \"site.tif\";` (a GeoTIFF or ESRI ASCII grid, relative to the .surf file)",
+            name.text
+        ));
+        s.skip_statement();
+        // Kept, so that the grid's calls are not reported as unknown functions.
+        return Some(Stmt::Grid {
+            name,
+            path: String::new(),
+            path_span: span,
+        });
+    };
+    s.next();
+    if path.is_empty() {
+        sink.error(path_span, "the grid's file name is empty");
+    }
+    if s.peek_punct(';') {
+        s.next();
+    } else {
+        let (span, found) = s.found();
+        sink.error(span, format!("expected `;`, found {found}"));
+        s.skip_statement();
+    }
+    Some(Stmt::Grid {
+        name,
+        path,
+        path_span,
+    })
 }
 
 /// `= expr ;` after the name of a statement. A broken expression becomes an error marker.

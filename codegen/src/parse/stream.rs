@@ -70,6 +70,7 @@ impl Stream<'_> {
     pub(crate) fn at_statement_start(&self) -> bool {
         self.peek_ident("param")
             || self.peek_ident("let")
+            || (self.peek_ident("grid") && matches!(self.peek2(), Some(TokenTree::Ident(_))))
             || (self.peek_ident("f")
                 && matches!(self.peek2(), Some(TokenTree::Punct(p)) if p.as_char() == '='))
     }

@@ -24,6 +24,7 @@ pub(crate) enum Scope<'a> {
     Surface {
         params: &'a HashMap<String, u32>,
         lets: &'a HashMap<String, usize>,
+        grids: &'a HashMap<String, usize>,
     },
 }
 
@@ -40,6 +41,8 @@ pub(crate) struct Resolver<'a, 's> {
     pub(crate) lets_used: Vec<usize>,
     /// `param`s used.
     pub(crate) params_used: Vec<usize>,
+    /// `grid`s used.
+    pub(crate) grids_used: Vec<usize>,
 }
 
 impl<'a, 's> Resolver<'a, 's> {
@@ -57,6 +60,7 @@ impl<'a, 's> Resolver<'a, 's> {
             calls: Vec::new(),
             lets_used: Vec::new(),
             params_used: Vec::new(),
+            grids_used: Vec::new(),
         }
     }
 
@@ -116,7 +120,20 @@ impl<'a, 's> Resolver<'a, 's> {
                     return RExpr::Arg(k);
                 }
             }
-            Scope::Surface { params, lets } => {
+            Scope::Surface {
+                params,
+                lets,
+                grids,
+            } => {
+                if let Some(&k) = grids.get(text) {
+                    self.grids_used.push(k);
+                    self.sink
+                        .error(name.span, format!("`{text}` is a grid, not a value"))
+                        .add_help(format!(
+                            "call it at a point of the grid, like `{text}(x, y)`"
+                        ));
+                    return RExpr::Error;
+                }
                 if let Some(var) = coordinate(text) {
                     return RExpr::Var(var);
                 }
@@ -178,7 +195,7 @@ impl<'a, 's> Resolver<'a, 's> {
         let mut names: Vec<String> = vec!["pi".into(), "e".into()];
         match self.scope {
             Scope::Fn { args } => names.extend(args.keys().cloned()),
-            Scope::Surface { params, lets } => {
+            Scope::Surface { params, lets, .. } => {
                 names.extend(["x", "y", "z"].map(String::from));
                 names.extend(params.keys().cloned());
                 names.extend(lets.keys().cloned());
@@ -192,6 +209,27 @@ impl<'a, 's> Resolver<'a, 's> {
     fn call(&mut self, name: &Name, args: Vec<RExpr>) -> RExpr {
         let text = name.text.as_str();
         let span = name.span;
+        if let Scope::Surface { grids, .. } = self.scope {
+            if let Some(&k) = grids.get(text) {
+                self.grids_used.push(k);
+                let [u, v]: [RExpr; 2] = match args.try_into() {
+                    Ok(uv) => uv,
+                    Err(args) => {
+                        self.sink
+                            .error(
+                                span,
+                                format!(
+                                    "grid `{text}` takes 2 arguments (east, north) but {} given",
+                                    were(args.len())
+                                ),
+                            )
+                            .add_help(format!("write `{text}(x, y)`"));
+                        return RExpr::Error;
+                    }
+                };
+                return RExpr::Grid(k, Box::new(u), Box::new(v), span);
+            }
+        }
         if let Some(&k) = self.fn_index.get(text) {
             let (_, arity, def_span) = self.fn_sigs[k];
             if args.len() != arity {

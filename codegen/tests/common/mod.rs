@@ -262,6 +262,8 @@ pub fn eval_dual<D: DualNum<Primitive = f64> + Copy>(
                     Func::Acos => a.acos(),
                 }
             }
+            // No grids here (see tests/grid.rs for those).
+            Node::Grid(..) => D::from(f64::NAN),
         };
         v.push(x);
     }

@@ -19,6 +19,7 @@ fn surface(name: &str, doc: &str, params: &[(&str, f64)], source: &str, sexpr: &
                 default: d,
             })
             .collect(),
+        grids: Vec::new(),
         source: source.into(),
         graph,
         f,

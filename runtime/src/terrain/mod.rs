@@ -33,9 +33,50 @@ pub use basis::{basis, cox_de_boor, knot, span, uniform, Basis};
 pub use fit::{fit_in_place, Collocation};
 pub use spline::{BicubicSpline, GridError, HeightEval};
 
+/// Spline coefficients shared between copies of a surface (a run, its plots, the grids of a
+/// terrain expression): cloning is a reference count, not a copy of the grid.
+#[cfg(feature = "std")]
+#[derive(Debug, Clone)]
+pub struct SharedCoefficients(pub std::sync::Arc<std::vec::Vec<f64>>);
+
+#[cfg(feature = "std")]
+impl AsRef<[f64]> for SharedCoefficients {
+    fn as_ref(&self) -> &[f64] {
+        self.0.as_slice()
+    }
+}
+
+/// A spline whose coefficients are shared ([`SharedCoefficients`]): what the program loads
+/// from an elevation file and what `grid` terms of terrain expressions evaluate.
+#[cfg(feature = "std")]
+pub type SharedSpline = BicubicSpline<f64, SharedCoefficients>;
+
 use nalgebra::{Matrix3, RealField, Vector3};
 
 use crate::surface::{Domain, Surface, SurfaceEval, SurfaceParams};
+
+/// Where a grid of extent `(x_max, y_max)` lies in the x–y plane when it is evaluated at
+/// `u = u0 + du·x` east and `v = v0 + dv·y` north (a `grid` term of a terrain expression,
+/// `dem(x - 100, y)`): `x ∈ [−u0/du, (x_max − u0)/du]`, likewise for `y`, each side sorted.
+/// A zero or non-finite slope gives the empty box, which every start is outside of.
+pub fn grid_domain<T: RealField + Copy>(extent: (T, T), u0: T, du: T, v0: T, dv: T) -> Domain<T> {
+    let side = |max: T, c0: T, slope: T| {
+        let (a, b) = ((-c0) / slope, (max - c0) / slope);
+        if a.is_finite() && b.is_finite() {
+            (a.min(b), a.max(b))
+        } else {
+            (T::one(), T::zero())
+        }
+    };
+    let (x_min, x_max) = side(extent.0, u0, du);
+    let (y_min, y_max) = side(extent.1, v0, dv);
+    Domain {
+        x_min,
+        x_max,
+        y_min,
+        y_max,
+    }
+}
 
 /// The terrain model as a surface: `f = z − s·h(x, y)` with the vertical scale `s` (the
 /// parameter `relief`, 1 by default).
