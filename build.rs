@@ -128,8 +128,78 @@ pub(crate) fn generate(root: &Path, on_input: &mut dyn FnMut(&str)) -> Result<Ge
     Ok(Generated { code, warnings })
 }
 
-/// `BuiltinSurface`, `BUILTIN_SURFACES` and `with_builtin_surface!`.
+/// `BuiltinSurface`, `BUILTIN_SURFACES` and `with_builtin_surface!`; surfaces with `grid`s
+/// (which have no `Default`: their grids are loaded when they are made) are listed apart, in
+/// `BUILTIN_GRID_SURFACES` and `with_builtin_grid_surface!`.
 fn registry(entries: &[Entry]) -> String {
+    let (grid, plain): (Vec<&Entry>, Vec<&Entry>) =
+        entries.iter().partition(|e| !e.ir.grids.is_empty());
+    let mut out = plain_registry(&plain);
+    out.push_str(&grid_registry(&grid));
+    out
+}
+
+/// `const NAME: &[BuiltinSurface] = &[…];` of `entries`.
+fn entries_const(out: &mut String, name: &str, entries: &[&Entry]) {
+    let _ = writeln!(out, "pub const {name}: &[BuiltinSurface] = &[");
+    for e in entries {
+        let params: Vec<String> =
+            e.ir.params
+                .iter()
+                .map(|p| format!("({:?}, {:?})", p.name, p.default))
+                .collect();
+        let _ = writeln!(
+            out,
+            "    BuiltinSurface {{\n        key: {:?},\n        type_name: {:?},\n        file: {:?},\n        doc: {:?},\n        params: &[{}],\n    }},",
+            e.ir.name.to_lowercase(),
+            e.ir.name,
+            e.file,
+            e.ir.doc,
+            params.join(", ")
+        );
+    }
+    out.push_str("];\n");
+}
+
+/// `BUILTIN_GRID_SURFACES` and `with_builtin_grid_surface!`.
+fn grid_registry(entries: &[&Entry]) -> String {
+    let mut out = String::from("\n/// Every compiled terrain with `grid`s, sorted by key.\n");
+    entries_const(&mut out, "BUILTIN_GRID_SURFACES", entries);
+    out.push_str(
+        r#"
+/// Runs `body` with `s` bound to the `f64` instance of the built-in surface with grids `key`,
+/// its grids loaded by `crate::terrain::grid_spline` as `options` (a `&TerrainOptions`) says
+/// (files relative to the repository's `surfaces/`, or built-in models): `None` for an
+/// unknown key, `Some(Err(…))` if a grid cannot be loaded, else `Some(Ok(body))`.
+macro_rules! with_builtin_grid_surface {
+    ($key:expr, $options:expr, |$s:pat_param| $body:expr) => {
+        match $key {
+"#,
+    );
+    for e in entries {
+        let _ = writeln!(
+            out,
+            "            {:?} => ::core::option::Option::Some(\n                $crate::surfaces::{}::<f64, $crate::terrain::Coefficients>::load(|name, file| {{\n                    $crate::terrain::grid_spline(\n                        ::std::path::Path::new(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/{}\")),\n                        name,\n                        file,\n                        $options,\n                    )\n                }})\n                .map(|$s| $body),\n            ),",
+            e.ir.name.to_lowercase(),
+            e.ir.name,
+            e.file,
+        );
+    }
+    out.push_str(
+        r#"            _ => ::core::option::Option::None,
+        }
+    };
+}
+#[allow(unused_imports, reason = "used by the command line, not by every build of the crate")]
+pub(crate) use with_builtin_grid_surface;
+"#,
+    );
+    out
+}
+
+/// `BuiltinSurface`, `BUILTIN_SURFACES` and `with_builtin_surface!` of the surfaces without
+/// grids.
+fn plain_registry(entries: &[&Entry]) -> String {
     let mut out = String::from(
         r#"
 /// A terrain compiled into the program from `surfaces/`.
@@ -148,29 +218,12 @@ pub struct BuiltinSurface {
     pub params: &'static [(&'static str, f64)],
 }
 
-/// Every compiled terrain, sorted by key.
-pub const BUILTIN_SURFACES: &[BuiltinSurface] = &[
+/// Every compiled terrain without grids, sorted by key.
 "#,
     );
-    for e in entries {
-        let params: Vec<String> =
-            e.ir.params
-                .iter()
-                .map(|p| format!("({:?}, {:?})", p.name, p.default))
-                .collect();
-        let _ = writeln!(
-            out,
-            "    BuiltinSurface {{\n        key: {:?},\n        type_name: {:?},\n        file: {:?},\n        doc: {:?},\n        params: &[{}],\n    }},",
-            e.ir.name.to_lowercase(),
-            e.ir.name,
-            e.file,
-            e.ir.doc,
-            params.join(", ")
-        );
-    }
+    entries_const(&mut out, "BUILTIN_SURFACES", entries);
     out.push_str(
-        r#"];
-
+        r#"
 /// Runs `body` with `s` bound to the default-valued `f64` instance of the built-in surface
 /// `key` (a `&str`, one of [`BUILTIN_SURFACES`]' keys): `Some(body)`, or `None` for an unknown
 /// key. Each arm is its own monomorphization, so generic code over `S: Surface<f64>` runs on

@@ -200,7 +200,7 @@ fn a_run_on_a_geotiff_stops_where_it_leaves_the_grid() {
     assert_exit(&out, 1);
     let err = text(&out.stderr);
     assert!(
-        err.contains("initial.contact_xy") && err.contains("off the terrain model"),
+        err.contains("initial.contact_xy") && err.contains("off the terrain"),
         "{err}"
     );
     // A corrupt file names the file.

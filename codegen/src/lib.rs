@@ -24,6 +24,16 @@
 //!   the coordinates `x y z`, the constants `pi e`, the surface's `param`s and its `let`s
 //!   (a `let` may use any other `let`, earlier or later, but not itself through a cycle).
 //!   Names are defined once: `x y z pi e f` cannot be redefined.
+//! - `grid NAME = "file";` names an elevation grid (a terrain model: GeoTIFF, ESRI ASCII, or
+//!   a built-in model), called as `NAME(u, v)` with `u` east and `v` north in metres from its
+//!   south-west node: real ground blends with analytic terms, e.g.
+//!   `f = z - relief * dem(x - 100, y) - 0.3 * exp(-((x-5)^2 + y^2) / 4);`. The value and
+//!   derivatives through the grid are its bicubic spline's exact ones (the chain rule does the
+//!   rest). `u` must be an affine function of `x` alone and `v` of `y` alone (constants and
+//!   `param`s as coefficients), so that the grid covers a box of the x–y plane — the surface's
+//!   domain, where a run stops ("left the terrain") instead of extrapolating. The compiler
+//!   only names the file: the program loads it (relative to the `.surf` file's folder), and
+//!   the generated type holds the spline as a field (`Name<T, C>`, made by `new` or `load`).
 //! - `fn name(a, b) = expr;` defines a pure helper, inlined at each call. Its body sees only
 //!   its arguments and `pi e` (pass `x` as an argument); it may call any `fn` of the file,
 //!   but not itself, directly or through others (that would be infinite inlining).

@@ -124,3 +124,38 @@ fn the_shipped_surfaces_build() {
     assert!(generated.warnings.is_empty(), "{}", generated.warnings);
     assert!(generated.code.contains("key: \"wavefield\""));
 }
+
+/// A surface with a grid is generated (a `Name<T, C>` with `load`) and listed apart, in
+/// `BUILTIN_GRID_SURFACES`, with a dispatch that loads its grids through the program.
+#[test]
+fn grid_surfaces_are_listed_apart_and_load_their_grids() {
+    let root = folder(
+        "grid",
+        &[
+            ("flat.surf", "surface Flat { f = z; }\n"),
+            (
+                "site.surf",
+                "/// Ground.\nsurface Site {\n    grid dem = \"jacksboro\";\n    param relief = 0.1;\n    f = z - relief * dem(x, y);\n}\n",
+            ),
+        ],
+    );
+    let generated = build_script::generate(&root, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let code = &generated.code;
+    assert!(code.contains("pub struct Site<T, C>"), "{code}");
+    let plain = &code[code.find("pub const BUILTIN_SURFACES").unwrap()..];
+    let plain = &plain[..plain.find("];").unwrap()];
+    assert!(
+        plain.contains("key: \"flat\"") && !plain.contains("\"site\""),
+        "{plain}"
+    );
+    assert!(code.contains("pub const BUILTIN_GRID_SURFACES: &[BuiltinSurface]"));
+    assert!(code.contains("key: \"site\""));
+    assert!(
+        code.contains("$crate::surfaces::Site::<f64, $crate::terrain::Coefficients>::load("),
+        "{code}"
+    );
+    assert!(code.contains("$crate::terrain::grid_spline("), "{code}");
+    assert!(code.contains("\"/surfaces/site.surf\""), "{code}");
+    assert!(!code.contains("Site::<f64>::default()"), "{code}");
+    syn::parse_file(code).unwrap_or_else(|e| panic!("{e}\n{code}"));
+}

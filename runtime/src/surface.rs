@@ -53,6 +53,12 @@ impl<T: RealField + Copy> Domain<T> {
             .min(self.y_max - y)
     }
 
+    /// Whether `(x, y)` is in the box, sides included (NaN is not).
+    #[inline]
+    pub fn contains(&self, x: T, y: T) -> bool {
+        self.margin(x, y) >= T::zero()
+    }
+
     /// The box both boxes cover (empty — `min > max` — if they do not overlap).
     #[inline]
     pub fn intersect(&self, other: &Domain<T>) -> Domain<T> {

@@ -5,7 +5,9 @@
 use super::Error;
 use crate::output::summary::{Params, SurfaceInfo};
 use crate::scenario::{Origin, Override, Resolved, ScenarioError, Sources};
-use crate::surfaces::{with_builtin_surface, BUILTIN_SURFACES};
+use crate::surfaces::{
+    with_builtin_grid_surface, with_builtin_surface, BUILTIN_GRID_SURFACES, BUILTIN_SURFACES,
+};
 use crate::terrain;
 use std::path::Path;
 use tumbleweed_runtime::{Dynamics, State, Surface, SurfaceParams};
@@ -110,24 +112,40 @@ pub fn on_terrain<J: TerrainJob>(
             eprint!("{}", file.warnings);
         }
         let ir = terrain::select(path, &file.surfaces, name)?;
-        let surface = tumbleweed_codegen::interp::InterpretedSurface::new(ir);
+        let surface = terrain::interpret(ir, Path::new(path), &resolved.terrain)
+            .map_err(|e| sources.error("surface.source", e.to_string()))?;
         return job.run(surface, "interpreted");
     }
     let key = source.to_ascii_lowercase();
+    let unknown = || -> Error {
+        let names: Vec<&str> = BUILTIN_SURFACES
+            .iter()
+            .chain(BUILTIN_GRID_SURFACES)
+            .map(|b| b.key)
+            .collect();
+        sources
+            .error(
+                "surface.source",
+                format!(
+                    "`{source}` is neither a built-in surface ({}) nor a .surf file",
+                    names.join(", ")
+                ),
+            )
+            .into()
+    };
+    if BUILTIN_GRID_SURFACES.iter().any(|b| b.key == key) {
+        // A built-in surface with grids: loaded as `[surface.terrain]` says.
+        let loaded: Option<Result<Result<J::Output, Error>, terrain::TerrainError>> =
+            with_builtin_grid_surface!(key.as_str(), &resolved.terrain, |s| job.run(s, "compiled"));
+        return match loaded {
+            Some(Ok(result)) => result,
+            Some(Err(e)) => Err(sources.error("surface.source", e.to_string()).into()),
+            None => Err(unknown()),
+        };
+    }
     match with_builtin_surface!(key.as_str(), |s| job.run(s, "compiled")) {
         Some(result) => result,
-        None => {
-            let names: Vec<&str> = BUILTIN_SURFACES.iter().map(|b| b.key).collect();
-            Err(sources
-                .error(
-                    "surface.source",
-                    format!(
-                        "`{source}` is neither a built-in surface ({}) nor a .surf file",
-                        names.join(", ")
-                    ),
-                )
-                .into())
-        }
+        None => Err(unknown()),
     }
 }
 
@@ -173,7 +191,7 @@ pub fn prepare<S: Surface<f64> + SurfaceParams + Clone>(
                 .error(
                     "initial.contact_xy",
                     format!(
-                        "({x}, {y}) is off the terrain model, which covers x in [{}, {}],                          y in [{}, {}] (m from its south-west node)",
+                        "({x}, {y}) is off the terrain, whose grid covers x in [{}, {}], y in [{}, {}] (m)",
                         d.x_min, d.x_max, d.y_min, d.y_max
                     ),
                 )

@@ -54,8 +54,15 @@ pub fn run(command: SurfaceCommand) -> Result<(), Error> {
                 let compiled = terrain::compile_file(&file)?;
                 eprint!("{}", compiled.warnings);
                 let ir = terrain::select(&path, &compiled.surfaces, name.as_deref())?;
-                let mut surface = InterpretedSurface::new(ir);
+                let mut surface =
+                    terrain::interpret(ir, &file, &terrain::TerrainOptions::default())?;
                 terrain::set_params(&mut surface, params)?;
+                if surface
+                    .domain()
+                    .is_some_and(|d| !d.contains(point[0], point[1]))
+                {
+                    return Err(off_the_grids(&at, &path, &surface).into());
+                }
                 (ir.name.clone(), surface.eval(&Vector3::from(point)))
             };
             let hessian: Vec<[f64; 3]> = (0..3)
@@ -144,4 +151,21 @@ fn parse_param(text: &str) -> Result<(String, f64), BadValue> {
         return Err(bad("the value must be finite"));
     }
     Ok((name.trim().to_owned(), value))
+}
+
+/// `--at` outside the box a `.surf` file's grids cover.
+fn off_the_grids(at: &str, path: &str, surface: &InterpretedSurface) -> BadValue {
+    let d = surface.domain().unwrap_or(tumbleweed_runtime::Domain {
+        x_min: f64::NAN,
+        x_max: f64::NAN,
+        y_min: f64::NAN,
+        y_max: f64::NAN,
+    });
+    BadValue {
+        option: format!("--at {at}"),
+        message: format!(
+            "the point is off the grids of {path}, which cover x in [{}, {}], y in [{}, {}] (m)",
+            d.x_min, d.x_max, d.y_min, d.y_max
+        ),
+    }
 }

@@ -14,6 +14,7 @@ pub use model::{is_model, load, TerrainModel, TerrainOptions, TerrainSurface};
 use std::path::Path;
 use tumbleweed_codegen::interp::InterpretedSurface;
 use tumbleweed_codegen::ir::SurfaceIr;
+use tumbleweed_runtime::terrain::SharedSpline;
 use tumbleweed_runtime::SurfaceParams;
 
 /// A terrain (`.surf` file or terrain model) that could not be used.
@@ -151,15 +152,78 @@ pub fn set_params<'a>(
     Ok(())
 }
 
-/// The interpreted surface `spec` (`FILE.surf` or `FILE.surf:NAME`) with `params` set.
+/// The interpreted surface `spec` (`FILE.surf` or `FILE.surf:NAME`) with `params` set, its
+/// grids loaded as `options` says.
 pub fn interpreted<'a>(
     spec: &str,
     params: impl IntoIterator<Item = (&'a str, f64)>,
+    options: &TerrainOptions,
 ) -> Result<(InterpretedSurface, String), TerrainError> {
     let (path, name) = split_spec(spec);
     let file = compile_file(Path::new(path))?;
     let ir = select(path, &file.surfaces, name)?;
-    let mut surface = InterpretedSurface::new(ir);
+    let mut surface = interpret(ir, Path::new(path), options)?;
     set_params(&mut surface, params)?;
     Ok((surface, file.warnings))
+}
+
+/// The interpreter of `ir`, a surface of the `.surf` file `surf`, with its `grid`s loaded (see
+/// [`grid_spline`]).
+pub fn interpret(
+    ir: &SurfaceIr,
+    surf: &Path,
+    options: &TerrainOptions,
+) -> Result<InterpretedSurface, TerrainError> {
+    let grids = ir
+        .grids
+        .iter()
+        .map(|g| grid_spline(surf, &g.name, &g.path, options))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(InterpretedSurface::with_grids(ir, grids))
+}
+
+/// The spline of `grid NAME = "file";` in the `.surf` file `surf`: `file` is a terrain model
+/// (GeoTIFF, ESRI ASCII grid, or a built-in model's name such as `jacksboro`), a relative
+/// path being relative to the `.surf` file's folder; it is made as `options` (a scenario's
+/// `[surface.terrain]`: window, smoothing, spacing, offset) says, like a bare terrain model.
+pub fn grid_spline(
+    surf: &Path,
+    name: &str,
+    file: &str,
+    options: &TerrainOptions,
+) -> Result<SharedSpline, TerrainError> {
+    let in_surf = |message: String| TerrainError::Model {
+        path: surf.display().to_string(),
+        message,
+    };
+    if !is_model(file) {
+        return Err(in_surf(format!(
+            "grid `{name}`: `{file}` is not a terrain model (a .tif, .tiff or .asc file, or \
+             one of the built-in models: {})",
+            model::BUILTIN_MODELS
+                .iter()
+                .map(|(n, _)| *n)
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    let builtin = model::BUILTIN_MODELS
+        .iter()
+        .any(|(n, _)| n.eq_ignore_ascii_case(file));
+    let source = if builtin || Path::new(file).is_absolute() {
+        file.to_owned()
+    } else {
+        let dir = surf.parent().unwrap_or_else(|| Path::new(""));
+        dir.join(file).display().to_string()
+    };
+    let model = load(&source, options).map_err(|e| match e {
+        TerrainError::Read { path, source } => {
+            in_surf(format!("grid `{name}`: cannot read {path}: {source}"))
+        }
+        TerrainError::Model { path, message } => {
+            in_surf(format!("grid `{name}` ({path}): {message}"))
+        }
+        other => other,
+    })?;
+    Ok(model.surface.spline().clone())
 }

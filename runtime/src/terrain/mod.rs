@@ -63,7 +63,8 @@ pub fn grid_domain<T: RealField + Copy>(extent: (T, T), u0: T, du: T, v0: T, dv:
     let side = |max: T, c0: T, slope: T| {
         let (a, b) = ((-c0) / slope, (max - c0) / slope);
         if a.is_finite() && b.is_finite() {
-            (a.min(b), a.max(b))
+            // `+ 0` turns a −0 (from −0/du) into 0, for the messages that print the box.
+            (a.min(b) + T::zero(), a.max(b) + T::zero())
         } else {
             (T::one(), T::zero())
         }

@@ -1,0 +1,269 @@
+//! Grids inside terrain expressions through the program: `grid dem = "file";` in a `.surf`
+//! file, the file found next to the `.surf`, `[surface.terrain]` applied to it, `surface eval`
+//! answering with the spline's derivatives and the chain rule, a run stopping where the grid
+//! ends, the shipped blend of the Jacksboro DEM with a mound, and bad grids named.
+
+use std::io::Cursor;
+use std::path::Path;
+use std::process::{Command, Output};
+use tiff::encoder::{colortype, TiffEncoder};
+use tiff::tags::Tag;
+use tumbleweed::output::summary::{Finish, Summary};
+
+fn tumbleweed(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tumbleweed"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[track_caller]
+fn assert_exit(out: &Output, code: i32) {
+    assert_eq!(
+        out.status.code(),
+        Some(code),
+        "--- stdout\n{}\n--- stderr\n{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    assert!(
+        !text(&out.stderr).contains("panicked"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+/// A float32 GeoTIFF of `height(x, y)` on an `nx × ny` grid at spacing `d` (projected metres).
+fn write_tif(path: &Path, nx: u32, ny: u32, d: f64, height: impl Fn(f64, f64) -> f64) {
+    let data: Vec<f32> = (0..ny)
+        .flat_map(|r| (0..nx).map(move |c| (c, r)))
+        .map(|(c, r)| height(c as f64 * d, (ny - 1 - r) as f64 * d) as f32)
+        .collect();
+    let mut buf = Cursor::new(Vec::new());
+    {
+        let mut enc = TiffEncoder::new(&mut buf).unwrap();
+        let mut image = enc.new_image::<colortype::Gray32Float>(nx, ny).unwrap();
+        let dir = image.encoder();
+        dir.write_tag(Tag::ModelPixelScaleTag, &[d, d, 0.0][..])
+            .unwrap();
+        dir.write_tag(
+            Tag::ModelTiepointTag,
+            &[0.0, 0.0, 0.0, 1000.0, 5000.0, 0.0][..],
+        )
+        .unwrap();
+        image.write_data(&data).unwrap();
+    }
+    std::fs::write(path, buf.into_inner()).unwrap();
+}
+
+fn temp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("tumbleweed-grid-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A plane `h = 0.2 u + 0.1 v` (which the spline reproduces exactly) under a shifted call,
+/// plus a bump: `f = z − 2 h(x − 3, y) − 0.5 exp(−x²/4)`.
+const SLOPE_SURF: &str = r#"
+surface Slope {
+    grid dem = "plane.tif";
+    param s = 2;
+    f = z - s * dem(x - 3, y) - 0.5 * exp(-x^2 / 4);
+}
+"#;
+
+fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|x| match x.as_array() {
+            Some(row) => row.iter().map(|y| y.as_f64().unwrap()).collect::<Vec<_>>(),
+            None => vec![x.as_f64().unwrap()],
+        })
+        .collect()
+}
+
+#[test]
+fn surface_eval_through_a_grid() {
+    let dir = temp("eval");
+    write_tif(&dir.join("plane.tif"), 12, 9, 2.0, |x, y| 0.2 * x + 0.1 * y);
+    let surf = dir.join("slope.surf");
+    std::fs::write(&surf, SLOPE_SURF).unwrap();
+    let surf = surf.display().to_string();
+    let (x, y, z) = (5.5, 3.25, 4.0);
+    let out = tumbleweed(&["surface", "eval", &surf, "--at", "5.5,3.25,4", "--json"]);
+    assert_exit(&out, 0);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let b = 0.5 * (-x * x / 4.0f64).exp();
+    let h = 0.2 * (x - 3.0) + 0.1 * y;
+    assert!(
+        (v["f"].as_f64().unwrap() - (z - 2.0 * h - b)).abs() < 1e-5,
+        "{v}"
+    );
+    let g = numbers(&v["grad"]);
+    assert!((g[0] - (-0.4 + b * x / 2.0)).abs() < 1e-6, "{g:?}");
+    assert!((g[1] + 0.2).abs() < 1e-6 && g[2] == 1.0, "{g:?}");
+    let hess = numbers(&v["hessian"]);
+    assert!(
+        (hess[0] - (b / 2.0 - b * x * x / 4.0)).abs() < 1e-6,
+        "{hess:?}"
+    );
+    assert!(hess[1].abs() < 1e-6 && hess[4].abs() < 1e-6, "{hess:?}");
+    // The grid covers x − 3 ∈ [0, 22]: x = 2 is off it.
+    let out = tumbleweed(&["surface", "eval", &surf, "--at", "2,3,0", "--json"]);
+    assert_exit(&out, 1);
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("off the grids") && err.contains("x in [3, 25]"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A run on a `.surf` with a grid stops where the shifted grid ends (x = 3 m), `left_terrain`.
+#[test]
+fn a_run_through_a_grid_stops_at_its_edge() {
+    let dir = temp("run");
+    write_tif(&dir.join("plane.tif"), 40, 12, 1.0, |x, _| 0.05 * x);
+    std::fs::write(
+        dir.join("slope.surf"),
+        "surface Slope {\n    grid dem = \"plane.tif\";\n    f = z - dem(x - 3, y);\n}\n",
+    )
+    .unwrap();
+    let scenario = dir.join("s.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"slope\"\nsurface = \"crater\"\nduration = 200.0\n[initial]\ncontact_xy = [30.0, 5.5]\n",
+    )
+    .unwrap();
+    let out_dir = dir.join("out").display().to_string();
+    let surf = dir.join("slope.surf").display().to_string();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            scenario.to_str().unwrap(),
+            "--surface",
+            &surf,
+            "--out",
+            &out_dir,
+            "--no-plots",
+            "-q",
+        ];
+        args.extend_from_slice(extra);
+        tumbleweed(&args)
+    };
+    let out = run(&[]);
+    assert_exit(&out, 0);
+    let summary: Summary =
+        serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary.metrics.finish, Finish::LeftTerrain);
+    let csv = std::fs::read_to_string(dir.join("out/trajectory.csv")).unwrap();
+    let last = csv.lines().last().unwrap();
+    let rw_x: f64 = last.split(',').nth(4).unwrap().parse().unwrap();
+    assert!(
+        (rw_x - 3.0).abs() < 0.05,
+        "the contact ends at x = {rw_x}, the grid at 3"
+    );
+    // A start off the grid names the key.
+    let out = run(&["--set", "initial.contact_xy=[1.0, 5.0]"]);
+    assert_exit(&out, 1);
+    assert!(
+        text(&out.stderr).contains("initial.contact_xy"),
+        "{}",
+        text(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// Bad grids: a missing file, a file that is not a terrain model, a corrupt one — each names
+/// the `.surf`, the grid and the file; exit 1.
+#[test]
+fn bad_grids_are_named() {
+    let dir = temp("bad");
+    let surf = dir.join("s.surf");
+    let surf_s = surf.display().to_string();
+    let eval = || tumbleweed(&["surface", "eval", &surf_s, "--at", "1,1,0"]);
+    std::fs::write(
+        &surf,
+        "surface S {\n    grid dem = \"missing.tif\";\n    f = z - dem(x, y);\n}\n",
+    )
+    .unwrap();
+    let out = eval();
+    assert_exit(&out, 1);
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("s.surf") && err.contains("grid `dem`") && err.contains("missing.tif"),
+        "{err}"
+    );
+    std::fs::write(
+        &surf,
+        "surface S {\n    grid dem = \"heights.png\";\n    f = z - dem(x, y);\n}\n",
+    )
+    .unwrap();
+    let err = text(&eval().stderr);
+    assert!(
+        err.contains("not a terrain model") && err.contains("jacksboro"),
+        "{err}"
+    );
+    std::fs::write(dir.join("bad.tif"), b"II*\0garbage").unwrap();
+    std::fs::write(
+        &surf,
+        "surface S {\n    grid dem = \"bad.tif\";\n    f = z - dem(x, y);\n}\n",
+    )
+    .unwrap();
+    let out = eval();
+    assert_exit(&out, 1);
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("grid `dem`") && err.contains("bad.tif"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// The shipped blend: the Jacksboro DEM (relief 0.1, σ = 150 m from the scenario) with a mound
+/// in the rover's path. The mound stops the rover, which otherwise rolls on west.
+#[test]
+fn the_shipped_blend_runs_and_the_mound_stops_the_rover() {
+    let dir = temp("blend");
+    let final_x = |surface: Option<&str>| {
+        let out_dir = dir.join("out").display().to_string();
+        let mut args = vec![
+            "simulate",
+            "jacksboro",
+            "--duration",
+            "120",
+            "--out",
+            &out_dir,
+        ];
+        if let Some(s) = surface {
+            args.extend(["--surface", s]);
+        }
+        args.extend(["--no-plots", "-q"]);
+        let out = tumbleweed(&args);
+        assert_exit(&out, 0);
+        let summary: Summary =
+            serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).unwrap()).unwrap();
+        assert_eq!(summary.metrics.finish, Finish::ReachedEnd);
+        let csv = std::fs::read_to_string(dir.join("out/trajectory.csv")).unwrap();
+        let last = csv.lines().last().unwrap().to_owned();
+        last.split(',').nth(4).unwrap().parse::<f64>().unwrap()
+    };
+    let bare = final_x(None);
+    let blended = final_x(Some("data/jacksboro-mound.surf"));
+    assert!(
+        bare < 16400.0,
+        "without the mound the rover rolls on to x = {bare}"
+    );
+    assert!(
+        (16450.0..16460.0).contains(&blended),
+        "the mound (at x = 16445 ± 6 m) stops it: x = {blended}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}
