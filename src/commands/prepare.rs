@@ -105,6 +105,23 @@ pub fn on_terrain<J: TerrainJob>(
             .map_err(|e| sources.error("surface.source", e.to_string()))?;
         return job.run(model.surface, "terrain model");
     }
+    match on_surface(source, &resolved.terrain, quiet, job)? {
+        Some(output) => Ok(output),
+        None => Err(sources
+            .error("surface.source", unknown_surface(source))
+            .into()),
+    }
+}
+
+/// Runs `job` on the surface `source` names (a built-in's key or `FILE.surf[:NAME]`), its
+/// grids (if any) made as `options` says; `None` when it names neither (see
+/// [`unknown_surface`] for the message).
+pub fn on_surface<J: TerrainJob>(
+    source: &str,
+    options: &terrain::TerrainOptions,
+    quiet: bool,
+    job: J,
+) -> Result<Option<J::Output>, Error> {
     let (path, name) = terrain::split_spec(source);
     if path.ends_with(".surf") {
         let file = terrain::compile_file(Path::new(path))?;
@@ -112,41 +129,34 @@ pub fn on_terrain<J: TerrainJob>(
             eprint!("{}", file.warnings);
         }
         let ir = terrain::select(path, &file.surfaces, name)?;
-        let surface = terrain::interpret(ir, Path::new(path), &resolved.terrain)
-            .map_err(|e| sources.error("surface.source", e.to_string()))?;
-        return job.run(surface, "interpreted");
+        let surface = terrain::interpret(ir, Path::new(path), options)?;
+        return job.run(surface, "interpreted").map(Some);
     }
     let key = source.to_ascii_lowercase();
-    let unknown = || -> Error {
-        let names: Vec<&str> = BUILTIN_SURFACES
-            .iter()
-            .chain(BUILTIN_GRID_SURFACES)
-            .map(|b| b.key)
-            .collect();
-        sources
-            .error(
-                "surface.source",
-                format!(
-                    "`{source}` is neither a built-in surface ({}) nor a .surf file",
-                    names.join(", ")
-                ),
-            )
-            .into()
-    };
     if BUILTIN_GRID_SURFACES.iter().any(|b| b.key == key) {
-        // A built-in surface with grids: loaded as `[surface.terrain]` says.
+        // A built-in surface with grids: loaded as `options` says.
         let loaded: Option<Result<Result<J::Output, Error>, terrain::TerrainError>> =
-            with_builtin_grid_surface!(key.as_str(), &resolved.terrain, |s| job.run(s, "compiled"));
+            with_builtin_grid_surface!(key.as_str(), options, |s| job.run(s, "compiled"));
         return match loaded {
-            Some(Ok(result)) => result,
-            Some(Err(e)) => Err(sources.error("surface.source", e.to_string()).into()),
-            None => Err(unknown()),
+            Some(Ok(result)) => result.map(Some),
+            Some(Err(e)) => Err(e.into()),
+            None => Ok(None),
         };
     }
-    match with_builtin_surface!(key.as_str(), |s| job.run(s, "compiled")) {
-        Some(result) => result,
-        None => Err(unknown()),
-    }
+    with_builtin_surface!(key.as_str(), |s| job.run(s, "compiled")).transpose()
+}
+
+/// Why `source` is no terrain.
+pub fn unknown_surface(source: &str) -> String {
+    let names: Vec<&str> = BUILTIN_SURFACES
+        .iter()
+        .chain(BUILTIN_GRID_SURFACES)
+        .map(|b| b.key)
+        .collect();
+    format!(
+        "`{source}` is neither a built-in surface ({}) nor a .surf file",
+        names.join(", ")
+    )
 }
 
 /// A run ready to start: the model, the initial state, and the terrain as configured.
@@ -182,6 +192,9 @@ pub fn prepare<S: Surface<f64> + SurfaceParams + Clone>(
                 .map(|i| (surface.param_name(i).to_owned(), surface.param_value(i)))
                 .collect(),
         ),
+        // A terrain model's, or a surface's with grids (the only surfaces with a domain).
+        terrain: (terrain::is_model(&scenario.surface) || surface.domain().is_some())
+            .then(|| scenario.terrain.clone()),
     };
     let r = scenario.rover.params().r;
     let (x, y) = (scenario.initial.x, scenario.initial.y);
