@@ -77,3 +77,36 @@ fn eval_and_value_do_not_allocate() {
     assert!(sum.is_finite());
     assert_eq!(after - before, 0, "allocations during eval/value");
 }
+
+/// With a grid term too: the spline's six outputs land in the tape's registers.
+#[test]
+fn grid_terms_do_not_allocate() {
+    use tumbleweed_runtime::terrain::{fit_in_place, BicubicSpline, SharedCoefficients};
+    let (nx, ny) = (30, 20);
+    let mut c: Vec<f64> = (0..nx * ny)
+        .map(|k| ((k % nx) as f64 * 0.3).sin() + (k / nx) as f64 * 0.05)
+        .collect();
+    fit_in_place(&mut c, nx, ny);
+    let spline =
+        BicubicSpline::new(nx, ny, 1.0, 1.0, SharedCoefficients(std::sync::Arc::new(c))).unwrap();
+    let src =
+        "surface G { grid dem = \"g.tif\"; param s = 0.5; f = z - s * dem(x - 1, y) - exp(-x^2); }";
+    let ir = &tumbleweed_codegen::compile(src, "g.surf").unwrap().surfaces[0];
+    let s = InterpretedSurface::with_grids(ir, vec![spline]);
+    let before = ALLOCATIONS.with(Cell::get);
+    COUNTING.with(|c| c.set(true));
+    let mut sum = 0.0;
+    for k in 0..1000 {
+        let p = Vector3::new(1.5 + f64::from(k % 25), 0.3 + f64::from(k % 18), 0.1);
+        let e = s.eval(&p);
+        sum += e.f + e.grad.x + e.hessian[(0, 1)] + s.value(&p);
+    }
+    COUNTING.with(|c| c.set(false));
+    let after = ALLOCATIONS.with(Cell::get);
+    assert!(sum.is_finite());
+    assert_eq!(
+        after - before,
+        0,
+        "allocations during eval/value with a grid"
+    );
+}
