@@ -7,9 +7,7 @@ mod common;
 
 use common::{Crater, Rng};
 use tumbleweed_runtime::terrain::{fit_in_place, BicubicSpline, HeightField};
-use tumbleweed_runtime::{
-    Finish, InitialState, Progress, SimError, Simulation, SimulationOptions, Surface,
-};
+use tumbleweed_runtime::{Finish, InitialState, Progress, Simulation, SimulationOptions, Surface};
 
 /// A terrain model sampled from `height` on an `nx × ny` grid at spacing `d`, node `(i, j)`
 /// at `(i d, j d)`.
@@ -89,25 +87,24 @@ fn leaving_the_grid_stops_the_run_on_its_edge() {
     assert_eq!(finish.t(), t);
 }
 
+/// A start off the grid is a state invalid at the start: the run ends there, at t = 0, as
+/// "left the terrain" with the contact point where it was (issue 10, class 3).
 #[test]
-fn a_start_off_the_grid_is_refused() {
+fn a_start_off_the_grid_ends_the_run_at_t0() {
     let terrain = model(11, 11, 1.0, |_, _| 0.0);
     let surface = &terrain;
     let dynamics = common::dynamics(surface, common::paper_rover::<f64>(), true);
     let y0 = InitialState::at_rest(12.0, 5.0)
         .build(&surface, 1.0)
         .unwrap();
-    let err = Simulation::new(dynamics, y0, &SimulationOptions::new(1e-9, 1e-9, 1.0)).unwrap_err();
-    assert!(
-        matches!(
-            err,
-            SimError::InvalidInput {
-                field: "initial",
-                ..
-            }
-        ),
-        "{err}"
-    );
+    let mut sim = Simulation::new(dynamics, y0, &SimulationOptions::new(1e-9, 1e-9, 1.0)).unwrap();
+    let finish = sim.run_to_end().unwrap();
+    let Finish::LeftTerrain { t, r_w } = finish else {
+        panic!("expected to leave the terrain at once, got {finish:?}");
+    };
+    assert_eq!(t, 0.0);
+    assert_eq!((r_w.x, r_w.y), (12.0, 5.0));
+    assert_eq!(sim.stats().n_accepted, 0, "no step taken");
 }
 
 fn rough_grid(nx: usize, ny: usize, dx: f64, dy: f64) -> BicubicSpline<f64, Vec<f64>> {
