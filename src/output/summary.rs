@@ -217,8 +217,8 @@ pub struct SurfaceInfo {
     pub evaluation: String,
     /// Every parameter's value as used, in declaration order (a JSON object).
     pub params: Params,
-    /// For a terrain model, `[surface.terrain]` as used (window, smoothing, spacing, offset):
-    /// with `source` it rebuilds the model, as `tumbleweed view` does.
+    /// For a terrain model (or a surface with grids), `[surface.terrain]` as used (window,
+    /// smoothing, spacing, offset): with `source` it rebuilds the terrain, as `view` does.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub terrain: Option<crate::terrain::TerrainOptions>,
 }
