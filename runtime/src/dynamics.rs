@@ -181,6 +181,8 @@ pub struct Dynamics<T: RealField + Copy, S> {
     env: Environment<T>,
     curvature_threshold: T,
     motor_torque: T,
+    /// Derived from `rover` and `env` (both fixed after construction).
+    constants: reduced::Constants<T>,
 }
 
 /// The intermediate quantities of one right-hand-side evaluation (for diagnostics).
@@ -224,6 +226,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
             env,
             curvature_threshold: lit(DEFAULT_CURVATURE_THRESHOLD),
             motor_torque: T::zero(),
+            constants: reduced::Constants::new(rover.params(), &env),
         })
     }
 
@@ -282,7 +285,21 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), DynamicsError<T>> {
-        *dydt = reduced::evaluate(self, y)?.dydt;
+        *dydt = reduced::evaluate::<T, S, true>(self, y)?.dydt;
+        Ok(())
+    }
+
+    /// As [`Dynamics::rhs`] at a trial stage of a step: without the curvature check (the
+    /// margin `1 + r κ_min` is neither computed nor compared with the threshold), only
+    /// `det(1 + Q) > 0`. The integration checks the curvature at every step's last stage
+    /// ([`Dynamics::rhs_contact`]), so a step whose end is too curved stops the run there.
+    #[inline]
+    pub fn rhs_trial(
+        &self,
+        y: &SVector<T, STATE_LEN>,
+        dydt: &mut SVector<T, STATE_LEN>,
+    ) -> Result<(), DynamicsError<T>> {
+        *dydt = reduced::evaluate::<T, S, false>(self, y)?.dydt;
         Ok(())
     }
 
@@ -294,7 +311,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<ContactTerms<T>, DynamicsError<T>> {
-        let k = reduced::evaluate(self, y)?;
+        let k = reduced::evaluate::<T, S, true>(self, y)?;
         *dydt = k.dydt;
         Ok(ContactTerms::from_reduced(&k))
     }
@@ -327,7 +344,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<Terms<T>, DynamicsError<T>> {
-        let k = reduced::evaluate(self, y)?;
+        let k = reduced::evaluate::<T, S, true>(self, y)?;
         *dydt = k.dydt;
         Ok(Terms::from_reduced(y, &k))
     }
@@ -335,7 +352,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
     /// Everything one right-hand side computes, from one surface evaluation.
     #[inline(always)]
     pub fn terms(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
-        reduced::evaluate(self, y).map(|k| Terms::from_reduced(y, &k))
+        reduced::evaluate::<T, S, true>(self, y).map(|k| Terms::from_reduced(y, &k))
     }
 
     /// `M̂` alone (for tests and diagnostics), by the same formula the right-hand side uses
@@ -353,7 +370,8 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
             })?;
         let n_s = dcm(&s.q_si()) * geom.n;
         let q_ps = s.q_ps();
-        let mm = reduced::mass_matrix(p, &n_s, &reduced::Hinge::new(q_ps.x, q_ps.y));
+        let hinge = reduced::Hinge::new(q_ps.x, q_ps.y);
+        let mm = reduced::mass_matrix(p, &self.constants, &n_s, &hinge);
         let a = mm.m11;
         let u = mm.m12;
         Ok(Matrix4::new(

@@ -366,7 +366,8 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
         if let Some(control) = &self.control {
             control.before_rhs(&mut self.dynamics, t, y)?;
         }
-        self.dynamics.rhs(y, dydt)
+        // A trial stage: the curvature is checked at the step's last stage.
+        self.dynamics.rhs_trial(y, dydt)
     }
 
     #[inline]

@@ -14,6 +14,7 @@
 use nalgebra::{Matrix3, RealField, SVector, Vector3, Vector4};
 
 use super::{Dynamics, DynamicsError};
+use crate::environment::Environment;
 use crate::kinematics::{curvature_margin, dcm, lit};
 use crate::rover::RoverParams;
 use crate::state::STATE_LEN;
@@ -56,6 +57,46 @@ impl<T: RealField + Copy> Hinge<T> {
     }
 }
 
+/// Constants of the right-hand side, derived once from the rover and the environment
+/// ([`Dynamics::new`](super::Dynamics::new)): the total mass and its products, the drag
+/// factor `½ ρ A C_d`, `r c_p`, and the constant part of `M̂`'s diagonal ([`mass_matrix`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Constants<T> {
+    /// `m = m_S + m_P`, `m g`, `m r²`, `1/r`.
+    pub m: T,
+    pub mg: T,
+    pub mr2: T,
+    pub inv_r: T,
+    /// `½ ρ A C_d`.
+    pub drag: T,
+    /// `r c_p` (F_p).
+    pub rc_p: Vector3<T>,
+    /// `m r² + J_s,ii`, with `J_p,22` added to the middle one (`J_ps,22 = J_p,22`).
+    pub diag: Vector3<T>,
+}
+
+impl<T: RealField + Copy> Constants<T> {
+    pub fn new(p: &RoverParams<T>, env: &Environment<T>) -> Self {
+        let half = lit::<T>(0.5);
+        let m = p.m_s + p.m_p;
+        let mr2 = m * p.r * p.r;
+        let (jp, js) = (&p.j_p, &p.j_s);
+        Constants {
+            m,
+            mg: m * env.g,
+            mr2,
+            inv_r: T::one() / p.r,
+            drag: half * env.air_density * env.frontal_area * env.drag_coefficient,
+            rc_p: p.c_p * p.r,
+            diag: Vector3::new(
+                mr2 + js[(0, 0)],
+                mr2 + js[(1, 1)] + jp[(1, 1)],
+                mr2 + js[(2, 2)],
+            ),
+        }
+    }
+}
+
 /// What one evaluation computes: the derivative and the terms the diagnostics and the
 /// contact force need (frames as in [`super::Terms`]).
 #[derive(Clone, Copy, Debug)]
@@ -84,26 +125,25 @@ pub(crate) struct MassMatrix<T> {
     pub m12: Vector3<T>,
 }
 
-/// `M̂ = Πᵀ M Π` (parent module documentation), from `n_s = C_si n` and `C_ps`:
-/// `J_ps = C_psᵀ J_p C_ps` only mixes the 1 and 3 axes, `c_s = C_psᵀ c_p`.
+/// `M̂ = Πᵀ M Π` (parent module documentation), from `n_s = C_si n` and `C_ps`.
+///
+/// `J_ps = C_psᵀ J_p C_ps` only mixes the 1 and 3 axes. With `v = r c_s` (`c_s = C_psᵀ c_p`),
+/// `d = n_s·v` and `u = m r² n_s`, the `ω ω` block
+/// `m r² (1 − n_s n_sᵀ) + J_s + J_ps − r (c_s n_sᵀ + n_s c_sᵀ − 2 (n_s·c_s) 1)` has the
+/// diagonal `m r² + J_s,ii + J_ps,ii + 2d − n_i (u_i + 2 v_i)` and the off-diagonal
+/// `J_s,ij + J_ps,ij − (n_j (u_i + v_i) + n_i v_j)`; the `ω θ` column
+/// `J_ps e2 − r n_s × (c_s × e2)` is `J_ps e2 − n_2 v + d e2`.
 #[inline(always)]
 pub(crate) fn mass_matrix<T: RealField + Copy>(
     p: &RoverParams<T>,
+    k: &Constants<T>,
     n_s: &Vector3<T>,
     hinge: &Hinge<T>,
 ) -> MassMatrix<T> {
-    let (r, m) = (p.r, p.m_s + p.m_p);
     let (c, s) = (hinge.c, hinge.s);
     let jp = &p.j_p;
     let js = &p.j_s;
-    let (jxx, jxy, jxz, jyy, jyz, jzz) = (
-        jp[(0, 0)],
-        jp[(0, 1)],
-        jp[(0, 2)],
-        jp[(1, 1)],
-        jp[(1, 2)],
-        jp[(2, 2)],
-    );
+    let (jxx, jxy, jxz, jyz, jzz) = (jp[(0, 0)], jp[(0, 1)], jp[(0, 2)], jp[(1, 2)], jp[(2, 2)]);
     // J_ps = C_psᵀ J_p C_ps, columns of C_ps: (c, 0, s), e2, (−s, 0, c).
     let (cc, ss, cs) = (c * c, s * s, c * s);
     let cs_xz = (cs + cs) * jxz;
@@ -112,26 +152,23 @@ pub(crate) fn mass_matrix<T: RealField + Copy>(
     let jps02 = cs * (jzz - jxx) + (cc - ss) * jxz;
     let jps01 = c * jxy + s * jyz;
     let jps12 = c * jyz - s * jxy;
-    let c_s = hinge.rotate_back(&p.c_p);
-    let ns_cs = n_s.dot(&c_s);
-    let two_ns_cs = ns_cs + ns_cs;
-    let mr2 = m * r * r;
+    let v = hinge.rotate_back(&k.rc_p);
+    let d = n_s.dot(&v);
+    let d2 = d + d;
+    let u = n_s * k.mr2;
+    let uv = u + v;
+    let t = uv + v;
     let (nx, ny, nz) = (n_s.x, n_s.y, n_s.z);
-    // m r² (1 − n_s n_sᵀ) + J_s + J_ps − r (c_s n_sᵀ + n_s c_sᵀ − 2 (n_s·c_s) 1).
-    let w00 =
-        mr2 * (T::one() - nx * nx) + js[(0, 0)] + jps00 - r * (c_s.x * nx + c_s.x * nx - two_ns_cs);
-    let w11 =
-        mr2 * (T::one() - ny * ny) + js[(1, 1)] + jyy - r * (c_s.y * ny + c_s.y * ny - two_ns_cs);
-    let w22 =
-        mr2 * (T::one() - nz * nz) + js[(2, 2)] + jps22 - r * (c_s.z * nz + c_s.z * nz - two_ns_cs);
-    let w01 = js[(0, 1)] + jps01 - mr2 * nx * ny - r * (c_s.x * ny + nx * c_s.y);
-    let w02 = js[(0, 2)] + jps02 - mr2 * nx * nz - r * (c_s.x * nz + nx * c_s.z);
-    let w12 = js[(1, 2)] + jps12 - mr2 * ny * nz - r * (c_s.y * nz + ny * c_s.z);
-    // J_ps e2 − r n_s × (c_s × e2) = J_ps e2 − r (n_s2 c_s − (n_s·c_s) e2).
+    let w00 = k.diag.x + jps00 + d2 - nx * t.x;
+    let w11 = k.diag.y + d2 - ny * t.y;
+    let w22 = k.diag.z + jps22 + d2 - nz * t.z;
+    let w01 = js[(0, 1)] + jps01 - (ny * uv.x + nx * v.y);
+    let w02 = js[(0, 2)] + jps02 - (nz * uv.x + nx * v.z);
+    let w12 = js[(1, 2)] + jps12 - (nz * uv.y + ny * v.z);
     let col = Vector3::new(
-        jps01 - r * ny * c_s.x,
-        jyy - r * (ny * c_s.y - ns_cs),
-        jps12 - r * ny * c_s.z,
+        jps01 - ny * v.x,
+        jp[(1, 1)] + d - ny * v.y,
+        jps12 - ny * v.z,
     );
     MassMatrix {
         m11: [w00, w01, w02, w11, w12, w22],
@@ -202,15 +239,19 @@ fn mul_xz<T: RealField + Copy>(j: &Matrix3<T>, x: T, z: T) -> Vector3<T> {
     )
 }
 
-/// Eq. 28 at `y`, with the terms of [`Reduced`].
+/// Eq. 28 at `y`, with the terms of [`Reduced`]. With `CHECK_CURVATURE`, the conditioning
+/// `1 + r κ_min` of `1 + Q` is computed and checked against the threshold (and kept in
+/// [`Reduced::margin`]); without, only the sign of `det(1 + Q)` is (a trial stage, whose
+/// step end is checked; `margin` is then NaN).
 #[inline(always)]
-pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>>(
+pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE: bool>(
     dynamics: &Dynamics<T, S>,
     y: &SVector<T, STATE_LEN>,
 ) -> Result<Reduced<T>, DynamicsError<T>> {
     let p = dynamics.rover.params();
+    let k = &dynamics.constants;
     let env = &dynamics.env;
-    let (r, m, g) = (p.r, p.m_s + p.m_p, env.g);
+    let (r, m, g) = (p.r, k.m, env.g);
     let half = lit::<T>(0.5);
     let r_w = Vector3::new(y[3], y[4], y[5]);
     let q = Vector4::new(y[6], y[7], y[8], y[9]);
@@ -234,22 +275,26 @@ pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>>(
     let h = &eval.hessian;
     let hn = h * n;
     let rho = r * inv;
-    let margin = curvature_margin(h, &n, &hn, rho);
     let too_curved = || DynamicsError::TooCurved {
         r,
         x: r_w.x,
         y: r_w.y,
         z: r_w.z,
-        margin,
+        margin: curvature_margin(h, &n, &hn, rho),
         threshold: dynamics.curvature_threshold,
     };
-    // `!(a >= b)` also stops on NaN.
-    if !(margin >= dynamics.curvature_threshold) {
-        return Err(too_curved());
-    }
-    // dn = (1/‖∇f‖)(1 − n nᵀ) H = (H − n (H n)ᵀ)/‖∇f‖; 1 + Q = 1 + r dn.
-    let dh = h - n * hn.transpose();
-    let a = Matrix3::identity() + dh * rho;
+    let margin = if CHECK_CURVATURE {
+        let margin = curvature_margin(h, &n, &hn, rho);
+        // `!(a >= b)` also stops on NaN.
+        if !(margin >= dynamics.curvature_threshold) {
+            return Err(too_curved());
+        }
+        margin
+    } else {
+        T::zero() / T::zero()
+    };
+    // 1 + Q = 1 + r (1/‖∇f‖)(1 − n nᵀ) H = 1 + ρ (H − n (H n)ᵀ).
+    let a = Matrix3::identity() + (h - n * hn.transpose()) * rho;
 
     // ṙ_s = r (C_siᵀ ω_s) × n; ṙ_w = (1 + Q)⁻¹ ṙ_s by Cramer's rule on the rows of 1 + Q.
     let c_si = dcm(&q);
@@ -265,7 +310,8 @@ pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>>(
     }
     let r_w_dot = (c23 * r_s_dot.x + a3r.cross(&a1r) * r_s_dot.y + a1r.cross(&a2r) * r_s_dot.z)
         * (T::one() / det);
-    let n_dot = (dh * r_w_dot) * inv;
+    // r_s = r_w + r n, so ṅ = (ṙ_s − ṙ_w)/r (= (1/‖∇f‖)(1 − n nᵀ) H ṙ_w, SPEC 3).
+    let n_dot = (r_s_dot - r_w_dot) * k.inv_r;
 
     // Attitudes and rates in F_s and F_p.
     let hinge = Hinge::new(eps2, eta);
@@ -275,22 +321,20 @@ pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>>(
     // Π̇ ω̂ = [a₁; 0; a₃]: a₁ = −r ṅ × (C_siᵀ ω_s), a₃ = −θ̇ e2 × (C_ps ω_s) = θ̇ (−w3, 0, w1).
     let a1 = omega_i.cross(&n_dot) * r;
     let (a3x, a3z) = (-theta_dot * w_p0.z, theta_dot * w_p0.x);
-    let c_si_a1 = c_si * a1;
 
-    // k = M Π̇ ω̂ + h (blocks k₁ in F_s, k₂, k₃).
+    // k = M Π̇ ω̂ + h (blocks k₁ in F_s, k₂, k₃), with z = C_si (a₁ + g e3) shared by both.
     let c_p = &p.c_p;
     let up_s = Vector3::new(c_si[(0, 2)], c_si[(1, 2)], c_si[(2, 2)]); // C_si e3
+    let z = c_si * a1 + up_s * g;
     let cp_x_a3 = Vector3::new(c_p.y * a3z, c_p.z * a3x - c_p.x * a3z, -c_p.y * a3x);
-    let k1_s = c_si_a1 * m
-        + hinge.rotate_back(&(omega_p.cross(&omega_p.cross(c_p)) - cp_x_a3))
-        + up_s * (m * g);
+    let k1_s = z * m + hinge.rotate_back(&(omega_p.cross(&omega_p.cross(c_p)) - cp_x_a3));
     let k2 = omega.cross(&(p.j_s * omega));
-    let k3 = c_p.cross(&hinge.rotate(&(c_si_a1 + up_s * g)))
-        + mul_xz(&p.j_p, a3x, a3z)
-        + omega_p.cross(&(p.j_p * omega_p));
+    let k3 =
+        c_p.cross(&hinge.rotate(&z)) + mul_xz(&p.j_p, a3x, a3z) + omega_p.cross(&(p.j_p * omega_p));
 
-    // F = −b_r ṙ_s + f_w; b = τ̂_ext − τ̂_non.
-    let f_w = env.drag_force(&r_s_dot);
+    // F = −b_r ṙ_s + f_w (f_w = ½ ρ A C_d ‖v_rel‖ v_rel); b = τ̂_ext − τ̂_non.
+    let v_rel = env.wind - r_s_dot;
+    let f_w = v_rel * (k.drag * v_rel.norm());
     let force = f_w - r_s_dot * p.b_r;
     let c_si_f = c_si * force;
     let b_w = n_s.cross(&(c_si_f - k1_s)) * r
@@ -305,7 +349,7 @@ pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>>(
         dynamics.motor_torque - p.b_p * theta_dot - k3.y,
     );
 
-    let mm = mass_matrix(p, &n_s, &hinge);
+    let mm = mass_matrix(p, k, &n_s, &hinge);
     let omega_hat_dot = solve(&mm, p.j_p[(1, 1)], &b).ok_or(DynamicsError::MassMatrix {
         x: r_w.x,
         y: r_w.y,

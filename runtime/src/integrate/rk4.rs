@@ -117,7 +117,8 @@ where
         let mut k3 = SVector::zeros();
         let mut k4 = SVector::zeros();
         let nonfinite = IntegrationError::NonFinite { t, h, y };
-        eval(At::Trial, sys, st, t, &y, &mut k1)?;
+        // k1 is at the current state, which the integration continues from.
+        eval(At::Endpoint, sys, st, t, &y, &mut k1)?;
         let y2 = y + k1 * (h * half);
         if !is_finite(&y2) {
             return Err(nonfinite);
