@@ -8,13 +8,17 @@
 //! ```text
 //! compare kernel crater|wavefield CALLS          CALLS surface evaluations (f, ∇f, H)
 //! compare rhs crater|wavefield PASSES STATES.bin  PASSES passes over the states in the file
+//! compare trial crater|wavefield PASSES STATES.bin  the same with `Dynamics::rhs_trial`
+//!                                               (a trial stage: no curvature margin)
 //! compare run RUNS                              RUNS whole 60 s crater runs at 1e-6
 //!                                               (projection and lost-contact event on)
 //! compare metrics RUNS                          the same runs with the lean metrics
 //!                                               (`Simulation::run_observed`)
 //! compare time rhs crater|wavefield STATES.bin   best and median ns per rhs over batches
+//! compare time trial crater|wavefield STATES.bin the same for `Dynamics::rhs_trial`
 //! compare time kernel crater|wavefield           best and median ns per surface evaluation
-//! compare time run                              best and median ms per run, its counts
+//! compare time run|metrics                      best and median ms per run (bare or with
+//!                                               the lean metrics), its counts
 //! compare check crater|wavefield STATES.bin REF.bin
 //!                                               max relative difference of our rhs from the
 //!                                               anchor's reference values on its states
@@ -35,6 +39,8 @@ use tumbleweed_runtime::{
 };
 
 type Y = SVector<f64, STATE_LEN>;
+type CraterProbe = fn(&Dynamics<f64, Crater<f64>>, &Y, &mut Y) -> bool;
+type WaveProbe = fn(&Dynamics<f64, WaveField<f64>>, &Y, &mut Y) -> bool;
 
 fn dynamics<S: Surface<f64>>(surface: S) -> Dynamics<f64, S> {
     let rover = Rover::from_components(&Components::paper()).expect("Table 2 is valid");
@@ -51,6 +57,18 @@ pub fn tw_probe_rhs_crater(d: &Dynamics<f64, Crater<f64>>, y: &Y, out: &mut Y) -
 #[inline(never)]
 pub fn tw_probe_rhs_wavefield(d: &Dynamics<f64, WaveField<f64>>, y: &Y, out: &mut Y) -> bool {
     d.rhs(y, out).is_ok()
+}
+
+/// One trial-stage right-hand side on the crater (no curvature margin).
+#[inline(never)]
+pub fn tw_probe_trial_crater(d: &Dynamics<f64, Crater<f64>>, y: &Y, out: &mut Y) -> bool {
+    d.rhs_trial(y, out).is_ok()
+}
+
+/// One trial-stage right-hand side on the wavefield.
+#[inline(never)]
+pub fn tw_probe_trial_wavefield(d: &Dynamics<f64, WaveField<f64>>, y: &Y, out: &mut Y) -> bool {
+    d.rhs_trial(y, out).is_ok()
 }
 
 /// One evaluation of the crater's kernel (f, ∇f, H); returns a sum so nothing is dropped.
@@ -179,7 +197,7 @@ fn time_rhs<S: Surface<f64>>(
         start.elapsed().as_secs_f64() / (5 * ys.len()) as f64
     });
     println!(
-        "time rhs_{name} best_ns {:.1} median_ns {:.1}",
+        "time {name} best_ns {:.1} median_ns {:.1}",
         best * 1e9,
         median * 1e9
     );
@@ -234,22 +252,32 @@ fn main() {
             }
             println!("kernel calls {n} (sum {acc:.3e})");
         }
-        (Some("rhs"), Some(surf), _) => {
+        (Some(which @ ("rhs" | "trial")), Some(surf), _) => {
             let passes = num(2);
             let ys = read_states(arg(3).expect("STATES.bin"));
             let mut out = Y::zeros();
             let (dc, dw) = (dynamics(crater), dynamics(wave));
+            let (pc, pw) = match which {
+                "rhs" => (
+                    tw_probe_rhs_crater as CraterProbe,
+                    tw_probe_rhs_wavefield as WaveProbe,
+                ),
+                _ => (
+                    tw_probe_trial_crater as CraterProbe,
+                    tw_probe_trial_wavefield as WaveProbe,
+                ),
+            };
             let mut ok = 0usize;
             for _ in 0..passes {
                 for y in &ys {
                     ok += usize::from(match surf {
-                        "crater" => tw_probe_rhs_crater(black_box(&dc), black_box(y), &mut out),
-                        _ => tw_probe_rhs_wavefield(black_box(&dw), black_box(y), &mut out),
+                        "crater" => pc(black_box(&dc), black_box(y), &mut out),
+                        _ => pw(black_box(&dw), black_box(y), &mut out),
                     });
                     black_box(&out);
                 }
             }
-            println!("rhs calls {} ({ok} ok)", passes * ys.len());
+            println!("{which} calls {} ({ok} ok)", passes * ys.len());
         }
         (Some("run"), _, _) => {
             let runs = num(1);
@@ -267,27 +295,34 @@ fn main() {
                 println!("metrics run evaluations {evals} steps {steps}");
             }
         }
-        (Some("time"), Some("rhs"), Some(surf)) => {
+        (Some("time"), Some(which @ ("rhs" | "trial")), Some(surf)) => {
             let ys = read_states(arg(3).expect("STATES.bin"));
-            match surf {
-                "crater" => time_rhs(surf, &dynamics(crater), tw_probe_rhs_crater, &ys),
-                _ => time_rhs(surf, &dynamics(wave), tw_probe_rhs_wavefield, &ys),
+            let name = format!("{which}_{surf}");
+            match (which, surf) {
+                ("rhs", "crater") => time_rhs(&name, &dynamics(crater), tw_probe_rhs_crater, &ys),
+                ("rhs", _) => time_rhs(&name, &dynamics(wave), tw_probe_rhs_wavefield, &ys),
+                (_, "crater") => time_rhs(&name, &dynamics(crater), tw_probe_trial_crater, &ys),
+                _ => time_rhs(&name, &dynamics(wave), tw_probe_trial_wavefield, &ys),
             }
         }
         (Some("time"), Some("kernel"), Some(surf)) => match surf {
             "crater" => time_kernel(surf, &crater, tw_probe_kernel_crater),
             _ => time_kernel(surf, &wave, tw_probe_kernel_wavefield),
         },
-        (Some("time"), Some("run"), _) => {
+        (Some("time"), Some(which @ ("run" | "metrics")), _) => {
             let (d, y0, opts) = crater_run_setup();
+            let probe = match which {
+                "run" => tw_probe_run_crater,
+                _ => tw_probe_metrics_crater,
+            };
             let mut counts = (0, 0);
             let (best, median) = best_median(101, || {
                 let start = Instant::now();
-                counts = tw_probe_run_crater(black_box(&d), black_box(&y0), &opts);
+                counts = probe(black_box(&d), black_box(&y0), &opts);
                 start.elapsed().as_secs_f64()
             });
             println!(
-                "time run best_ms {:.4} median_ms {:.4} evaluations {} steps {}",
+                "time {which} best_ms {:.4} median_ms {:.4} evaluations {} steps {}",
                 best * 1e3,
                 median * 1e3,
                 counts.0,
@@ -321,6 +356,8 @@ fn main() {
                 .build(&wave, 1.0)
                 .expect("on the surface");
             assert!(tw_probe_rhs_wavefield(&dynamics(wave), &yw.0, &mut out));
+            assert!(tw_probe_trial_crater(&d, &y0.0, &mut out));
+            assert!(tw_probe_trial_wavefield(&dynamics(wave), &yw.0, &mut out));
             assert!(tw_probe_kernel_crater(&crater, &y0.r_w()).is_finite());
             assert!(tw_probe_kernel_wavefield(&wave, &yw.r_w()).is_finite());
             let mut short = opts;

@@ -316,7 +316,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
     /// The normal force at `y`, from the last right-hand side if it was evaluated at `y`.
     pub fn normal_force(&self, y: &SVector<T, STATE_LEN>) -> Result<T, DynamicsError<T>> {
         match &self.cache {
-            Some((cy, k)) if cy == y => Ok(self.dynamics.normal_force_of(k)),
+            Some((cy, k)) if same_state(cy, y) => Ok(self.dynamics.normal_force_of(k)),
             _ => self.dynamics.normal_force(y),
         }
     }
@@ -325,7 +325,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
     /// after a projection), else one evaluation of the terms. The same numbers either way.
     pub fn terms_at(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
         match &self.cache {
-            Some((cy, k)) if cy == y => Ok(Terms::from_contact(y, k)),
+            Some((cy, k)) if same_state(cy, y) => Ok(Terms::from_contact(y, k)),
             _ => self.dynamics.terms(y),
         }
     }
@@ -394,7 +394,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
             T::max_value().unwrap_or_else(|| lit(f64::MAX))
         };
         let res = match &self.cache {
-            Some((cy, k)) if cy == y => residuals_from(y, r, k.f, &k.n),
+            Some((cy, k)) if same_state(cy, y) => residuals_from(y, r, k.f, &k.n),
             _ => crate::diagnostics::residuals(self.dynamics.surface(), r, y),
         };
         self.max_residuals = self.max_residuals.max(&res);
@@ -403,6 +403,18 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
         }
         Ok(())
     }
+}
+
+/// `a == b` component by component, without early exit (the sixteen comparisons are
+/// combined with `&`, which vectorises; the cache is asked about the same state it holds on
+/// nearly every call, so an early exit would only add branches).
+#[inline]
+fn same_state<T: RealField + Copy>(a: &SVector<T, STATE_LEN>, b: &SVector<T, STATE_LEN>) -> bool {
+    let mut same = true;
+    for i in 0..STATE_LEN {
+        same &= a[i] == b[i];
+    }
+    same
 }
 
 /// The built-in event functions (module documentation).

@@ -64,12 +64,15 @@ impl<T: RealField + Copy> ControllerOptions<T> {
     }
 }
 
-/// The controller's state: its options, the exponent `α` and the last accepted error.
+/// The controller's state: its options, the exponent `α` and (the logarithm of) the last
+/// accepted error.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PiController<T> {
     options: ControllerOptions<T>,
     alpha: T,
-    err_old: T,
+    /// `ln err_{n−1}`, and the logarithm of its floor.
+    ln_err_old: T,
+    ln_err_floor: T,
 }
 
 impl<T: RealField + Copy> PiController<T> {
@@ -84,7 +87,8 @@ impl<T: RealField + Copy> PiController<T> {
         Self {
             options,
             alpha,
-            err_old: Self::err_floor(),
+            ln_err_old: Self::err_floor().ln(),
+            ln_err_floor: Self::err_floor().ln(),
         }
     }
 
@@ -97,10 +101,12 @@ impl<T: RealField + Copy> PiController<T> {
     /// `h`, before the `h_max` and no-growth-after-rejection limits) and remembers `err`.
     pub fn accept(&mut self, h: T, err: T) -> T {
         let o = &self.options;
-        let fac11 = err.powf(self.alpha);
-        let fac = fac11 / self.err_old.powf(o.beta) / o.safety;
+        // err^α / err_old^β = exp(α ln err − β ln err_old): one logarithm and one exponential
+        // instead of two powers (ln err_old is kept from the last accepted step).
+        let ln_err = err.ln();
+        let fac = (self.alpha * ln_err - o.beta * self.ln_err_old).exp() / o.safety;
         let fac = fac.min(T::one() / o.fac_min).max(T::one() / o.fac_max);
-        self.err_old = err.max(Self::err_floor());
+        self.ln_err_old = ln_err.max(self.ln_err_floor);
         h / fac
     }
 
