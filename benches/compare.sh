@@ -50,7 +50,10 @@ echo "   anchor: bench_rhs 5 64, bench_surface 65536 64, dopri_driver 101 — mi
   "$BIN" time kernel wavefield
   "$BIN" time rhs crater "$G/states_crater.bin"
   "$BIN" time rhs wavefield "$G/states_wavefield.bin"
+  "$BIN" time trial crater "$G/states_crater.bin"
+  "$BIN" time trial wavefield "$G/states_wavefield.bin"
   "$BIN" time run
+  "$BIN" time metrics
 } | tee "$OUT/ours.txt"
 (cd "$AB" && ./bench_rhs 5 64 && ./bench_surface 65536 64 && ./dopri_driver 101 1) > "$OUT/anchor.txt" 2>&1
 grep -E "^(rhsl?_|cas_|sym_)(crater|wavefield) |wall_s|^steps" "$OUT/anchor.txt"
@@ -69,7 +72,10 @@ total() { valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" 2>&1 >/d
   echo "ours kernel_wavefield $(collected '*tw_probe_kernel_wavefield*' "$BIN" kernel wavefield 10000) 10000"
   echo "ours rhs_crater $(collected '*tw_probe_rhs_crater*' "$BIN" rhs crater 1 "$G/states_crater.bin") 200"
   echo "ours rhs_wavefield $(collected '*tw_probe_rhs_wavefield*' "$BIN" rhs wavefield 1 "$G/states_wavefield.bin") 200"
+  echo "ours trial_crater $(collected '*tw_probe_trial_crater*' "$BIN" trial crater 1 "$G/states_crater.bin") 200"
+  echo "ours trial_wavefield $(collected '*tw_probe_trial_wavefield*' "$BIN" trial wavefield 1 "$G/states_wavefield.bin") 200"
   echo "ours run $(collected '*tw_probe_run_crater*' "$BIN" run 1) 1"
+  echo "ours metrics $(collected '*tw_probe_metrics_crater*' "$BIN" metrics 1) 1"
   cd "$AB"
   # bench_surface checks every kernel on its 65536 points, then times NCALL x REPS calls.
   for k in sym_crater cas_crater sym_wavefield cas_wavefield; do
@@ -87,7 +93,9 @@ echo "== ratio table (this crate / anchor gcc -O3; time = best of short batches,
 cat "$OUT/ours.txt" "$OUT/anchor.txt" "$OUT/ir.txt" | awk '
   /^time kernel_/ { sub("kernel_", "", $2); tk[$2] = $4 }
   /^time rhs_/ { sub("rhs_", "", $2); tr[$2] = $4 }
+  /^time trial_/ { sub("trial_", "", $2); tt[$2] = $4 }
   /^time run / { trun = $4; ev = $8; st = $10 }
+  /^time metrics / { tmet = $4 }
   /^(cas|sym)_(crater|wavefield) / { ak[$1] = $3 }
   /^rhsl_(crater|wavefield) / { s = $1; sub("rhsl_", "", s); ar[s] = $3 }
   /^wall_s/ { arun = $5 * 1e3 }
@@ -112,14 +120,30 @@ cat "$OUT/ours.txt" "$OUT/anchor.txt" "$OUT/ir.txt" | awk '
         sprintf("%.2f", tr[s] / ar[s]), sprintf("%.0f", io["rhs_" s]), sprintf("%.0f", ia["rhs_" s]),
         sprintf("%.2f", io["rhs_" s] / ia["rhs_" s])
     }
+    for (i = 1; i <= n; i++) {
+      s = S[i]
+      printf fmt, "— trial stage (no margin), " s, sprintf("%.1f ns", tt[s]), sprintf("rhsl_%s %.1f ns", s, ar[s]),
+        sprintf("%.2f", tt[s] / ar[s]), sprintf("%.0f", io["trial_" s]), sprintf("%.0f", ia["rhs_" s]),
+        sprintf("%.2f", io["trial_" s] / ia["rhs_" s])
+    }
     printf fmt, "60 s crater at 1e-6 (run)", sprintf("%.3f ms", trun), sprintf("driver %.3f ms", arun),
       sprintf("%.2f", trun / arun), sprintf("%.0f", io["run"]), sprintf("%.0f", ia["run"]),
       sprintf("%.2f", io["run"] / ia["run"])
     printf fmt, "— evaluations, steps", ev ", " st, aev ", " ast, sprintf("%.2f", ev / aev), "", "", ""
-    o_t = (trun * 1e6 - ev * tr["crater"]) / st; a_t = (arun * 1e6 - aev * ar["crater"]) / ast
-    o_i = (io["run"] - ev * io["rhs_crater"]) / st; a_i = (ia["run"] - aev * ia["rhs_crater"]) / ast
+    printf fmt, "the run with the lean metrics", sprintf("%.3f ms", tmet), sprintf("driver %.3f ms", arun),
+      sprintf("%.2f", tmet / arun), sprintf("%.0f", io["metrics"]), sprintf("%.0f", ia["run"]),
+      sprintf("%.2f", io["metrics"] / ia["run"])
+    printf fmt, "— metrics vs our bare run", sprintf("%.3f ms", tmet), sprintf("(ours bare %.3f ms)", trun),
+      sprintf("%.2f", tmet / trun), sprintf("%.0f", io["metrics"]), sprintf("%.0f", io["run"]),
+      sprintf("%.2f", io["metrics"] / io["run"])
+    # Our steps make 5 trial stages and one last stage (with the curvature margin) each.
+    ot = (5 * tt["crater"] + tr["crater"]) / 6; oi = (5 * io["trial_crater"] + io["rhs_crater"]) / 6
+    o_t = (trun * 1e6 - ev * ot) / st; a_t = (arun * 1e6 - aev * ar["crater"]) / ast
+    o_i = (io["run"] - ev * oi) / st; a_i = (ia["run"] - aev * ia["rhs_crater"]) / ast
     printf fmt, "integrator overhead per step", sprintf("%.0f ns", o_t), sprintf("%.0f ns", a_t),
       sprintf("%.2f", o_t / a_t), sprintf("%.0f", o_i), sprintf("%.0f", a_i), sprintf("%.2f", o_i / a_i)
   }'
 echo "(run = 60 s crater, rtol = atol = 1e-6; ours with projection and the lost-contact event on,"
-echo " the driver with neither; overhead per step = (run - evaluations x crater rhs) / steps)"
+echo " the driver with neither; overhead per step = (run - evaluations x crater rhs) / steps, our rhs"
+echo " taken as 5/6 trial stage + 1/6 with the margin; metrics = Simulation::run_observed, every"
+echo " summary metric computed inside the run)"
