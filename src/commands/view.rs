@@ -260,15 +260,21 @@ pub fn run(args: &ViewArgs) -> Result<(), Error> {
     };
     let terrain = match &surface.terrain {
         // A terrain model: rebuilt from its file with the run's `[surface.terrain]`.
-        Some(options) => {
+        Some(options) if crate::terrain::is_model(&surface.source) => {
             let model = crate::terrain::load(&surface.source, options)
                 .map_err(|e| terrain_error(e.to_string()))?;
             prepare::TerrainJob::run(job, model.surface, "terrain model")
                 .map_err(|e| terrain_error(e.to_string()))?
         }
-        None => prepare::on_surface(&surface.source, true, job)
-            .map_err(|e| terrain_error(e.to_string()))?
-            .ok_or_else(|| terrain_error(prepare::unknown_surface(&surface.source)))?,
+        // A surface, its grids (if any) made with the run's `[surface.terrain]`.
+        options => prepare::on_surface(
+            &surface.source,
+            options.as_ref().unwrap_or(&Default::default()),
+            true,
+            job,
+        )
+        .map_err(|e| terrain_error(e.to_string()))?
+        .ok_or_else(|| terrain_error(prepare::unknown_surface(&surface.source)))?,
     };
 
     let title = if runs.len() == 1 {
