@@ -267,3 +267,107 @@ fn the_shipped_blend_runs_and_the_mound_stops_the_rover() {
     );
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// `[initial] contact_map`: the start in the terrain model's own map coordinates (here
+/// longitude and latitude) gives the same run as the equivalent `contact_xy`; off the model,
+/// with `contact_xy` too, or on a surface that is no terrain model, it is an error naming the
+/// key.
+#[test]
+fn a_start_in_map_coordinates() {
+    let dir = temp("map");
+    let info = tumbleweed(&["terrain", "info", "jacksboro", "--json"]);
+    assert_exit(&info, 0);
+    let v: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    let origin = numbers(&v["origin_map"]);
+    let spacing = numbers(&v["spacing"]);
+    let per_node = numbers(&v["crs"]["degrees_per_node"]);
+    // The scenario's own start, (16500, 9000) m, in degrees.
+    let lon = origin[0] + 16500.0 / spacing[0] * per_node[0];
+    let lat = origin[1] + 9000.0 / spacing[1] * per_node[1];
+    let out_dir = dir.join("out").display().to_string();
+    let run = |set: &[String]| {
+        let mut args: Vec<String> = ["simulate", "jacksboro", "--duration", "5", "--out"]
+            .map(String::from)
+            .to_vec();
+        args.push(out_dir.clone());
+        for s in set {
+            args.extend(["--set".to_owned(), s.clone()]);
+        }
+        args.extend(["--no-plots".to_owned(), "-q".to_owned()]);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        tumbleweed(&args)
+    };
+    let out = run(&[]);
+    assert_exit(&out, 0);
+    let by_xy = std::fs::read_to_string(dir.join("out/trajectory.csv")).unwrap();
+    // contact_xy is the scenario's; it must go for contact_map to be given.
+    let map = format!("initial.contact_map=[{lon}, {lat}]");
+    let out = run(&[map.clone()]);
+    assert_exit(&out, 1);
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("initial.contact_map") && err.contains("not both"),
+        "{err}"
+    );
+    let scenario = dir.join("s.toml");
+    let jacksboro = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/jacksboro.toml"),
+    )
+    .unwrap();
+    let without_xy: String = jacksboro
+        .lines()
+        .filter(|l| !l.starts_with("contact_xy"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&scenario, &without_xy).unwrap();
+    let s = scenario.display().to_string();
+    let run_file = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            &s,
+            "--duration",
+            "5",
+            "--out",
+            &out_dir,
+            "--no-plots",
+            "-q",
+        ];
+        args.extend_from_slice(extra);
+        tumbleweed(&args)
+    };
+    let out = run_file(&["--set", &map]);
+    assert_exit(&out, 0);
+    let by_map = std::fs::read_to_string(dir.join("out/trajectory.csv")).unwrap();
+    let start = |csv: &str| -> Vec<f64> {
+        let row = csv.lines().nth(1).unwrap();
+        row.split(',')
+            .skip(4)
+            .take(2)
+            .map(|v| v.parse().unwrap())
+            .collect()
+    };
+    let (a, b) = (start(&by_xy), start(&by_map));
+    assert!(
+        (a[0] - b[0]).abs() < 1e-6 && (a[1] - b[1]).abs() < 1e-6,
+        "{a:?} vs {b:?}"
+    );
+    // Off the model: the key, the model and its span in map units.
+    let out = run_file(&["--set", "initial.contact_map=[-80.0, 36.5]"]);
+    assert_exit(&out, 1);
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("initial.contact_map")
+            && err.contains("off the terrain model jacksboro")
+            && err.contains("longitude, latitude"),
+        "{err}"
+    );
+    // Not a terrain model.
+    let out = run_file(&["--set", &map, "--surface", "crater"]);
+    assert_exit(&out, 1);
+    assert!(
+        text(&out.stderr).contains("need a terrain model"),
+        "{}",
+        text(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -74,6 +74,9 @@ section! {
     /// `[initial]`.
     InitialSection {
         contact_xy: [f64; 2],
+        /// The start in the terrain model's map coordinates (its CRS: easting and northing in
+        /// metres, or longitude and latitude in degrees); excludes `contact_xy`.
+        contact_map: [f64; 2],
         q_si: [f64; 4],
         theta: f64,
         omega_s: [f64; 3],

@@ -334,7 +334,18 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         .map_err(|e| src.error(&format!("environment.{}", e.field), e.reason))?;
 
     let init = file.initial.clone().unwrap_or_default();
-    let [x, y] = init.contact_xy.unwrap_or([0.0, 0.0]);
+    let [x, y] = match (init.contact_xy, init.contact_map) {
+        (Some(_), Some(_)) => {
+            return Err(src.error(
+                "initial.contact_map",
+                "give the start either as contact_xy (m from the terrain's origin) or as \
+                 contact_map (the terrain model's map coordinates), not both",
+            ))
+        }
+        (_, Some(map)) => crate::terrain::map_start(&surface, &terrain, map)
+            .map_err(|message| src.error("initial.contact_map", message))?,
+        (xy, None) => xy.unwrap_or([0.0, 0.0]),
+    };
     let q_si = init.q_si.unwrap_or([0.0, 0.0, 0.0, 1.0]);
     // Scaled before the norm, so that huge components do not overflow it.
     let scale = q_si.iter().fold(0.0f64, |m, v| m.max(v.abs()));

@@ -29,6 +29,17 @@ pub enum Crs {
     None,
 }
 
+impl Crs {
+    /// What map coordinates are in, for messages.
+    pub fn units(&self) -> &'static str {
+        match self {
+            Crs::Projected { .. } => "easting, northing in metres",
+            Crs::Geographic { .. } => "longitude, latitude in degrees",
+            Crs::None => "metres from the south-west node: the file has no georeferencing",
+        }
+    }
+}
+
 /// A rectangular elevation grid: `heights[j·nx + i]`, column `i` from the west, row `j` from
 /// the south; NaN where the file has no data.
 #[derive(Debug, Clone)]

@@ -9,7 +9,7 @@ pub mod geotiff;
 pub mod model;
 pub mod smooth;
 
-pub use model::{is_model, load, TerrainModel, TerrainOptions, TerrainSurface};
+pub use model::{is_model, load, map_start, TerrainModel, TerrainOptions, TerrainSurface};
 
 use std::path::Path;
 use tumbleweed_codegen::interp::InterpretedSurface;

@@ -5,7 +5,7 @@
 use super::dem::{Crs, Dem};
 use super::TerrainError;
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use tumbleweed_runtime::terrain::{fit_in_place, BicubicSpline, HeightField};
 
 /// How a grid becomes a terrain model (`[surface.terrain]` in a scenario).
@@ -59,6 +59,14 @@ impl ModelInfo {
         [
             (map[0] - self.origin_map[0]) / self.map_per_node[0] * self.spacing[0],
             (map[1] - self.origin_map[1]) / self.map_per_node[1] * self.spacing[1],
+        ]
+    }
+
+    /// The map coordinates of a model point (the inverse of [`ModelInfo::map_to_model`]).
+    pub fn model_to_map(&self, xy: [f64; 2]) -> [f64; 2] {
+        [
+            self.origin_map[0] + xy[0] / self.spacing[0] * self.map_per_node[0],
+            self.origin_map[1] + xy[1] / self.spacing[1] * self.map_per_node[1],
         ]
     }
 }
@@ -118,9 +126,94 @@ pub fn read_dem(source: &str, spacing: Option<[f64; 2]>) -> Result<Dem, TerrainE
 }
 
 /// Reads `source` and makes the terrain model `options` describe.
+///
+/// The last model made is kept (its coefficients are shared, so this costs no copy): loading
+/// the same unchanged file with the same options again — a scenario's start in map
+/// coordinates, then its run; the runs of a study — returns it without reading the file.
 pub fn load(source: &str, options: &TerrainOptions) -> Result<TerrainModel, TerrainError> {
+    static LAST: Mutex<Option<(CacheKey, TerrainModel)>> = Mutex::new(None);
+    let key = CacheKey::of(source, options);
+    if let Some(key) = &key {
+        if let Some((k, model)) = LAST.lock().ok().as_deref().and_then(Option::as_ref) {
+            if k == key {
+                return Ok(model.clone());
+            }
+        }
+    }
     let dem = read_dem(source, options.spacing)?;
-    build(dem, options)
+    let model = build(dem, options)?;
+    if let (Some(key), Ok(mut last)) = (key, LAST.lock()) {
+        *last = Some((key, model.clone()));
+    }
+    Ok(model)
+}
+
+/// What identifies a loaded model: the source, the options, and the file's length and
+/// modification time (`None` for a built-in model).
+#[derive(Debug, Clone, PartialEq)]
+struct CacheKey {
+    source: String,
+    options: TerrainOptions,
+    file: Option<(u64, std::time::SystemTime)>,
+}
+
+impl CacheKey {
+    /// `None` when the file's metadata cannot be read (then nothing is cached).
+    fn of(source: &str, options: &TerrainOptions) -> Option<CacheKey> {
+        let builtin = BUILTIN_MODELS
+            .iter()
+            .any(|(n, _)| n.eq_ignore_ascii_case(source));
+        let file = if builtin {
+            None
+        } else {
+            let meta = std::fs::metadata(source).ok()?;
+            Some((meta.len(), meta.modified().ok()?))
+        };
+        Some(CacheKey {
+            source: source.to_owned(),
+            options: options.clone(),
+            file,
+        })
+    }
+}
+
+/// The model coordinates (m from the south-west node) of the start `map` given in the map
+/// coordinates of the terrain model `source` (made as `options` says, so a window moves the
+/// origin): for `[initial] contact_map`. An error (the message) if `source` is not a terrain
+/// model or `map` is off it.
+pub fn map_start(
+    source: &str,
+    options: &TerrainOptions,
+    map: [f64; 2],
+) -> Result<[f64; 2], String> {
+    if !is_model(source) {
+        return Err(format!(
+            "map coordinates need a terrain model as the surface (a .tif, .tiff or .asc file, \
+             or a built-in model), not `{source}`; give the start as contact_xy"
+        ));
+    }
+    let model = load(source, options).map_err(|e| e.to_string())?;
+    let info = &model.info;
+    let xy = info.map_to_model(map);
+    let [xm, ym] = info.extent;
+    if !(0.0..=xm).contains(&xy[0]) || !(0.0..=ym).contains(&xy[1]) {
+        let corner = |x: f64, y: f64| {
+            let m = info.model_to_map([x, y]);
+            format!("({}, {})", m[0], m[1])
+        };
+        return Err(format!(
+            "({}, {}) is off the terrain model {source}: its nodes span {} to {} in its map \
+             coordinates ({}), i.e. ({}, {}) m from its south-west node",
+            map[0],
+            map[1],
+            corner(0.0, 0.0),
+            corner(xm, ym),
+            info.crs.units(),
+            xy[0],
+            xy[1]
+        ));
+    }
+    Ok(xy)
 }
 
 /// Makes the terrain model of a grid.
