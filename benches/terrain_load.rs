@@ -62,7 +62,7 @@ fn load(c: &mut Criterion) {
     let t = Instant::now();
     let m = tumbleweed::terrain::load(&source, &Default::default()).expect("loads");
     let once = t.elapsed().as_secs_f64();
-    let bytes = m.surface.spline().coefficients().len() * std::mem::size_of::<f64>();
+    let bytes = std::mem::size_of_val(m.surface.spline().coefficients());
     println!(
         "terrain_load: 4000×4000 float32 GeoTIFF → spline in {once:.3} s (first load), {:.1} bytes per node, {:.0} MB of coefficients",
         bytes as f64 / (4000.0 * 4000.0),

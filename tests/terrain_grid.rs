@@ -302,7 +302,7 @@ fn a_start_in_map_coordinates() {
     let by_xy = std::fs::read_to_string(dir.join("out/trajectory.csv")).unwrap();
     // contact_xy is the scenario's; it must go for contact_map to be given.
     let map = format!("initial.contact_map=[{lon}, {lat}]");
-    let out = run(&[map.clone()]);
+    let out = run(std::slice::from_ref(&map));
     assert_exit(&out, 1);
     let err = text(&out.stderr);
     assert!(
