@@ -1,15 +1,13 @@
 //! Terrain models (bicubic not-a-knot splines over elevation grids) under the dynamics: energy
 //! is conserved undamped, the run stops where the contact point leaves the grid, a start off
-//! the grid is refused; and the spline is C² across cell edges, its derivatives agree with
+//! the grid ends the run at once; and the spline is C² across cell edges, its derivatives agree with
 //! central differences, and evaluating it allocates nothing.
 
 mod common;
 
 use common::{Crater, Rng};
 use tumbleweed_runtime::terrain::{fit_in_place, BicubicSpline, HeightField};
-use tumbleweed_runtime::{
-    Finish, InitialState, Progress, SimError, Simulation, SimulationOptions, Surface,
-};
+use tumbleweed_runtime::{Finish, InitialState, Progress, Simulation, SimulationOptions, Surface};
 
 /// A terrain model sampled from `height` on an `nx × ny` grid at spacing `d`, node `(i, j)`
 /// at `(i d, j d)`.
@@ -89,25 +87,22 @@ fn leaving_the_grid_stops_the_run_on_its_edge() {
     assert_eq!(finish.t(), t);
 }
 
+/// A start off the grid ends the run where it starts: "left the terrain" at t = 0, like every
+/// stop rule that already holds at t = 0 (the program refuses such a start before, naming
+/// `initial.contact_xy`: tests/terrain_cli.rs).
 #[test]
-fn a_start_off_the_grid_is_refused() {
+fn a_start_off_the_grid_ends_the_run_at_once() {
     let terrain = model(11, 11, 1.0, |_, _| 0.0);
     let surface = &terrain;
     let dynamics = common::dynamics(surface, common::paper_rover::<f64>(), true);
     let y0 = InitialState::at_rest(12.0, 5.0)
         .build(&surface, 1.0)
         .unwrap();
-    let err = Simulation::new(dynamics, y0, &SimulationOptions::new(1e-9, 1e-9, 1.0)).unwrap_err();
-    assert!(
-        matches!(
-            err,
-            SimError::InvalidInput {
-                field: "initial",
-                ..
-            }
-        ),
-        "{err}"
-    );
+    let mut sim = Simulation::new(dynamics, y0, &SimulationOptions::new(1e-9, 1e-9, 1.0)).unwrap();
+    match sim.step() {
+        Ok(Progress::Finished(Finish::LeftTerrain { t, .. })) => assert_eq!(t, 0.0),
+        other => panic!("expected left_terrain at t = 0, got {other:?}"),
+    }
 }
 
 fn rough_grid(nx: usize, ny: usize, dx: f64, dy: f64) -> BicubicSpline<f64, Vec<f64>> {
