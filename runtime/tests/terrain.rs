@@ -1,6 +1,6 @@
 //! Terrain models (bicubic not-a-knot splines over elevation grids) under the dynamics: energy
 //! is conserved undamped, the run stops where the contact point leaves the grid, a start off
-//! the grid ends the run at once; and the spline is C² across cell edges, its derivatives agree with
+//! the grid is refused; and the spline is C² across cell edges, its derivatives agree with
 //! central differences, and evaluating it allocates nothing.
 
 mod common;
@@ -87,11 +87,10 @@ fn leaving_the_grid_stops_the_run_on_its_edge() {
     assert_eq!(finish.t(), t);
 }
 
-/// A start off the grid ends the run where it starts: "left the terrain" at t = 0, like every
-/// stop rule that already holds at t = 0 (the program refuses such a start before, naming
-/// `initial.contact_xy`: tests/terrain_cli.rs).
+/// A start off the grid is a state invalid at the start: the run ends there, at t = 0, as
+/// "left the terrain" with the contact point where it was (issue 10, class 3).
 #[test]
-fn a_start_off_the_grid_ends_the_run_at_once() {
+fn a_start_off_the_grid_ends_the_run_at_t0() {
     let terrain = model(11, 11, 1.0, |_, _| 0.0);
     let surface = &terrain;
     let dynamics = common::dynamics(surface, common::paper_rover::<f64>(), true);
@@ -99,10 +98,13 @@ fn a_start_off_the_grid_ends_the_run_at_once() {
         .build(&surface, 1.0)
         .unwrap();
     let mut sim = Simulation::new(dynamics, y0, &SimulationOptions::new(1e-9, 1e-9, 1.0)).unwrap();
-    match sim.step() {
-        Ok(Progress::Finished(Finish::LeftTerrain { t, .. })) => assert_eq!(t, 0.0),
-        other => panic!("expected left_terrain at t = 0, got {other:?}"),
-    }
+    let finish = sim.run_to_end().unwrap();
+    let Finish::LeftTerrain { t, r_w } = finish else {
+        panic!("expected to leave the terrain at once, got {finish:?}");
+    };
+    assert_eq!(t, 0.0);
+    assert_eq!((r_w.x, r_w.y), (12.0, 5.0));
+    assert_eq!(sim.stats().n_accepted, 0, "no step taken");
 }
 
 fn rough_grid(nx: usize, ny: usize, dx: f64, dy: f64) -> BicubicSpline<f64, Vec<f64>> {
