@@ -11,6 +11,7 @@ pub mod dynamics;
 pub mod environment;
 pub mod integrate;
 pub mod kinematics;
+pub mod metrics;
 pub mod projection;
 pub mod rover;
 pub mod simulation;
@@ -24,6 +25,7 @@ pub use nalgebra;
 pub use diagnostics::{Diagnostics, Residuals};
 pub use dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
 pub use environment::Environment;
+pub use metrics::{Integrals, Metrics, Report};
 pub use rover::{Components, ParamError, Rover, RoverParams};
 pub use simulation::{
     Finish, Progress, Region, RestCriterion, RoverSystem, SimError, Simulation, SimulationOptions,

@@ -2,7 +2,7 @@
 
 use super::{prepare, simulate, Error};
 use crate::output::summary::RunMetrics;
-use crate::run::{self, Progress};
+use crate::run;
 use crate::scenario::{self, Override};
 use crate::study::exec::{self, Options, ProgressMode, Runner, Shard};
 use crate::study::store::{self, Store};
@@ -362,22 +362,10 @@ impl prepare::TerrainJob for MetricsJob<'_> {
         evaluation: &'static str,
     ) -> Result<RunMetrics, Error> {
         let prepared = prepare::prepare(surface, evaluation, self.scenario, self.sources, true)?;
-        let result = run::run(
-            prepared.dynamics,
-            prepared.initial,
-            self.scenario,
-            &mut Silent,
-        );
+        // The lean path: the metrics computed inside the integration, no output samples.
+        let result = run::run_lean(prepared.dynamics, prepared.initial, self.scenario);
         Ok(result.metrics)
     }
-}
-
-/// No progress reporting inside the runs of a study (the study reports runs done).
-struct Silent;
-
-impl Progress for Silent {
-    fn update(&mut self, _t: f64, _duration: f64) {}
-    fn finish(&mut self) {}
 }
 
 #[cfg(test)]

@@ -89,6 +89,8 @@ section! {
         atol: f64,
         step: f64,
         sample: f64,
+        /// A count: an integer, or a float with an integral value (`1e6`).
+        #[serde(default, deserialize_with = "integral")]
         max_steps: u64,
     }
 }
@@ -122,6 +124,9 @@ pub struct SurfaceSection {
     /// Values for the surface's `param`s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub params: Option<BTreeMap<String, f64>>,
+    /// How a terrain model's grid is made into a surface (window, smoothing, spacing).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<crate::terrain::TerrainOptions>,
 }
 
 impl SurfaceSection {
@@ -131,6 +136,13 @@ impl SurfaceSection {
         }
         if let Some(params) = other.params {
             self.params.get_or_insert_with(BTreeMap::new).extend(params);
+        }
+        if let Some(t) = other.terrain {
+            let mine = self.terrain.get_or_insert_with(Default::default);
+            mine.window = t.window.or(mine.window);
+            mine.smooth = t.smooth.or(mine.smooth);
+            mine.spacing = t.spacing.or(mine.spacing);
+            mine.z_offset = t.z_offset.or(mine.z_offset);
         }
     }
 }
@@ -231,6 +243,7 @@ fn surface_field<'de, D: serde::Deserializer<'de>>(
             Ok(SurfaceSection {
                 source: Some(v.to_owned()),
                 params: None,
+                terrain: None,
             })
         }
         fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
@@ -238,4 +251,28 @@ fn surface_field<'de, D: serde::Deserializer<'de>>(
         }
     }
     deserializer.deserialize_any(Visitor).map(Some)
+}
+
+/// A count written as an integer or as an integral float (`100.0`, `1e6`).
+fn integral<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Option<u64>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Count {
+        Int(u64),
+        Float(f64),
+    }
+    match Count::deserialize(deserializer) {
+        Ok(Count::Int(n)) => Ok(Some(n)),
+        Ok(Count::Float(v))
+            if v.fract() == 0.0 && (0.0..=9.007_199_254_740_992e15).contains(&v) =>
+        {
+            Ok(Some(v as u64))
+        }
+        Ok(Count::Float(v)) => Err(serde::de::Error::custom(format!(
+            "expected a whole number of steps, got {v}"
+        ))),
+        Err(_) => Err(serde::de::Error::custom(
+            "expected a whole number (an integer, or a float such as 1e6)",
+        )),
+    }
 }
