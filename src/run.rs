@@ -19,8 +19,9 @@ use tumbleweed_runtime::nalgebra::{SVector, Vector3};
 use tumbleweed_runtime::simulation::{
     Finish, Progress as SimProgress, Region, RestCriterion, RoverSystem,
 };
+use tumbleweed_runtime::control::{ControlLoop, Controller};
 use tumbleweed_runtime::{
-    Diagnostics, Dynamics, Metrics, Residuals, SimError, Simulation, SimulationOptions, State,
+    Diagnostics, Dynamics, Integrals, Metrics, Residuals, SimError, Simulation, SimulationOptions, State,
     Surface, STATE_LEN,
 };
 
@@ -140,7 +141,7 @@ fn drive_dopri5<S: Surface<f64>>(
     dynamics: Dynamics<f64, S>,
     initial: State<f64>,
     scenario: &Resolved,
-    mut recorder: Option<&mut Recorder>,
+    recorder: Option<&mut Recorder>,
     progress: &mut dyn Progress,
 ) -> Stopped {
     let mut options = SimulationOptions::new(
@@ -162,6 +163,35 @@ fn drive_dopri5<S: Surface<f64>>(
             y_min,
             y_max,
         });
+    match &scenario.control {
+        None => observe(
+            Simulation::new(dynamics, initial, &options),
+            initial,
+            scenario,
+            recorder,
+            progress,
+        ),
+        Some(c) => {
+            let control = ControlLoop::new(c.controller(), c.limits(), c.rate());
+            observe(
+                Simulation::with_control(dynamics, initial, &options, control),
+                initial,
+                scenario,
+                recorder,
+                progress,
+            )
+        }
+    }
+}
+
+/// The Dormand–Prince run loop: every accepted step feeds the metrics and the samples.
+fn observe<S: Surface<f64>, C: Controller<f64>>(
+    sim: Result<Simulation<f64, S, C>, SimError<f64>>,
+    initial: State<f64>,
+    scenario: &Resolved,
+    mut recorder: Option<&mut Recorder>,
+    progress: &mut dyn Progress,
+) -> Stopped {
     let not_started = |e: &SimError<f64>| Stopped {
         ending: failed(e),
         final_state: None,
@@ -169,7 +199,7 @@ fn drive_dopri5<S: Surface<f64>>(
         residuals: Residuals::default(),
         report: None,
     };
-    let mut sim = match Simulation::new(dynamics, initial, &options) {
+    let mut sim = match sim {
         Ok(sim) => sim,
         Err(e) => return not_started(&e),
     };
@@ -178,7 +208,15 @@ fn drive_dopri5<S: Surface<f64>>(
         Err(e) => return not_started(&e),
     };
     if let Some(r) = recorder.as_deref_mut() {
-        r.emit(sim.dynamics(), &metrics, None, 0.0, &initial.0, false);
+        let tau0 = sim.motor_torque_at(0.0, &initial).unwrap_or(f64::NAN);
+        r.emit(
+            sim.dynamics(),
+            &|_, _| (*metrics.integrals(), tau0),
+            None,
+            0.0,
+            &initial.0,
+            false,
+        );
     }
     let result = loop {
         let step = sim.step_observed(&mut metrics);
@@ -191,9 +229,17 @@ fn drive_dopri5<S: Surface<f64>>(
         };
         if let Some(r) = recorder.as_deref_mut() {
             let dense = sim.dense_output();
+            let at = |tk: f64, yk: &SVector<f64, STATE_LEN>| {
+                let integrals = match &dense {
+                    Some(d) => sim.integrals_at(&metrics, d, tk),
+                    None => *metrics.integrals(),
+                };
+                let tau = sim.motor_torque_at(tk, &State(*yk)).unwrap_or(f64::NAN);
+                (integrals, tau)
+            };
             r.emit(
                 sim.dynamics(),
-                &metrics,
+                &at,
                 dense.as_ref(),
                 t,
                 &sim.state().0,
@@ -275,9 +321,10 @@ fn drive_rk4<S: Surface<f64>>(
     };
     let mut metrics = Metrics::new(rk4.system().dynamics(), 0.0, &initial.0, &terms);
     if let Some(r) = recorder.as_deref_mut() {
+        let dynamics = rk4.system().dynamics();
         r.emit(
-            rk4.system().dynamics(),
-            &metrics,
+            dynamics,
+            &|_, _| (*metrics.integrals(), dynamics.motor_torque()),
             None,
             0.0,
             &initial.0,
@@ -314,7 +361,11 @@ fn drive_rk4<S: Surface<f64>>(
         let dynamics = rk4.system().dynamics();
         metrics.accept(dynamics, &dense, t, rk4.y(), &terms);
         if let Some(r) = recorder.as_deref_mut() {
-            r.emit(dynamics, &metrics, Some(&dense), t, rk4.y(), t >= duration);
+            let at = |tk: f64, _: &SVector<f64, STATE_LEN>| {
+                let integrals = metrics.integrals_at(dynamics, &dense, tk);
+                (integrals, dynamics.motor_torque())
+            };
+            r.emit(dynamics, &at, Some(&dense), t, rk4.y(), t >= duration);
         }
         progress.update(t, duration);
         let r_w = State(*rk4.y()).r_w();
@@ -406,6 +457,7 @@ fn run_metrics(s: &Stopped, wall_time_s: f64) -> RunMetrics {
         m.dissipated_energy = i.dissipated;
         m.wind_work = i.wind_work;
         m.motor_work = i.motor_work;
+        m.motor_energy_spent = i.motor_spent;
         m.max_abs_roll_deg = r.max_abs_roll.to_degrees();
         m.swing_min_deg = r.swing_min.to_degrees();
         m.swing_max_deg = r.swing_max.to_degrees();
@@ -448,11 +500,12 @@ impl Recorder {
         }
     }
 
-    /// Every sample up to `t` (state `y`) inside the step `dense`.
+    /// Every sample up to `t` (state `y`) inside the step `dense`; `at(t, y)` gives the
+    /// quadrature states and the motor torque there.
     fn emit<S: Surface<f64>>(
         &mut self,
         dynamics: &Dynamics<f64, S>,
-        metrics: &Metrics<f64>,
+        at: &dyn Fn(f64, &SVector<f64, STATE_LEN>) -> (Integrals<f64>, f64),
         dense: Option<&DenseStep<f64, STATE_LEN>>,
         t: f64,
         y: &SVector<f64, STATE_LEN>,
@@ -465,11 +518,16 @@ impl Recorder {
             hinge,
         } = self;
         sampler.emit(dense, t, y, finished, &mut |tk, yk| {
-            let integrals = match dense {
-                Some(d) => metrics.integrals_at(dynamics, d, tk),
-                None => *metrics.integrals(),
-            };
-            samples.push(sample(dynamics, tk, &State(*yk), &integrals, swing, hinge));
+            let (integrals, tau) = at(tk, yk);
+            samples.push(sample(
+                dynamics,
+                tk,
+                &State(*yk),
+                &integrals,
+                tau,
+                swing,
+                hinge,
+            ));
         });
     }
 }
@@ -479,7 +537,8 @@ fn sample<S: Surface<f64>>(
     dynamics: &Dynamics<f64, S>,
     t: f64,
     state: &State<f64>,
-    integrals: &tumbleweed_runtime::Integrals<f64>,
+    integrals: &Integrals<f64>,
+    motor_torque: f64,
     swing: &mut Unwrap,
     hinge: &mut Unwrap,
 ) -> Sample {
@@ -515,6 +574,8 @@ fn sample<S: Surface<f64>>(
         harvested: integrals.harvested,
         dissipated: integrals.dissipated,
         wind_work: integrals.wind_work,
+        motor_torque,
+        motor_work: integrals.motor_work,
         normal_force: d.map_or(nan, |d| d.normal_force),
         mu_req: d.map_or(nan, |d| d.mu_required.unwrap_or(f64::INFINITY)),
         a: arr(d.map_or(nan3, |d| d.lateral_a)),

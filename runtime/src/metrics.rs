@@ -71,28 +71,68 @@ integrals! {
     wind_work,
     /// Work of the hinge motor, `∫ τ_m θ̇ dt` (J).
     motor_work,
+    /// Energy the motor spent driving, `∫ max(τ_m θ̇, 0) dt` (J): its positive work; the
+    /// braking part is `motor_spent − motor_work`.
+    motor_spent,
     /// Path length of the centre, `∫ ‖ṙ_s‖ dt` (m).
     distance,
 }
 
 /// The integrands of [`Integrals`] from the centre's velocity `ṙ_s`, the spin rate
-/// `n·ω_i = n_s·ω_s` and `θ̇`.
+/// `n·ω_i = n_s·ω_s`, `θ̇` and the motor torque `τ_m` acting there.
 #[inline]
 pub fn rates<T: RealField + Copy, S: Surface<T>>(
     dynamics: &Dynamics<T, S>,
     r_s_dot: &Vector3<T>,
     spin: T,
     theta_dot: T,
+    tau_m: T,
 ) -> Integrals<T> {
     let p = dynamics.rover().params();
     let v2 = r_s_dot.norm_squared();
     let generator = p.b_p * theta_dot * theta_dot;
+    let motor = tau_m * theta_dot;
     Integrals {
         harvested: generator,
         dissipated: p.b_r * v2 + p.b_s * spin * spin + generator,
         wind_work: dynamics.environment().drag_force(r_s_dot).dot(r_s_dot),
-        motor_work: dynamics.motor_torque() * theta_dot,
+        motor_work: motor,
+        motor_spent: if motor > T::zero() { motor } else { T::zero() },
         distance: v2.sqrt(),
+    }
+}
+
+/// The motor torque `τ_m(t, y)` that acts inside the step the metrics are fed: a held torque
+/// ([`Held`], the model's own [`Dynamics::motor_torque`] for a passive or hand-driven run), or
+/// a control law (any `Fn(t, &y) -> τ_m`, [`crate::Simulation`] passes its controller's).
+pub trait MotorTorque<T: RealField + Copy> {
+    /// The torque at `(t, y)` inside the step.
+    fn at(&self, t: T, y: &SVector<T, STATE_LEN>) -> T;
+    /// The torque just after the step's start if it was held over the step (it may have
+    /// jumped there, at a control instant); `None` for a law continuous in time, whose value
+    /// at the last step end stands.
+    fn held(&self) -> Option<T>;
+}
+
+/// A torque held constant over the step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Held<T>(pub T);
+
+impl<T: RealField + Copy> MotorTorque<T> for Held<T> {
+    fn at(&self, _t: T, _y: &SVector<T, STATE_LEN>) -> T {
+        self.0
+    }
+    fn held(&self) -> Option<T> {
+        Some(self.0)
+    }
+}
+
+impl<T: RealField + Copy, F: Fn(T, &SVector<T, STATE_LEN>) -> T> MotorTorque<T> for F {
+    fn at(&self, t: T, y: &SVector<T, STATE_LEN>) -> T {
+        self(t, y)
+    }
+    fn held(&self) -> Option<T> {
+        None
     }
 }
 
@@ -101,6 +141,8 @@ pub fn rates<T: RealField + Copy, S: Surface<T>>(
 struct Node<T> {
     t: T,
     rates: Integrals<T>,
+    /// `θ̇` (for the motor's rate when the torque jumps at the node).
+    theta_dot: T,
     /// `C_si[1,2] = sin β`.
     sin_roll: T,
     /// The swing angle, unwrapped.
@@ -115,6 +157,7 @@ impl<T: RealField + Copy> Node<T> {
         t: T,
         y: &SVector<T, STATE_LEN>,
         last: T,
+        tau_m: T,
     ) -> Self {
         let s = State(*y);
         let r = dynamics.rover().params().r;
@@ -126,7 +169,8 @@ impl<T: RealField + Copy> Node<T> {
         let swing = unwrap(swing_angle(&c_si, &hinge_dcm(&s.q_ps())), last);
         Node {
             t,
-            rates: rates(dynamics, &r_s_dot, spin, s.theta_dot()),
+            rates: rates(dynamics, &r_s_dot, spin, s.theta_dot(), tau_m),
+            theta_dot: s.theta_dot(),
             sin_roll: c_si[(1, 2)],
             swing,
             speed: r_s_dot.norm(),
@@ -140,12 +184,14 @@ impl<T: RealField + Copy> Node<T> {
         y: &SVector<T, STATE_LEN>,
         k: &Terms<T>,
         last: T,
+        tau_m: T,
     ) -> Self {
         let s = State(*y);
         let spin = k.n.dot(&k.c_si.tr_mul(&s.omega_s()));
         Node {
             t,
-            rates: rates(dynamics, &k.r_s_dot, spin, s.theta_dot()),
+            rates: rates(dynamics, &k.r_s_dot, spin, s.theta_dot(), tau_m),
+            theta_dot: s.theta_dot(),
             sin_roll: k.c_si[(1, 2)],
             swing: unwrap(swing_angle(&k.c_si, &k.c_ps), last),
             speed: k.r_s_dot.norm(),
@@ -247,7 +293,7 @@ impl<T: RealField + Copy> Metrics<T> {
         terms: &Terms<T>,
     ) -> Self {
         let wrapped = swing_angle(&terms.c_si, &terms.c_ps);
-        let node = Node::from_terms(dynamics, t0, y0, terms, wrapped);
+        let node = Node::from_terms(dynamics, t0, y0, terms, wrapped, dynamics.motor_torque());
         let e0 = dynamics.energy_from(y0, terms);
         let mut m = Metrics {
             integrals: Integrals::zero(),
@@ -280,15 +326,37 @@ impl<T: RealField + Copy> Metrics<T> {
         y: &SVector<T, STATE_LEN>,
         terms: &Terms<T>,
     ) {
+        let held = Held(dynamics.motor_torque());
+        self.accept_driven(dynamics, dense, t, y, terms, &held);
+    }
+
+    /// As [`accept`](Self::accept), with the motor torque that acted over the step given by
+    /// `torque` (a controller's law, or the torque it held).
+    pub fn accept_driven<S: Surface<T>, M: MotorTorque<T>>(
+        &mut self,
+        dynamics: &Dynamics<T, S>,
+        dense: &DenseStep<T, STATE_LEN>,
+        t: T,
+        y: &SVector<T, STATE_LEN>,
+        terms: &Terms<T>,
+        torque: &M,
+    ) {
         self.start = self.end;
+        if let Some(tau) = torque.held() {
+            // A held torque may have jumped at the step's start: its rate there is the new one.
+            let motor = tau * self.start.theta_dot;
+            self.start.rates.motor_work = motor;
+            self.start.rates.motor_spent = if motor > T::zero() { motor } else { T::zero() };
+        }
         self.start_integrals = self.integrals;
         let t0 = self.start.t;
         let h = t - t0;
         let (a, b) = lobatto::<T>();
         let (ta, tb) = (t0 + a * h, t0 + b * h);
-        let na = Node::interpolated(dynamics, ta, &dense.eval(ta), self.start.swing);
-        let nb = Node::interpolated(dynamics, tb, &dense.eval(tb), na.swing);
-        let end = Node::from_terms(dynamics, t, y, terms, nb.swing);
+        let (ya, yb) = (dense.eval(ta), dense.eval(tb));
+        let na = Node::interpolated(dynamics, ta, &ya, self.start.swing, torque.at(ta, &ya));
+        let nb = Node::interpolated(dynamics, tb, &yb, na.swing, torque.at(tb, &yb));
+        let end = Node::from_terms(dynamics, t, y, terms, nb.swing, torque.at(t, y));
         self.integrals = lobatto_sum(
             &self.start_integrals,
             h,
@@ -344,7 +412,8 @@ impl<T: RealField + Copy> Metrics<T> {
                 } else {
                     nodes[2].swing
                 };
-                let n = Node::interpolated(dynamics, t, &dense.eval(t), near);
+                // Only the extremes are read here, not the rates: no torque needed.
+                let n = Node::interpolated(dynamics, t, &dense.eval(t), near, T::zero());
                 match q {
                     0 => self.sin_roll.add(n.sin_roll),
                     1 => self.swing.add(n.swing),
@@ -476,6 +545,17 @@ impl<T: RealField + Copy> Metrics<T> {
         dense: &DenseStep<T, STATE_LEN>,
         t: T,
     ) -> Integrals<T> {
+        self.integrals_at_driven(dynamics, dense, t, &Held(dynamics.motor_torque()))
+    }
+
+    /// As [`integrals_at`](Self::integrals_at), with the step's motor torque `torque`.
+    pub fn integrals_at_driven<S: Surface<T>, M: MotorTorque<T>>(
+        &self,
+        dynamics: &Dynamics<T, S>,
+        dense: &DenseStep<T, STATE_LEN>,
+        t: T,
+        torque: &M,
+    ) -> Integrals<T> {
         let t0 = self.start.t;
         if t >= self.end.t || self.steps == 0 {
             return self.integrals;
@@ -486,9 +566,10 @@ impl<T: RealField + Copy> Metrics<T> {
         let h = t - t0;
         let (a, b) = lobatto::<T>();
         let (ta, tb) = (t0 + a * h, t0 + b * h);
-        let na = Node::interpolated(dynamics, ta, &dense.eval(ta), self.start.swing);
-        let nb = Node::interpolated(dynamics, tb, &dense.eval(tb), na.swing);
-        let end = Node::interpolated(dynamics, t, &dense.eval(t), nb.swing);
+        let (ya, yb, y) = (dense.eval(ta), dense.eval(tb), dense.eval(t));
+        let na = Node::interpolated(dynamics, ta, &ya, self.start.swing, torque.at(ta, &ya));
+        let nb = Node::interpolated(dynamics, tb, &yb, na.swing, torque.at(tb, &yb));
+        let end = Node::interpolated(dynamics, t, &y, nb.swing, torque.at(t, &y));
         lobatto_sum(
             &self.start_integrals,
             h,

@@ -34,7 +34,7 @@ use crate::integrate::{
     OdeSystem, Options, Sampler, Stats, StopReason,
 };
 use crate::kinematics::lit;
-use crate::metrics::Metrics;
+use crate::metrics::{Held, Metrics};
 use crate::projection::{project_from, residuals_from};
 use crate::state::{State, STATE_LEN};
 use crate::surface::{Domain, Surface};
@@ -658,8 +658,47 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
             state: State(y),
             source,
         })?;
-        metrics.accept(system.dynamics(), &dense, t, &y, &terms);
+        let dynamics = system.dynamics();
+        match system.control() {
+            None => metrics.accept(dynamics, &dense, t, &y, &terms),
+            // Observed before `control_step`: the torque held now is the step's.
+            Some(c) => match c.rate() {
+                Rate::Sampled { .. } => {
+                    metrics.accept_driven(dynamics, &dense, t, &y, &terms, &Held(c.torque()))
+                }
+                // Before the commit: the law with the memory the step's stages used.
+                Rate::Continuous => {
+                    let law = |tn: T, yn: &SVector<T, STATE_LEN>| {
+                        crate::control::measure(dynamics, tn, yn)
+                            .and_then(|m| c.limited(&m))
+                            .unwrap_or_else(|_| T::zero() / T::zero())
+                    };
+                    metrics.accept_driven(dynamics, &dense, t, &y, &terms, &law)
+                }
+            },
+        }
         Ok(())
+    }
+
+    /// The quadrature states at `t` inside the last accepted step (for output samples; after
+    /// [`step_observed`](Self::step_observed) returned), with the motor torque that acted
+    /// there ([`motor_torque_at`](Self::motor_torque_at)).
+    pub fn integrals_at(
+        &self,
+        metrics: &Metrics<T>,
+        dense: &DenseStep<T, STATE_LEN>,
+        t: T,
+    ) -> crate::metrics::Integrals<T> {
+        match self.control() {
+            None => metrics.integrals_at(self.dynamics(), dense, t),
+            Some(_) => {
+                let law = |tn: T, yn: &SVector<T, STATE_LEN>| {
+                    self.motor_torque_at(tn, &State(*yn))
+                        .unwrap_or_else(|_| T::zero() / T::zero())
+                };
+                metrics.integrals_at_driven(self.dynamics(), dense, t, &law)
+            }
+        }
     }
 
     /// The controller's part of a step: the motor work over it, the commit of a continuous

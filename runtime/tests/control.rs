@@ -291,3 +291,45 @@ fn nan_demand_stops_the_run_at_that_time() {
         assert!(sim.t() < 1.5 + 1e-12 && sim.state().0.iter().all(|v| v.is_finite()));
     }
 }
+
+/// The lean metrics of a driven run ([`Simulation::step_observed`]): their motor work equals
+/// the control loop's own (exact per step when sampled, Gauss–Legendre when continuous) and
+/// closes `E + dissipated − wind work − motor work = E0` with damping on, to the integrator's
+/// tolerance, continuous and sampled.
+#[test]
+fn metrics_account_for_the_motor_work() {
+    for rate in [0.0, 20.0, 7.0] {
+        let surface = Crater;
+        let dynamics = common::dynamics(surface, common::paper_rover(), true);
+        let y0 = common::crater_initial().build(&surface, 1.0).unwrap();
+        let mut options = SimulationOptions::new(1e-10, 1e-10, 30.0);
+        options.lost_contact = false;
+        let control = ControlLoop::new(
+            Shipped::Speed(default_speed(3.0, 60.0)),
+            Limits::new(60.0, 150.0).unwrap(),
+            Rate::from_hz(rate).unwrap(),
+        );
+        let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
+        let mut metrics = sim.metrics().unwrap();
+        sim.run_observed(&mut metrics).unwrap();
+        let report = metrics.report();
+        let i = report.integrals;
+        let loop_work = sim.control().unwrap().work();
+        println!(
+            "rate {rate} Hz: motor work {:.6} J (loop {loop_work:.6} J), spent {:.3} J, balance residual {:.2e} J (E0 = {:.1} J, dissipated {:.1} J)",
+            i.motor_work, i.motor_spent, report.energy_balance_residual, report.initial_energy, i.dissipated
+        );
+        assert!(i.motor_work.abs() > 50.0, "the motor must matter: {}", i.motor_work);
+        assert!(i.motor_spent >= i.motor_work.max(0.0) - 1e-9);
+        assert!(
+            (i.motor_work - loop_work).abs() < 1e-7 * report.initial_energy.abs(),
+            "metrics {} vs loop {loop_work}",
+            i.motor_work
+        );
+        assert!(
+            report.energy_balance_residual < 1e-7 * report.initial_energy.abs(),
+            "{}",
+            report.energy_balance_residual
+        );
+    }
+}

@@ -197,6 +197,14 @@ pub(crate) fn print_report(
         fmt(m.swing_max_deg)
     )?;
     writeln!(out, "harvested       {} J", fmt(m.harvested_energy))?;
+    if summary.parameters.control.is_some() {
+        writeln!(
+            out,
+            "motor           {} J work, {} J spent driving",
+            fmt(m.motor_work),
+            fmt(m.motor_energy_spent)
+        )?;
+    }
     writeln!(
         out,
         "min N / max μ   {} N / {}",

@@ -85,6 +85,9 @@ record! {
         pub wind_work: f64,
         /// Work of the hinge motor, `∫ τ_m θ̇ dt` (J).
         pub motor_work: f64,
+        /// Energy the motor spent driving, `∫ max(τ_m θ̇, 0) dt` (J); what it took back braking
+        /// is `motor_energy_spent − motor_work`, beside the generator's `harvested_energy`.
+        pub motor_energy_spent: f64,
         /// Mechanical energy `E` at the start and at the end (J).
         pub initial_energy: f64,
         pub final_energy: f64,
@@ -92,7 +95,8 @@ record! {
         pub min_normal_force: f64,
         /// Largest friction coefficient rolling without slip needs.
         pub max_mu_req: f64,
-        /// Largest `|E(t) + dissipated − wind work − E(0)|` (J), and relative to `|E(0)|`.
+        /// Largest `|E(t) + dissipated − wind work − motor work − E(0)|` (J), and relative to
+        /// `|E(0)|`.
         pub energy_balance_residual: f64,
         pub energy_balance_relative: f64,
         /// Largest constraint residuals after a step, before projection: quaternion norms,
@@ -133,6 +137,7 @@ impl RunMetrics {
             dissipated_energy: nan,
             wind_work: nan,
             motor_work: nan,
+            motor_energy_spent: nan,
             initial_energy: nan,
             final_energy: nan,
             min_normal_force: nan,
@@ -260,6 +265,9 @@ pub struct Parameters {
     pub initial: InitialValues,
     pub integrator: IntegratorSettings,
     pub stop: StopSettings,
+    /// The hinge motor's controller (`[control]`), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control: Option<crate::scenario::ControlSettings>,
 }
 
 /// The state where the run ended.
@@ -367,6 +375,7 @@ impl Parameters {
             },
             integrator: scenario.integrator,
             stop: scenario.stop,
+            control: scenario.control.clone(),
         }
     }
 }

@@ -35,6 +35,10 @@ pub struct Sample {
     pub dissipated: f64,
     /// Work done by the wind, `∫ f_w·ṙ_s dt` (J).
     pub wind_work: f64,
+    /// Hinge motor torque `τ_m` acting at the sample (N·m; 0 without `[control]`).
+    pub motor_torque: f64,
+    /// Work of the hinge motor so far, `∫ τ_m θ̇ dt` (J).
+    pub motor_work: f64,
     /// Normal contact force `N` (N).
     pub normal_force: f64,
     /// Friction coefficient rolling without slip needs, `μ_req`.
@@ -74,6 +78,8 @@ pub const COLUMNS: &[&str] = &[
     "harvested",
     "dissipated",
     "wind_work",
+    "motor_torque",
+    "motor_work",
     "normal_force",
     "mu_req",
     "a_x",
@@ -86,7 +92,7 @@ pub const COLUMNS: &[&str] = &[
 
 impl Sample {
     /// The row's values in [`COLUMNS`] order.
-    pub fn values(&self) -> [f64; 35] {
+    pub fn values(&self) -> [f64; 37] {
         let s = self;
         [
             s.t,
@@ -116,6 +122,8 @@ impl Sample {
             s.harvested,
             s.dissipated,
             s.wind_work,
+            s.motor_torque,
+            s.motor_work,
             s.normal_force,
             s.mu_req,
             s.a[0],

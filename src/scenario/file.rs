@@ -191,6 +191,9 @@ pub struct ScenarioFile {
     pub stop: Option<StopSection>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plot: Option<PlotSection>,
+    /// `[control]`: the hinge motor's controller (`super::control`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub control: Option<super::control::ControlSection>,
 }
 
 impl ScenarioFile {
@@ -226,6 +229,11 @@ impl ScenarioFile {
         );
         merge_section(&mut self.stop, other.stop, StopSection::merge);
         merge_section(&mut self.plot, other.plot, PlotSection::merge);
+        merge_section(
+            &mut self.control,
+            other.control,
+            super::control::ControlSection::merge,
+        );
     }
 }
 

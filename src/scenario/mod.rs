@@ -3,6 +3,7 @@
 //! [`load`] reads one and applies the command line's overrides; every key is optional except
 //! the surface, and defaults come from SPEC.md section 6 (through the runtime's defaults).
 
+pub mod control;
 mod file;
 pub mod keys;
 mod load;
@@ -13,6 +14,7 @@ pub use file::{
     ScenarioFile, StopSection, SurfaceSection,
 };
 pub use load::{Origin, Override, ScenarioError, Sources, Template};
+pub use control::{ControlKind, ControlSection, ControlSettings};
 pub use resolve::{resolve, IntegratorSettings, Method, Resolved, StopSettings};
 
 /// A scenario that ships with the program.

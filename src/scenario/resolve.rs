@@ -61,6 +61,8 @@ pub struct Resolved {
     pub stop: StopSettings,
     /// `[x_min, x_max, y_min, y_max]` of the plots' terrain mesh, if given.
     pub plot_extent: Option<[f64; 4]>,
+    /// The hinge motor's controller (`[control]`), if any.
+    pub control: Option<super::ControlSettings>,
 }
 
 /// Scenario keys of the component table and the runtime's field names, in table order.
@@ -422,6 +424,14 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         }
     }
 
+    let control = super::control::resolve(
+        file.control.as_ref(),
+        src,
+        duration,
+        integrator.max_steps,
+        integrator.method == Method::Rk4,
+    )?;
+
     Ok(Resolved {
         name: loaded.name.clone(),
         surface,
@@ -436,5 +446,6 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         integrator,
         stop,
         plot_extent,
+        control,
     })
 }

@@ -1,0 +1,325 @@
+//! `[control]`: the hinge motor's controller, as written and resolved.
+//!
+//! ```toml
+//! [control]
+//! kind = "speed"      # "constant" | "schedule" | "speed" | "brake"
+//! target_speed = 2.0  # m/s (speed)
+//! kp = 20.0           # N·m per m/s (speed, brake; default DEFAULT_KP)
+//! ki = 5.0            # N·m per m (speed, brake; default DEFAULT_KI)
+//! kw = 20.0           # N·m·s/rad, swing damping (speed, brake; default DEFAULT_KW)
+//! max_torque = 60.0   # N·m (default: none)
+//! max_power = 300.0   # W (default: none)
+//! rate = 50.0         # Hz, zero-order hold; 0 = continuous (default)
+//! ```
+//!
+//! `kind = "constant"` takes `torque` (N·m), `kind = "schedule"` takes `schedule`, a list of
+//! `[time, torque]` points with increasing times (piecewise linear, constant outside). A key
+//! the kind does not use is an error naming it, as is every bad value. The runtime's
+//! controllers ([`tumbleweed_runtime::control`]) do the work; this module only checks and
+//! converts.
+
+use super::{ScenarioError, Sources};
+use serde::{Deserialize, Serialize};
+use tumbleweed_runtime::control::{
+    Constant, Limits, Rate, Schedule, Shipped, SpeedPi, DEFAULT_KI, DEFAULT_KP, DEFAULT_KW,
+};
+
+/// `[control]` as written: every key optional, unknown keys rejected.
+#[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControlSection {
+    /// `constant`, `schedule`, `speed` or `brake`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kind: Option<String>,
+    /// The constant torque (N·m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub torque: Option<f64>,
+    /// `[time (s), torque (N·m)]` points, times strictly increasing.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub schedule: Option<Vec<[f64; 2]>>,
+    /// The speed controller's target (m/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_speed: Option<f64>,
+    /// Proportional gain (N·m per m/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kp: Option<f64>,
+    /// Integral gain (N·m per m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ki: Option<f64>,
+    /// Swing-rate damping (N·m·s/rad).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kw: Option<f64>,
+    /// Largest torque magnitude (N·m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_torque: Option<f64>,
+    /// Largest power magnitude (W).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_power: Option<f64>,
+    /// Control rate (Hz); 0 = continuous.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rate: Option<f64>,
+}
+
+impl ControlSection {
+    /// Replaces every key that `other` sets.
+    pub fn merge(&mut self, other: Self) {
+        macro_rules! take {
+            ($($f:ident),*) => { $(if other.$f.is_some() { self.$f = other.$f; })* };
+        }
+        take!(kind, torque, schedule, target_speed, kp, ki, kw, max_torque, max_power, rate);
+    }
+}
+
+/// The controller a scenario selects, resolved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum ControlKind {
+    Constant {
+        torque: f64,
+    },
+    Schedule {
+        points: Vec<(f64, f64)>,
+    },
+    Speed {
+        target_speed: f64,
+        kp: f64,
+        ki: f64,
+        kw: f64,
+    },
+    Brake {
+        kp: f64,
+        ki: f64,
+        kw: f64,
+    },
+}
+
+/// `[control]` resolved: the controller, its limits and its rate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControlSettings {
+    #[serde(flatten)]
+    pub kind: ControlKind,
+    /// N·m; `None`: no limit.
+    pub max_torque: Option<f64>,
+    /// W; `None`: no limit.
+    pub max_power: Option<f64>,
+    /// Hz; 0 = continuous.
+    pub rate: f64,
+}
+
+/// The highest control rate accepted (Hz): a period of 1 µs, far below any rover's loop and
+/// above what the step-size control resolves over a run of minutes.
+pub const MAX_RATE: f64 = 1e6;
+
+impl ControlSettings {
+    /// The runtime controller (borrowing a schedule's points).
+    pub fn controller(&self) -> Shipped<'_, f64> {
+        // Every value was checked when the scenario resolved.
+        const CHECKED: &str = "the [control] values were checked when the scenario resolved";
+        match &self.kind {
+            ControlKind::Constant { torque } => Shipped::Constant(Constant { torque: *torque }),
+            ControlKind::Schedule { points } => {
+                Shipped::Schedule(Schedule::new(points).expect(CHECKED))
+            }
+            ControlKind::Speed {
+                target_speed,
+                kp,
+                ki,
+                kw,
+            } => Shipped::Speed(self.pi(*target_speed, *kp, *ki, *kw).expect(CHECKED)),
+            ControlKind::Brake { kp, ki, kw } => {
+                Shipped::Brake(self.pi(0.0, *kp, *ki, *kw).expect(CHECKED))
+            }
+        }
+    }
+
+    fn pi(
+        &self,
+        target: f64,
+        kp: f64,
+        ki: f64,
+        kw: f64,
+    ) -> Result<SpeedPi<f64>, tumbleweed_runtime::ParamError> {
+        SpeedPi::new(target, kp, ki, self.max_torque.unwrap_or(f64::INFINITY))?
+            .with_swing_damping(kw)
+    }
+
+    /// The motor's limits.
+    pub fn limits(&self) -> Limits<f64> {
+        let inf = f64::INFINITY;
+        Limits::new(self.max_torque.unwrap_or(inf), self.max_power.unwrap_or(inf))
+            .expect("the [control] limits were checked when the scenario resolved")
+    }
+
+    /// When the controller acts.
+    pub fn rate(&self) -> Rate<f64> {
+        Rate::from_hz(self.rate).expect("the [control] rate was checked when the scenario resolved")
+    }
+}
+
+const KINDS: &str = "`constant`, `schedule`, `speed` or `brake`";
+
+/// Checks `[control]` and resolves it; `None` without the table. `duration` and `max_steps`
+/// bound the rate (each control instant ends a step).
+pub fn resolve(
+    section: Option<&ControlSection>,
+    src: &Sources,
+    duration: f64,
+    max_steps: u64,
+    fixed_step: bool,
+) -> Result<Option<ControlSettings>, ScenarioError> {
+    let Some(c) = section else {
+        return Ok(None);
+    };
+    let kind = c.kind.as_deref().ok_or_else(|| {
+        src.error(
+            "control.kind",
+            format!("missing: the controller, one of {KINDS}"),
+        )
+    })?;
+    if fixed_step {
+        return Err(src.error(
+            "control.kind",
+            "the hinge motor is driven only with `integrator.method = \"dopri5\"` (RK4 runs \
+             are passive)",
+        ));
+    }
+    // Which keys each kind uses, beside the limits and the rate.
+    let uses: &[&str] = match kind {
+        "constant" => &["torque"],
+        "schedule" => &["schedule"],
+        "speed" => &["target_speed", "kp", "ki", "kw"],
+        "brake" => &["kp", "ki", "kw"],
+        other => {
+            return Err(src.error(
+                "control.kind",
+                format!("unknown controller `{other}`: expected {KINDS}"),
+            ))
+        }
+    };
+    let given = [
+        ("torque", c.torque.is_some()),
+        ("schedule", c.schedule.is_some()),
+        ("target_speed", c.target_speed.is_some()),
+        ("kp", c.kp.is_some()),
+        ("ki", c.ki.is_some()),
+        ("kw", c.kw.is_some()),
+    ];
+    if let Some((key, _)) = given.iter().find(|(k, set)| *set && !uses.contains(k)) {
+        return Err(src.error(
+            &format!("control.{key}"),
+            format!(
+                "not used by `kind = \"{kind}\"` (it takes {})",
+                uses.iter()
+                    .map(|k| format!("`{k}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ));
+    }
+    let required = |key: &str, v: Option<f64>| {
+        v.ok_or_else(|| {
+            src.error(
+                &format!("control.{key}"),
+                format!("missing: `kind = \"{kind}\"` needs it"),
+            )
+        })
+    };
+    let gain = |key: &str, v: Option<f64>, default: f64| {
+        let v = v.unwrap_or(default);
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(src.error(
+                &format!("control.{key}"),
+                format!("must not be negative, got {v}"),
+            ))
+        }
+    };
+    let limit = |key: &str, v: Option<f64>| match v {
+        None => Ok(None),
+        Some(v) if v >= 0.0 => Ok(Some(v)),
+        Some(v) => Err(src.error(
+            &format!("control.{key}"),
+            format!("must not be negative, got {v}"),
+        )),
+    };
+    let max_torque = limit("max_torque", c.max_torque)?;
+    let max_power = limit("max_power", c.max_power)?;
+    let rate = c.rate.unwrap_or(0.0);
+    if !(0.0..=MAX_RATE).contains(&rate) {
+        return Err(src.error(
+            "control.rate",
+            format!("must be in [0, {MAX_RATE:e}] Hz (0 = continuous), got {rate}"),
+        ));
+    }
+    let instants = (rate * duration).floor();
+    if instants > max_steps as f64 {
+        return Err(src.error(
+            "control.rate",
+            format!(
+                "{rate} Hz for {duration} s makes {instants:.0} control instants, each ending a \
+                 step: more than `integrator.max_steps` = {max_steps}; lower the rate or raise \
+                 the step budget"
+            ),
+        ));
+    }
+    let pi_gains = || -> Result<(f64, f64, f64), ScenarioError> {
+        Ok((
+            gain("kp", c.kp, DEFAULT_KP)?,
+            gain("ki", c.ki, DEFAULT_KI)?,
+            gain("kw", c.kw, DEFAULT_KW)?,
+        ))
+    };
+    let kind = match kind {
+        "constant" => ControlKind::Constant {
+            torque: required("torque", c.torque)?,
+        },
+        "schedule" => {
+            let points: Vec<(f64, f64)> = c
+                .schedule
+                .as_deref()
+                .ok_or_else(|| {
+                    src.error(
+                        "control.schedule",
+                        "missing: `kind = \"schedule\"` needs `[[time, torque], ...]` points",
+                    )
+                })?
+                .iter()
+                .map(|&[t, tau]| (t, tau))
+                .collect();
+            if let Some(i) = points.windows(2).position(|w| !(w[1].0 > w[0].0)) {
+                return Err(src.error(
+                    "control.schedule",
+                    format!(
+                        "times must increase: point {} is at t = {} s, point {} at t = {} s",
+                        i,
+                        points[i].0,
+                        i + 1,
+                        points[i + 1].0
+                    ),
+                ));
+            }
+            Schedule::new(&points).map_err(|e| src.error("control.schedule", e.reason))?;
+            ControlKind::Schedule { points }
+        }
+        "speed" => {
+            let (kp, ki, kw) = pi_gains()?;
+            ControlKind::Speed {
+                target_speed: required("target_speed", c.target_speed)?,
+                kp,
+                ki,
+                kw,
+            }
+        }
+        _ => {
+            let (kp, ki, kw) = pi_gains()?;
+            ControlKind::Brake { kp, ki, kw }
+        }
+    };
+    Ok(Some(ControlSettings {
+        kind,
+        max_torque,
+        max_power,
+        rate,
+    }))
+}
