@@ -13,16 +13,16 @@ use crate::output::summary::{Finish as Reason, RunMetrics};
 use crate::output::Sample;
 use crate::scenario::{Method, Resolved};
 use std::time::Instant;
+use tumbleweed_runtime::control::{ControlLoop, Controller};
 use tumbleweed_runtime::integrate::{DenseStep, Rk4, Sampler};
 use tumbleweed_runtime::metrics::Report;
 use tumbleweed_runtime::nalgebra::{SVector, Vector3};
 use tumbleweed_runtime::simulation::{
     Finish, Progress as SimProgress, Region, RestCriterion, RoverSystem,
 };
-use tumbleweed_runtime::control::{ControlLoop, Controller};
 use tumbleweed_runtime::{
-    Diagnostics, Dynamics, Integrals, Metrics, Residuals, SimError, Simulation, SimulationOptions, State,
-    Surface, STATE_LEN,
+    Diagnostics, Dynamics, Integrals, Metrics, Residuals, SimError, Simulation, SimulationOptions,
+    State, Surface, STATE_LEN,
 };
 
 /// How a run ended.

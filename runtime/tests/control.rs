@@ -319,7 +319,11 @@ fn metrics_account_for_the_motor_work() {
             "rate {rate} Hz: motor work {:.6} J (loop {loop_work:.6} J), spent {:.3} J, balance residual {:.2e} J (E0 = {:.1} J, dissipated {:.1} J)",
             i.motor_work, i.motor_spent, report.energy_balance_residual, report.initial_energy, i.dissipated
         );
-        assert!(i.motor_work.abs() > 50.0, "the motor must matter: {}", i.motor_work);
+        assert!(
+            i.motor_work.abs() > 50.0,
+            "the motor must matter: {}",
+            i.motor_work
+        );
         assert!(i.motor_spent >= i.motor_work.max(0.0) - 1e-9);
         assert!(
             (i.motor_work - loop_work).abs() < 1e-7 * report.initial_energy.abs(),

@@ -66,7 +66,18 @@ impl ControlSection {
         macro_rules! take {
             ($($f:ident),*) => { $(if other.$f.is_some() { self.$f = other.$f; })* };
         }
-        take!(kind, torque, schedule, target_speed, kp, ki, kw, max_torque, max_power, rate);
+        take!(
+            kind,
+            torque,
+            schedule,
+            target_speed,
+            kp,
+            ki,
+            kw,
+            max_torque,
+            max_power,
+            rate
+        );
     }
 }
 
@@ -146,8 +157,11 @@ impl ControlSettings {
     /// The motor's limits.
     pub fn limits(&self) -> Limits<f64> {
         let inf = f64::INFINITY;
-        Limits::new(self.max_torque.unwrap_or(inf), self.max_power.unwrap_or(inf))
-            .expect("the [control] limits were checked when the scenario resolved")
+        Limits::new(
+            self.max_torque.unwrap_or(inf),
+            self.max_power.unwrap_or(inf),
+        )
+        .expect("the [control] limits were checked when the scenario resolved")
     }
 
     /// When the controller acts.
@@ -322,4 +336,184 @@ pub fn resolve(
         max_power,
         rate,
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{load, resolve, Loaded, Origin, Override};
+    use super::*;
+
+    fn resolved(control: &str, overrides: &[&str]) -> Result<Resolved, ScenarioError> {
+        let text = format!("surface = \"plane\"\nduration = 10.0\n\n[control]\n{control}\n");
+        let overrides: Vec<Override> = overrides
+            .iter()
+            .map(|s| Override::parse_set(s).unwrap())
+            .collect();
+        let (file, sources) = load::parse("c.toml", &text, &overrides)?;
+        resolve(&Loaded {
+            name: "c".into(),
+            file,
+            sources,
+        })
+    }
+    use super::super::Resolved;
+
+    #[test]
+    fn each_kind_resolves_with_its_defaults() {
+        let r = resolved("kind = \"speed\"\ntarget_speed = 2.0\nrate = 50", &[]).unwrap();
+        let c = r.control.unwrap();
+        assert_eq!(
+            c.kind,
+            ControlKind::Speed {
+                target_speed: 2.0,
+                kp: DEFAULT_KP,
+                ki: DEFAULT_KI,
+                kw: DEFAULT_KW
+            }
+        );
+        assert_eq!((c.max_torque, c.max_power, c.rate), (None, None, 50.0));
+        assert_eq!(c.rate(), Rate::Sampled { period: 0.02 });
+        let r = resolved("kind = \"constant\"\ntorque = -3\nmax_torque = 2", &[]).unwrap();
+        let c = r.control.unwrap();
+        assert_eq!(c.kind, ControlKind::Constant { torque: -3.0 });
+        assert_eq!(c.limits().apply(-3.0, 0.0), -2.0);
+        assert_eq!(c.rate(), Rate::Continuous);
+        let r = resolved("kind = \"schedule\"\nschedule = [[0, 1], [2, 5]]", &[]).unwrap();
+        let c = r.control.unwrap();
+        assert!(matches!(c.controller(), Shipped::Schedule(s) if s.at(1.0) == 3.0));
+        let r = resolved("kind = \"brake\"\nkp = 4\nmax_torque = 40", &[]).unwrap();
+        assert!(matches!(r.control.unwrap().kind, ControlKind::Brake { kp, .. } if kp == 4.0));
+        assert!(resolved("kind = \"brake\"", &[]).unwrap().control.is_some());
+    }
+
+    #[test]
+    fn gains_are_overridable_keys() {
+        let r = resolved(
+            "kind = \"speed\"\ntarget_speed = 2.0",
+            &["control.kp=7.5", "control.target_speed=1"],
+        )
+        .unwrap();
+        assert!(matches!(
+            r.control.unwrap().kind,
+            ControlKind::Speed { kp, target_speed, .. } if kp == 7.5 && target_speed == 1.0
+        ));
+    }
+
+    /// Every bad `[control]` is an error naming its key (and the line it is on).
+    #[test]
+    fn bad_values_name_their_key() {
+        let cases: &[(&str, &[&str], &str, &str)] = &[
+            ("target_speed = 2", &[], "control.kind", "missing"),
+            (
+                "kind = \"warp\"",
+                &[],
+                "control.kind",
+                "unknown controller `warp`",
+            ),
+            ("kind = \"speed\"", &[], "control.target_speed", "missing"),
+            ("kind = \"constant\"", &[], "control.torque", "missing"),
+            ("kind = \"schedule\"", &[], "control.schedule", "missing"),
+            (
+                "kind = \"constant\"\ntorque = 1\nkp = 3",
+                &[],
+                "control.kp",
+                "not used by `kind = \"constant\"`",
+            ),
+            (
+                "kind = \"speed\"\ntarget_speed = 1\ntorque = 3",
+                &[],
+                "control.torque",
+                "not used",
+            ),
+            (
+                "kind = \"speed\"\ntarget_speed = 1\nmax_torque = -1",
+                &[],
+                "control.max_torque",
+                "must not be negative",
+            ),
+            (
+                "kind = \"speed\"\ntarget_speed = 1\nmax_power = -5",
+                &[],
+                "control.max_power",
+                "must not be negative",
+            ),
+            (
+                "kind = \"speed\"\ntarget_speed = 1\nki = -1",
+                &[],
+                "control.ki",
+                "must not be negative",
+            ),
+            (
+                "kind = \"speed\"\ntarget_speed = 1\nrate = -1",
+                &[],
+                "control.rate",
+                "must be in [0",
+            ),
+            (
+                "kind = \"speed\"\ntarget_speed = 1\nrate = 1e7",
+                &[],
+                "control.rate",
+                "must be in [0",
+            ),
+            (
+                "kind = \"speed\"\ntarget_speed = 1\nrate = 1000",
+                &["integrator.max_steps=5000"],
+                "control.rate",
+                "more than `integrator.max_steps` = 5000",
+            ),
+            (
+                "kind = \"schedule\"\nschedule = [[0, 1], [2, 5], [2, 6]]",
+                &[],
+                "control.schedule",
+                "times must increase: point 1 is at t = 2 s, point 2 at t = 2 s",
+            ),
+            (
+                "kind = \"speed\"\ntarget_speed = 1",
+                &["integrator.method=rk4"],
+                "control.kind",
+                "only with `integrator.method = \"dopri5\"`",
+            ),
+            (
+                "kind = \"speed\"\ntarget_speed = 1",
+                &["control.kind=constant"],
+                "control.kind",
+                "",
+            ),
+        ];
+        for (i, &(control, overrides, key, message)) in cases.iter().enumerate() {
+            let err = match resolved(control, overrides) {
+                Ok(_) => panic!("case {i}: {control:?} resolved"),
+                Err(e) => e,
+            };
+            // The last case: `kind = "constant"` without `torque` but with `target_speed`.
+            let key = if i == cases.len() - 1 {
+                "control.target_speed"
+            } else {
+                key
+            };
+            assert_eq!(err.key.as_deref(), Some(key), "case {i}: {err}");
+            assert!(err.message.contains(message), "case {i}: {err}");
+            // A key that is set is named with its line (a missing one has none).
+            if overrides.is_empty() && message != "missing" {
+                assert!(
+                    matches!(err.origin, Origin::File { line: Some(_), .. }),
+                    "case {i}: {err:?} has no line"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn unknown_and_ill_typed_keys_are_refused_by_name() {
+        let err = resolved("kind = \"speed\"\ntarget_speed = 1\nk_p = 3", &[]).unwrap_err();
+        assert!(err.to_string().contains("k_p"), "{err}");
+        let err = resolved("kind = \"speed\"\ntarget_speed = \"fast\"", &[]).unwrap_err();
+        assert!(err.to_string().contains("target_speed"), "{err}");
+        let err = resolved("kind = \"schedule\"\nschedule = [[0, 1, 2]]", &[]).unwrap_err();
+        assert!(err.to_string().contains("control.schedule"), "{err}");
+        let err = resolved("kind = \"speed\"\ntarget_speed = nan", &[]).unwrap_err();
+        assert_eq!(err.key.as_deref(), Some("control.target_speed"), "{err}");
+        let err = resolved("kind = \"speed\"\ntarget_speed = 1", &["control.gain=3"]).unwrap_err();
+        assert_eq!(err.key.as_deref(), Some("control.gain"), "{err}");
+    }
 }

@@ -9,12 +9,12 @@ pub mod keys;
 mod load;
 mod resolve;
 
+pub use control::{ControlKind, ControlSection, ControlSettings};
 pub use file::{
     EnvironmentSection, Inertia, InitialSection, IntegratorSection, PlotSection, RoverSection,
     ScenarioFile, StopSection, SurfaceSection,
 };
 pub use load::{Origin, Override, ScenarioError, Sources, Template};
-pub use control::{ControlKind, ControlSection, ControlSettings};
 pub use resolve::{resolve, IntegratorSettings, Method, Resolved, StopSettings};
 
 /// A scenario that ships with the program.
