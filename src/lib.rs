@@ -4,6 +4,7 @@ pub mod commands;
 pub mod input;
 pub mod output;
 pub mod plot;
+pub mod replay;
 pub mod run;
 pub mod scenario;
 pub mod study;

@@ -168,6 +168,10 @@ pub struct SurfaceInfo {
     pub evaluation: String,
     /// Every parameter's value as used, in declaration order (a JSON object).
     pub params: Params,
+    /// For a terrain model, `[surface.terrain]` as used (window, smoothing, spacing, offset):
+    /// with `source` it rebuilds the model, as `tumbleweed view` does.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<crate::terrain::TerrainOptions>,
 }
 
 /// Named values in order, written as a JSON object.
@@ -265,6 +269,10 @@ pub struct Parameters {
     pub initial: InitialValues,
     pub integrator: IntegratorSettings,
     pub stop: StopSettings,
+    /// `[plot] extent` (`[x0, x1, y0, y1]`, m) when the scenario sets one: the terrain shown
+    /// by the plots and the replay page (which `tumbleweed view` rebuilds the same).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plot_extent: Option<[f64; 4]>,
     /// The hinge motor's controller (`[control]`), if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub control: Option<crate::scenario::ControlSettings>,
@@ -375,6 +383,7 @@ impl Parameters {
             },
             integrator: scenario.integrator,
             stop: scenario.stop,
+            plot_extent: scenario.plot_extent,
             control: scenario.control.clone(),
         }
     }
@@ -398,6 +407,12 @@ impl Summary {
             samples: samples.map(|n| n as u64),
             files: Vec::new(),
         }
+    }
+
+    /// summary.json's text: pretty-printed JSON and a final newline.
+    pub fn write_json(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        serde_json::to_writer_pretty(&mut *w, self)?;
+        w.write_all(b"\n")
     }
 }
 
