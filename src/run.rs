@@ -19,8 +19,8 @@ use tumbleweed_runtime::metrics::Report;
 use tumbleweed_runtime::nalgebra::{SVector, Vector3};
 use tumbleweed_runtime::simulation::{Finish, Progress as SimProgress, Region, RestCriterion};
 use tumbleweed_runtime::{
-    Diagnostics, Dynamics, Integrals, Metrics, Residuals, SimError, Simulation, SimulationOptions,
-    State, Surface, STATE_LEN,
+    Diagnostics, Dynamics, Integrals, Residuals, SimError, Simulation, SimulationOptions, State,
+    Surface, STATE_LEN,
 };
 
 /// How a run ended.
