@@ -5,7 +5,9 @@
 use super::Error;
 use crate::output::summary::{Params, SurfaceInfo};
 use crate::scenario::{Origin, Override, Resolved, ScenarioError, Sources};
-use crate::surfaces::{with_builtin_surface, BUILTIN_SURFACES};
+use crate::surfaces::{
+    with_builtin_grid_surface, with_builtin_surface, BUILTIN_GRID_SURFACES, BUILTIN_SURFACES,
+};
 use crate::terrain;
 use std::path::Path;
 use tumbleweed_runtime::{Dynamics, State, Surface, SurfaceParams};
@@ -103,7 +105,7 @@ pub fn on_terrain<J: TerrainJob>(
             .map_err(|e| sources.error("surface.source", e.to_string()))?;
         return job.run(model.surface, "terrain model");
     }
-    match on_surface(source, quiet, job)? {
+    match on_surface(source, &resolved.terrain, quiet, job)? {
         Some(output) => Ok(output),
         None => Err(sources
             .error("surface.source", unknown_surface(source))
@@ -111,10 +113,12 @@ pub fn on_terrain<J: TerrainJob>(
     }
 }
 
-/// Runs `job` on the surface `source` names (a built-in's key or `FILE.surf[:NAME]`);
-/// `None` when it names neither (see [`unknown_surface`] for the message).
+/// Runs `job` on the surface `source` names (a built-in's key or `FILE.surf[:NAME]`), its
+/// grids (if any) made as `options` says; `None` when it names neither (see
+/// [`unknown_surface`] for the message).
 pub fn on_surface<J: TerrainJob>(
     source: &str,
+    options: &terrain::TerrainOptions,
     quiet: bool,
     job: J,
 ) -> Result<Option<J::Output>, Error> {
@@ -125,16 +129,30 @@ pub fn on_surface<J: TerrainJob>(
             eprint!("{}", file.warnings);
         }
         let ir = terrain::select(path, &file.surfaces, name)?;
-        let surface = tumbleweed_codegen::interp::InterpretedSurface::new(ir);
+        let surface = terrain::interpret(ir, Path::new(path), options)?;
         return job.run(surface, "interpreted").map(Some);
     }
     let key = source.to_ascii_lowercase();
+    if BUILTIN_GRID_SURFACES.iter().any(|b| b.key == key) {
+        // A built-in surface with grids: loaded as `options` says.
+        let loaded: Option<Result<Result<J::Output, Error>, terrain::TerrainError>> =
+            with_builtin_grid_surface!(key.as_str(), options, |s| job.run(s, "compiled"));
+        return match loaded {
+            Some(Ok(result)) => result.map(Some),
+            Some(Err(e)) => Err(e.into()),
+            None => Ok(None),
+        };
+    }
     with_builtin_surface!(key.as_str(), |s| job.run(s, "compiled")).transpose()
 }
 
 /// Why `source` is no terrain.
 pub fn unknown_surface(source: &str) -> String {
-    let names: Vec<&str> = BUILTIN_SURFACES.iter().map(|b| b.key).collect();
+    let names: Vec<&str> = BUILTIN_SURFACES
+        .iter()
+        .chain(BUILTIN_GRID_SURFACES)
+        .map(|b| b.key)
+        .collect();
     format!(
         "`{source}` is neither a built-in surface ({}) nor a .surf file",
         names.join(", ")
@@ -174,7 +192,9 @@ pub fn prepare<S: Surface<f64> + SurfaceParams + Clone>(
                 .map(|i| (surface.param_name(i).to_owned(), surface.param_value(i)))
                 .collect(),
         ),
-        terrain: terrain::is_model(&scenario.surface).then(|| scenario.terrain.clone()),
+        // A terrain model's, or a surface's with grids (the only surfaces with a domain).
+        terrain: (terrain::is_model(&scenario.surface) || surface.domain().is_some())
+            .then(|| scenario.terrain.clone()),
     };
     let r = scenario.rover.params().r;
     let (x, y) = (scenario.initial.x, scenario.initial.y);
@@ -184,7 +204,7 @@ pub fn prepare<S: Surface<f64> + SurfaceParams + Clone>(
                 .error(
                     "initial.contact_xy",
                     format!(
-                        "({x}, {y}) is off the terrain model, which covers x in [{}, {}],                          y in [{}, {}] (m from its south-west node)",
+                        "({x}, {y}) is off the terrain, whose grid covers x in [{}, {}], y in [{}, {}] (m)",
                         d.x_min, d.x_max, d.y_min, d.y_max
                     ),
                 )
