@@ -189,7 +189,12 @@ fn null(name: &str) -> Failure {
 
 impl<T: RealField + Copy> Model<T> {
     /// Builds the model (the rust side of `tw_model_new`, also used by the tests).
-    pub fn new(terrain: &str, rover: &TwRover, initial: &TwInitial, step: T) -> Result<Self, Failure> {
+    pub fn new(
+        terrain: &str,
+        rover: &TwRover,
+        initial: &TwInitial,
+        step: T,
+    ) -> Result<Self, Failure> {
         let surface = Terrain::<T>::named(terrain).ok_or_else(|| {
             Failure(
                 TwStatus::UnknownTerrain,
@@ -238,7 +243,10 @@ impl<T: RealField + Copy> Model<T> {
                 c(initial.q_si[2]),
                 c(initial.q_si[3]),
             ),
-            q_ps: Vector2::new(c((initial.theta / 2.0).sin()), c((initial.theta / 2.0).cos())),
+            q_ps: Vector2::new(
+                c((initial.theta / 2.0).sin()),
+                c((initial.theta / 2.0).cos()),
+            ),
             omega_s: Vector3::new(
                 c(initial.omega_s[0]),
                 c(initial.omega_s[1]),
@@ -263,7 +271,10 @@ impl<T: RealField + Copy> Model<T> {
         if !torque.is_finite() {
             return Err(invalid("torque: must be finite"));
         }
-        self.rk4.system_mut().dynamics_mut().set_motor_torque(torque);
+        self.rk4
+            .system_mut()
+            .dynamics_mut()
+            .set_motor_torque(torque);
         Ok(())
     }
 

@@ -148,7 +148,10 @@ fn the_interface_is_the_runtime_bit_for_bit_and_allocation_free() {
     unsafe {
         assert_eq!(tw_model_f32_set_torque(m32, -5.0), TwStatus::Ok);
         assert_eq!(tw_model_f32_step(m32, 1000), TwStatus::Ok);
-        assert_eq!(tw_model_f32_state(m32, &mut t32, y32.as_mut_ptr()), TwStatus::Ok);
+        assert_eq!(
+            tw_model_f32_state(m32, &mut t32, y32.as_mut_ptr()),
+            TwStatus::Ok
+        );
         assert_eq!(tw_model_f32_diagnostics(m32, &mut d), TwStatus::Ok);
         tw_model_f32_free(m32);
     }
@@ -170,7 +173,11 @@ fn bad_input_is_a_status_and_a_message() {
         let s = tw_model_new(c"moon".as_ptr(), &rover, &start, 1e-3, &mut model);
         assert_eq!(s, TwStatus::UnknownTerrain);
         assert!(model.is_null());
-        assert!(last_error().contains("unknown terrain `moon`"), "{}", last_error());
+        assert!(
+            last_error().contains("unknown terrain `moon`"),
+            "{}",
+            last_error()
+        );
         assert!(last_error().contains("crater"), "lists the shipped ones");
         let s = tw_model_new(ptr::null(), &rover, &start, 1e-3, &mut model);
         assert_eq!(s, TwStatus::NullPointer);
@@ -188,7 +195,10 @@ fn bad_input_is_a_status_and_a_message() {
         assert_eq!(s, TwStatus::InvalidArgument, "{}", last_error());
         assert!(model.is_null());
         assert_eq!(tw_model_step(ptr::null_mut(), 1), TwStatus::NullPointer);
-        assert_eq!(tw_model_set_torque(ptr::null_mut(), 1.0), TwStatus::NullPointer);
+        assert_eq!(
+            tw_model_set_torque(ptr::null_mut(), 1.0),
+            TwStatus::NullPointer
+        );
         assert_eq!(
             tw_model_state(ptr::null(), ptr::null_mut(), ptr::null_mut()),
             TwStatus::NullPointer
@@ -197,7 +207,10 @@ fn bad_input_is_a_status_and_a_message() {
         tw_model_f32_free(ptr::null_mut());
 
         let model = new64(c"crater", &rover, &start, 1e-3);
-        assert_eq!(tw_model_set_torque(model, f64::NAN), TwStatus::InvalidArgument);
+        assert_eq!(
+            tw_model_set_torque(model, f64::NAN),
+            TwStatus::InvalidArgument
+        );
         assert!(last_error().contains("torque"), "{}", last_error());
         assert_eq!(
             tw_model_diagnostics(model, ptr::null_mut()),
@@ -211,7 +224,10 @@ fn bad_input_is_a_status_and_a_message() {
 #[test]
 fn the_message_is_cut_to_the_buffer() {
     // SAFETY: NULL is allowed.
-    assert_eq!(unsafe { tw_rover_paper(ptr::null_mut()) }, TwStatus::NullPointer);
+    assert_eq!(
+        unsafe { tw_rover_paper(ptr::null_mut()) },
+        TwStatus::NullPointer
+    );
     // SAFETY: NULL with length 0 only measures.
     let n = unsafe { tw_last_error(ptr::null_mut(), 0) };
     assert_eq!(n, last_error().len());
@@ -246,7 +262,11 @@ fn a_numerical_failure_keeps_the_last_good_state() {
         assert_eq!(tw_model_state(model, &mut t, y.as_mut_ptr()), TwStatus::Ok);
         tw_model_free(model);
     }
-    assert_eq!(status, TwStatus::Numerical, "2 s steps at 40 rad/s never failed");
+    assert_eq!(
+        status,
+        TwStatus::Numerical,
+        "2 s steps at 40 rad/s never failed"
+    );
     assert!(!last_error().is_empty());
     assert!(y.iter().all(|v| v.is_finite()), "{y:?}");
     println!("failed after t = {t} s: {}", last_error());

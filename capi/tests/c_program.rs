@@ -50,7 +50,15 @@ pub fn compile(dir: &Path) -> Result<PathBuf, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let exe = dir.join("crater");
     let out = Command::new("gcc")
-        .args(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-I"])
+        .args([
+            "-std=c99",
+            "-O2",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-pedantic",
+            "-I",
+        ])
         .arg(root.join("include"))
         .arg(root.join("tests/c/crater.c"))
         .arg(&lib)
@@ -101,7 +109,11 @@ fn rust_run<T: RealField + Copy>() -> (T, SVector<T, STATE_LEN>) {
         .with_omega_s(Vector3::new(T::zero(), c(7.0), T::zero()))
         .build(&surface, T::one())
         .unwrap();
-    let tol = if core::mem::size_of::<T>() == 4 { 1e-5 } else { 1e-10 };
+    let tol = if core::mem::size_of::<T>() == 4 {
+        1e-5
+    } else {
+        1e-10
+    };
     let system = RoverSystem::new(dynamics, true, c(tol));
     let mut rk4 = Rk4::new(system, T::zero(), y0.0, c(1e-3)).unwrap();
     for _ in 0..6000 {
@@ -159,7 +171,10 @@ fn c_program_matches_the_rust_run() {
         worst = worst.max((c64[i + 1] - y[i]).abs() / y[i].abs().max(1.0));
     }
     println!("double: C and Rust differ by {worst:e} (relative) after {t} s");
-    assert!(worst <= 1e-12, "double: {worst:e}\nC:    {c64:?}\nRust: {y:?}");
+    assert!(
+        worst <= 1e-12,
+        "double: {worst:e}\nC:    {c64:?}\nRust: {y:?}"
+    );
     // The run went somewhere: rolled from (−40, 40) into the crater.
     assert!(y[0].hypot(y[1]) < 50.0, "{y:?}");
 

@@ -95,7 +95,9 @@ fn rust_functions(src: &str) -> BTreeMap<String, String> {
                 let (n, t) = p.split_once(':').unwrap();
                 let t = c_type(t);
                 let sep = if t.ends_with('*') { "" } else { " " };
-                format!("{t}{sep}{}", n.trim()).replace('*', "* ").replace("* *", "**")
+                format!("{t}{sep}{}", n.trim())
+                    .replace('*', "* ")
+                    .replace("* *", "**")
             })
             .collect();
         let after = &part[close + 1..part.find('{').unwrap()];
@@ -208,7 +210,10 @@ fn header_declares_exactly_the_exported_interface() {
     assert_eq!(h, r, "structs: header (left) vs lib.rs (right)");
     assert_eq!(header_statuses(&code), rust_statuses(&src), "status codes");
     // The opaque types are declared.
-    for t in ["typedef struct TwModel TwModel", "typedef struct TwModelF32 TwModelF32"] {
+    for t in [
+        "typedef struct TwModel TwModel",
+        "typedef struct TwModelF32 TwModelF32",
+    ] {
         assert!(code.contains(t), "{t}");
     }
 }
