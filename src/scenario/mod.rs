@@ -3,11 +3,13 @@
 //! [`load`] reads one and applies the command line's overrides; every key is optional except
 //! the surface, and defaults come from SPEC.md section 6 (through the runtime's defaults).
 
+pub mod control;
 mod file;
 pub mod keys;
 mod load;
 mod resolve;
 
+pub use control::{ControlKind, ControlSection, ControlSettings};
 pub use file::{
     EnvironmentSection, Inertia, InitialSection, IntegratorSection, PlotSection, RoverSection,
     ScenarioFile, StopSection, SurfaceSection,
