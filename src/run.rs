@@ -387,6 +387,9 @@ struct Recorder {
     hinge: Unwrap,
 }
 
+/// The quadrature states and the motor torque at `(t, y)` inside a step.
+type StateAt<'a> = dyn Fn(f64, &SVector<f64, STATE_LEN>) -> (Integrals<f64>, f64) + 'a;
+
 impl Recorder {
     fn new(every: f64) -> Self {
         Recorder {
@@ -403,7 +406,7 @@ impl Recorder {
     fn emit<S: Surface<f64>>(
         &mut self,
         dynamics: &Dynamics<f64, S>,
-        at: &dyn Fn(f64, &SVector<f64, STATE_LEN>) -> (Integrals<f64>, f64),
+        at: &StateAt,
         dense: Option<&DenseStep<f64, STATE_LEN>>,
         t: f64,
         y: &SVector<f64, STATE_LEN>,

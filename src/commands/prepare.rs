@@ -207,7 +207,7 @@ pub fn prepare<S: Surface<f64> + SurfaceParams + Clone>(
     let r = scenario.rover.params().r;
     let (x, y) = (scenario.initial.x, scenario.initial.y);
     if let Some(d) = surface.domain() {
-        if !(d.margin(x, y) >= 0.0) {
+        if !d.contains(x, y) {
             return Err(sources
                 .error(
                     "initial.contact_xy",

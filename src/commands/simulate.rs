@@ -166,7 +166,7 @@ impl prepare::TerrainJob for &Job<'_> {
 /// the surface's domain.
 pub fn height_at<S: Surface<f64>>(surface: &S, x: f64, y: f64) -> Option<f64> {
     // Off a terrain model's grid there is no ground.
-    if surface.domain().is_some_and(|d| !(d.margin(x, y) >= 0.0)) {
+    if surface.domain().is_some_and(|d| !d.contains(x, y)) {
         return None;
     }
     let mut z = 0.0;

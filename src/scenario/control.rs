@@ -301,7 +301,10 @@ pub fn resolve(
                 .iter()
                 .map(|&[t, tau]| (t, tau))
                 .collect();
-            if let Some(i) = points.windows(2).position(|w| !(w[1].0 > w[0].0)) {
+            if let Some(i) = points
+                .windows(2)
+                .position(|w| w[1].0.partial_cmp(&w[0].0) != Some(std::cmp::Ordering::Greater))
+            {
                 return Err(src.error(
                     "control.schedule",
                     format!(

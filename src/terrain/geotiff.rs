@@ -171,7 +171,7 @@ impl Georef {
                 self.nw_centre[0] + 0.5 * (nx as f64 - 1.0) * self.scale[0],
                 self.nw_centre[1] - 0.5 * (ny as f64 - 1.0) * self.scale[1],
             ];
-            if !(centre[1].abs() < 89.0) {
+            if centre[1].is_nan() || centre[1].abs() >= 89.0 {
                 return Err(format!(
                     "a geographic grid centred at latitude {}°: the local metric conversion \
                      needs |latitude| < 89°",
@@ -214,10 +214,11 @@ fn f64_tag(
     }
 }
 
+/// GeoKey directory entries `(key, location, count, value)` and the ASCII parameters.
+type GeoKeys = (Vec<(u16, u16, u16, u16)>, String);
+
 /// The GeoKeys as (key, value) pairs (short values only) and the ASCII parameters.
-fn geokeys(
-    dec: &mut Decoder<Cursor<&[u8]>>,
-) -> Result<(Vec<(u16, u16, u16, u16)>, String), String> {
+fn geokeys(dec: &mut Decoder<Cursor<&[u8]>>) -> Result<GeoKeys, String> {
     let dir = match dec.find_tag(Tag::GeoKeyDirectoryTag) {
         Ok(Some(v)) => v
             .into_u16_vec()
