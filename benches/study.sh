@@ -8,16 +8,23 @@ tw="${CARGO_TARGET_DIR:-target}/release/tumbleweed"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 uptime
-for jobs in 1 2; do
-  start=$(date +%s.%N)
-  "$tw" study run studies/bench-crater-runs.toml --out "$tmp/j$jobs" --jobs "$jobs" --quiet --no-report >/dev/null
-  end=$(date +%s.%N)
-  wall=$(echo "$end - $start" | bc -l)
-  # Mean integration time of a run (the rows' wall_time_s: Simulation stepping and metrics).
-  mean=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_time_s") c = i; next }
-                  { s += $c; n++ } END { printf "%.6f", s / n }' "$tmp/j$jobs/results.csv")
-  runs=$(($(wc -l < "$tmp/j$jobs/results.csv") - 1))
-  echo "jobs=$jobs runs=$runs wall_s=$wall per_run_ms=$(echo "1000 * $wall * $jobs / $runs" | bc -l | cut -c1-6) mean_integration_ms=$(echo "1000 * $mean" | bc -l | cut -c1-6)"
+# Three rounds of 1 job then 2 jobs, so that a burst of load on the machine shows as one odd
+# round rather than shifting every figure; each round prints its 2-job speed-up.
+for round in 1 2 3; do
+  for jobs in 1 2; do
+    start=$(date +%s.%N)
+    "$tw" study run studies/bench-crater-runs.toml --out "$tmp/j$jobs" --jobs "$jobs" --quiet --no-report >/dev/null
+    end=$(date +%s.%N)
+    wall=$(echo "$end - $start" | bc -l)
+    eval "wall$jobs=$wall"
+    # Mean integration time of a run (the rows' wall_time_s: Simulation stepping and metrics).
+    mean=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_time_s") c = i; next }
+                    { s += $c; n++ } END { printf "%.6f", s / n }' "$tmp/j$jobs/results.csv")
+    runs=$(($(wc -l < "$tmp/j$jobs/results.csv") - 1))
+    echo "round=$round jobs=$jobs runs=$runs wall_s=$wall per_run_ms=$(echo "1000 * $wall * $jobs / $runs" | bc -l | cut -c1-6) mean_integration_ms=$(echo "1000 * $mean" | bc -l | cut -c1-6)"
+    rm -rf "$tmp/j$jobs"
+  done
+  echo "round=$round speed-up with 2 jobs: $(echo "$wall1 / $wall2" | bc -l | cut -c1-5)x"
 done
 /usr/bin/time -v "$tw" study run studies/bench-100k.toml --out "$tmp/big" --jobs 2 --quiet --no-report \
   2> "$tmp/time.txt" >/dev/null
