@@ -29,14 +29,19 @@
 
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
 
-use nalgebra::{RealField, SVector, Vector3};
+use nalgebra::{Matrix3, RealField, SVector, Vector3, Vector4};
 
-use crate::diagnostics::swing_angle;
-use crate::dynamics::{Dynamics, Terms};
+use crate::dynamics::{ContactTerms, Dynamics, Terms};
 use crate::integrate::DenseStep;
-use crate::kinematics::{dcm, hinge_dcm, lit};
+use crate::kinematics::{dcm, lit};
+use crate::rover::RoverParams;
 use crate::state::{State, STATE_LEN};
 use crate::surface::Surface;
+
+mod atan;
+mod cubic;
+
+use cubic::{Cubic, Ends, LobattoCubic};
 
 /// Declares [`Integrals`] from its field names.
 macro_rules! integrals {
@@ -88,18 +93,178 @@ pub fn rates<T: RealField + Copy, S: Surface<T>>(
     theta_dot: T,
     tau_m: T,
 ) -> Integrals<T> {
-    let p = dynamics.rover().params();
     let v2 = r_s_dot.norm_squared();
+    let wind = dynamics.environment().drag_force(r_s_dot).dot(r_s_dot);
+    rates_from(dynamics.rover().params(), v2, v2.sqrt(), spin, theta_dot, tau_m, wind)
+}
+
+/// [`rates`] from `‖ṙ_s‖²`, `‖ṙ_s‖` and the wind's power `f_w·ṙ_s`.
+#[inline(always)]
+fn rates_from<T: RealField + Copy>(
+    p: &RoverParams<T>,
+    v2: T,
+    speed: T,
+    spin: T,
+    theta_dot: T,
+    tau_m: T,
+    wind: T,
+) -> Integrals<T> {
     let generator = p.b_p * theta_dot * theta_dot;
     let motor = tau_m * theta_dot;
     Integrals {
         harvested: generator,
         dissipated: p.b_r * v2 + p.b_s * spin * spin + generator,
-        wind_work: dynamics.environment().drag_force(r_s_dot).dot(r_s_dot),
+        wind_work: wind,
         motor_work: motor,
         motor_spent: if motor > T::zero() { motor } else { T::zero() },
-        distance: v2.sqrt(),
+        distance: speed,
     }
+}
+
+/// The terms of the right-hand side at a step end that the metrics read there (frames as
+/// in [`Terms`]), from the full [`Terms`] or from the integration's cached [`ContactTerms`]:
+/// the same numbers either way, so both give the same metrics, bit for bit. The attitudes
+/// are rebuilt from the state.
+#[derive(Clone, Copy, Debug)]
+pub struct EndTerms<'a, T: RealField + Copy> {
+    n: &'a Vector3<T>,
+    r_s_dot: &'a Vector3<T>,
+    omega_p: &'a Vector3<T>,
+    a1: &'a Vector3<T>,
+    a3: &'a Vector3<T>,
+    force: &'a Vector3<T>,
+    f_w: &'a Vector3<T>,
+    omega_hat_dot: &'a Vector4<T>,
+}
+
+impl<'a, T: RealField + Copy> From<&'a Terms<T>> for EndTerms<'a, T> {
+    fn from(k: &'a Terms<T>) -> Self {
+        EndTerms {
+            n: &k.n,
+            r_s_dot: &k.r_s_dot,
+            omega_p: &k.omega_p,
+            a1: &k.a1,
+            a3: &k.a3,
+            force: &k.force,
+            f_w: &k.f_w,
+            omega_hat_dot: &k.omega_hat_dot,
+        }
+    }
+}
+
+impl<'a, T: RealField + Copy> From<&'a ContactTerms<T>> for EndTerms<'a, T> {
+    fn from(k: &'a ContactTerms<T>) -> Self {
+        EndTerms {
+            n: &k.n,
+            r_s_dot: &k.r_s_dot,
+            omega_p: &k.omega_p,
+            a1: &k.a1,
+            a3: &k.a3,
+            force: &k.force,
+            f_w: &k.f_w,
+            omega_hat_dot: &k.omega_hat_dot,
+        }
+    }
+}
+
+/// The attitudes at a state: `C_si`, and `C_ps = C2(θ)` as `(c, s) = (1 − 2ε2², 2ηε2)`
+/// (the right-hand side's own formulas, so the same numbers).
+#[derive(Clone, Copy, Debug)]
+struct Attitude<T: RealField + Copy> {
+    c_si: Matrix3<T>,
+    c: T,
+    s: T,
+}
+
+impl<T: RealField + Copy> Attitude<T> {
+    #[inline(always)]
+    fn of(s: &State<T>) -> Self {
+        let q_ps = s.q_ps();
+        let two = lit::<T>(2.0);
+        Attitude {
+            c_si: dcm(&s.q_si()),
+            c: T::one() - two * q_ps.x * q_ps.x,
+            s: two * q_ps.y * q_ps.x,
+        }
+    }
+    /// `C_ps v`.
+    #[inline(always)]
+    fn hinge(&self, v: &Vector3<T>) -> Vector3<T> {
+        Vector3::new(
+            self.c * v.x - self.s * v.z,
+            v.y,
+            self.s * v.x + self.c * v.z,
+        )
+    }
+    /// `C_psᵀ v`.
+    #[inline(always)]
+    fn hinge_back(&self, v: &Vector3<T>) -> Vector3<T> {
+        Vector3::new(
+            self.c * v.x + self.s * v.z,
+            v.y,
+            self.c * v.z - self.s * v.x,
+        )
+    }
+    /// `u = C_pi e3 = C_ps C_si e3`, the pendulum frame's view of the vertical.
+    #[inline(always)]
+    fn up_p(&self) -> Vector3<T> {
+        let m = &self.c_si;
+        self.hinge(&Vector3::new(m[(0, 2)], m[(1, 2)], m[(2, 2)]))
+    }
+    /// The swing angle `atan2(u1, u3)` (as [`crate::diagnostics::swing_angle`]).
+    #[inline(always)]
+    fn swing(&self) -> T {
+        let u = self.up_p();
+        atan::atan2(u.x, u.z)
+    }
+}
+
+/// `N`, `μ_req` and `E` at a step end from its terms (the formulas of
+/// [`crate::diagnostics`], with `C_pi = C_ps C_si` applied factor by factor).
+#[inline(always)]
+fn contact_and_energy<T: RealField + Copy, S: Surface<T>>(
+    dynamics: &Dynamics<T, S>,
+    s: &State<T>,
+    att: &Attitude<T>,
+    k: &EndTerms<'_, T>,
+    energy: bool,
+) -> (T, T, T) {
+    let p = dynamics.rover().params();
+    let g = dynamics.environment().g;
+    let m = p.m_s + p.m_p;
+    let c_si = &att.c_si;
+    // F_c = m r̈_s + C_piᵀ (ω̇_p × c_p + ω_p × (ω_p × c_p)) + m g e3 − F.
+    let w_dot = k.omega_hat_dot.xyz();
+    let r_s_ddot = k.a1 + c_si.tr_mul(&w_dot).cross(k.n) * p.r;
+    let wp = att.hinge(&w_dot);
+    let omega_p_dot = Vector3::new(
+        k.a3.x + wp.x,
+        k.a3.y + wp.y + k.omega_hat_dot.w,
+        k.a3.z + wp.z,
+    );
+    let rot = omega_p_dot.cross(&p.c_p) + k.omega_p.cross(&k.omega_p.cross(&p.c_p));
+    let mut f_c = r_s_ddot * m + c_si.tr_mul(&att.hinge_back(&rot)) - k.force;
+    f_c.z += m * g;
+    let n = f_c.dot(k.n);
+    let mu = if n > T::zero() {
+        (f_c - k.n * n).norm() / n
+    } else {
+        // Infinite (overflows): rolling without slip is impossible without contact.
+        T::max_value().unwrap_or_else(|| lit(f64::MAX)) * lit(2.0)
+    };
+    if !energy {
+        return (n, mu, T::zero());
+    }
+    // E = ½ m ‖ṙ_s‖² − (C_pi ṙ_s)·(c_p × ω_p) + ½ ω_sᵀ J_s ω_s + ½ ω_pᵀ J_p ω_p
+    //     + m g e3·r_s + g c_p·(C_pi e3).
+    let half = lit::<T>(0.5);
+    let omega = s.omega_s();
+    let kinetic = half * m * k.r_s_dot.norm_squared()
+        - att.hinge(&(c_si * k.r_s_dot)).dot(&p.c_p.cross(k.omega_p))
+        + half * omega.dot(&(p.j_s * omega))
+        + half * k.omega_p.dot(&(p.j_p * k.omega_p));
+    let potential = m * g * s.r_s().z + g * p.c_p.dot(&att.up_p());
+    (n, mu, kinetic + potential)
 }
 
 /// The motor torque `τ_m(t, y)` that acts inside the step the metrics are fed: a held torque
@@ -160,42 +325,60 @@ impl<T: RealField + Copy> Node<T> {
         tau_m: T,
     ) -> Self {
         let s = State(*y);
-        let r = dynamics.rover().params().r;
-        let c_si = dcm(&s.q_si());
-        let omega_i = c_si.tr_mul(&s.omega_s());
+        let p = dynamics.rover().params();
+        let att = Attitude::of(&s);
+        let omega_i = att.c_si.tr_mul(&s.omega_s());
         let d = s.r_s() - s.r_w();
         let r_s_dot = omega_i.cross(&d);
-        let spin = omega_i.dot(&d) / r;
-        let swing = unwrap(swing_angle(&c_si, &hinge_dcm(&s.q_ps())), last);
+        let spin = omega_i.dot(&d) / p.r;
+        let v2 = r_s_dot.norm_squared();
+        let speed = v2.sqrt();
+        let wind = dynamics.environment().drag_force(&r_s_dot).dot(&r_s_dot);
         Node {
             t,
-            rates: rates(dynamics, &r_s_dot, spin, s.theta_dot(), tau_m),
+            rates: rates_from(p, v2, speed, spin, s.theta_dot(), tau_m, wind),
             theta_dot: s.theta_dot(),
-            sin_roll: c_si[(1, 2)],
-            swing,
-            speed: r_s_dot.norm(),
+            sin_roll: att.c_si[(1, 2)],
+            swing: unwrap(att.swing(), last),
+            speed,
         }
     }
 
-    /// At a step end, from the right-hand side's terms there.
-    fn from_terms<S: Surface<T>>(
+    /// At a step end, from the right-hand side's terms there; with `N`, `μ_req` and `E`.
+    fn at_end<S: Surface<T>>(
         dynamics: &Dynamics<T, S>,
         t: T,
         y: &SVector<T, STATE_LEN>,
-        k: &Terms<T>,
-        last: T,
+        k: &EndTerms<'_, T>,
+        last: Option<T>,
         tau_m: T,
-    ) -> Self {
+    ) -> (Self, T, T, T) {
         let s = State(*y);
-        let spin = k.n.dot(&k.c_si.tr_mul(&s.omega_s()));
-        Node {
+        let p = dynamics.rover().params();
+        let att = Attitude::of(&s);
+        let omega = s.omega_s();
+        let spin = (att.c_si * k.n).dot(&omega);
+        let v2 = k.r_s_dot.norm_squared();
+        let speed = v2.sqrt();
+        let wrapped = att.swing();
+        let node = Node {
             t,
-            rates: rates(dynamics, &k.r_s_dot, spin, s.theta_dot(), tau_m),
+            rates: rates_from(
+                p,
+                v2,
+                speed,
+                spin,
+                s.theta_dot(),
+                tau_m,
+                k.f_w.dot(k.r_s_dot),
+            ),
             theta_dot: s.theta_dot(),
-            sin_roll: k.c_si[(1, 2)],
-            swing: unwrap(swing_angle(&k.c_si, &k.c_ps), last),
-            speed: k.r_s_dot.norm(),
-        }
+            sin_roll: att.c_si[(1, 2)],
+            swing: last.map_or(wrapped, |l| unwrap(wrapped, l)),
+            speed,
+        };
+        let (n, mu, e) = contact_and_energy(dynamics, &s, &att, k, true);
+        (node, n, mu, e)
     }
 }
 
@@ -257,6 +440,8 @@ pub struct Metrics<T: RealField + Copy> {
     energy: T,
     max_balance: T,
     steps: usize,
+    /// The cubic through a step's four nodes.
+    cubic: LobattoCubic<T>,
 }
 
 /// A finished run's metrics, in the units of the summary.
@@ -292,9 +477,20 @@ impl<T: RealField + Copy> Metrics<T> {
         y0: &SVector<T, STATE_LEN>,
         terms: &Terms<T>,
     ) -> Self {
-        let wrapped = swing_angle(&terms.c_si, &terms.c_ps);
-        let node = Node::from_terms(dynamics, t0, y0, terms, wrapped, dynamics.motor_torque());
-        let e0 = dynamics.energy_from(y0, terms);
+        Self::start(dynamics, t0, y0, terms.into())
+    }
+
+    /// As [`new`](Self::new), from the terms of the right-hand side at `y0` that the metrics
+    /// read ([`EndTerms`]).
+    pub fn start<S: Surface<T>>(
+        dynamics: &Dynamics<T, S>,
+        t0: T,
+        y0: &SVector<T, STATE_LEN>,
+        terms: EndTerms<'_, T>,
+    ) -> Self {
+        let (node, n, mu, e0) =
+            Node::at_end(dynamics, t0, y0, &terms, None, dynamics.motor_torque());
+        let (a, b) = lobatto::<T>();
         let mut m = Metrics {
             integrals: Integrals::zero(),
             start_integrals: Integrals::zero(),
@@ -310,8 +506,9 @@ impl<T: RealField + Copy> Metrics<T> {
             energy: e0,
             max_balance: T::zero(),
             steps: 0,
+            cubic: LobattoCubic::new(a, b),
         };
-        m.contact(dynamics, None, t0, terms);
+        m.contact(dynamics, None, t0, n, mu);
         m
     }
 
@@ -327,7 +524,7 @@ impl<T: RealField + Copy> Metrics<T> {
         terms: &Terms<T>,
     ) {
         let held = Held(dynamics.motor_torque());
-        self.accept_driven(dynamics, dense, t, y, terms, &held);
+        self.accept_end(dynamics, dense, t, y, terms.into(), &held);
     }
 
     /// As [`accept`](Self::accept), with the motor torque that acted over the step given by
@@ -339,6 +536,20 @@ impl<T: RealField + Copy> Metrics<T> {
         t: T,
         y: &SVector<T, STATE_LEN>,
         terms: &Terms<T>,
+        torque: &M,
+    ) {
+        self.accept_end(dynamics, dense, t, y, terms.into(), torque);
+    }
+
+    /// As [`accept_driven`](Self::accept_driven), from the terms at `y` that the metrics
+    /// read ([`EndTerms`], e.g. the integration's cached [`ContactTerms`]).
+    pub fn accept_end<S: Surface<T>, M: MotorTorque<T>>(
+        &mut self,
+        dynamics: &Dynamics<T, S>,
+        dense: &DenseStep<T, STATE_LEN>,
+        t: T,
+        y: &SVector<T, STATE_LEN>,
+        terms: EndTerms<'_, T>,
         torque: &M,
     ) {
         self.start = self.end;
@@ -356,7 +567,8 @@ impl<T: RealField + Copy> Metrics<T> {
         let (ya, yb) = (dense.eval(ta), dense.eval(tb));
         let na = Node::interpolated(dynamics, ta, &ya, self.start.swing, torque.at(ta, &ya));
         let nb = Node::interpolated(dynamics, tb, &yb, na.swing, torque.at(tb, &yb));
-        let end = Node::from_terms(dynamics, t, y, terms, nb.swing, torque.at(t, y));
+        let (end, n, mu, energy) =
+            Node::at_end(dynamics, t, y, &terms, Some(nb.swing), torque.at(t, y));
         self.integrals = lobatto_sum(
             &self.start_integrals,
             h,
@@ -376,8 +588,8 @@ impl<T: RealField + Copy> Metrics<T> {
             }
         }
         self.refine(dynamics, dense, &nodes);
-        self.contact(dynamics, Some(dense), t, terms);
-        self.energy = dynamics.energy_from(y, terms);
+        self.contact(dynamics, Some(dense), t, n, mu);
+        self.energy = energy;
         let i = &self.integrals;
         let balance =
             (self.energy + i.dissipated - i.wind_work - i.motor_work - self.initial_energy).abs();
@@ -388,7 +600,9 @@ impl<T: RealField + Copy> Metrics<T> {
     }
 
     /// Extremes between the nodes of a step: where the cubic through the four node values of
-    /// a quantity has a critical point inside the step, evaluates the dense output there.
+    /// a quantity has a critical point inside the step whose value could be a new extreme
+    /// (it comes within the spread of the four values of the running one), evaluates the
+    /// dense output there.
     fn refine<S: Surface<T>>(
         &mut self,
         dynamics: &Dynamics<T, S>,
@@ -400,14 +614,21 @@ impl<T: RealField + Copy> Metrics<T> {
         if !(h > T::zero()) {
             return;
         }
-        let th = nodes.map(|n| (n.t - t0) / h);
-        let quantities: [fn(&Node<T>) -> T; 3] = [|n| n.sin_roll, |n| n.swing, |n| n.speed];
-        for (q, get) in quantities.iter().enumerate() {
-            let g = nodes.map(|n| get(&n));
-            for theta in cubic_critical_points(&th, &g).into_iter().flatten() {
-                let t = t0 + theta * h;
+        let roll = nodes.map(|n| n.sin_roll);
+        let swing = nodes.map(|n| n.swing);
+        let speed = nodes.map(|n| n.speed);
+        let roll_at = critical_candidates(&self.cubic.through(&roll), &roll, &self.sin_roll);
+        let swing_at = critical_candidates(&self.cubic.through(&swing), &swing, &self.swing);
+        let speed_range = Range {
+            min: T::min_value().unwrap_or_else(|| lit(f64::MIN)),
+            max: self.max_speed,
+        };
+        let speed_at = critical_candidates(&self.cubic.through(&speed), &speed, &speed_range);
+        for (q, at) in [roll_at, swing_at, speed_at].iter().enumerate() {
+            for theta in at.iter().flatten() {
+                let t = t0 + *theta * h;
                 // The nearest node's swing is the reference for unwrapping.
-                let near = if theta < lit(0.5) {
+                let near = if *theta < lit(0.5) {
                     nodes[1].swing
                 } else {
                     nodes[2].swing
@@ -436,9 +657,10 @@ impl<T: RealField + Copy> Metrics<T> {
         dynamics: &Dynamics<T, S>,
         dense: Option<&DenseStep<T, STATE_LEN>>,
         t: T,
-        terms: &Terms<T>,
+        n: T,
+        mu: T,
     ) {
-        let (n, mu) = self.add_contact(dynamics, terms);
+        self.add_contact(n, mu);
         self.contact_ends = [
             self.contact_ends[1],
             self.contact_ends[2],
@@ -454,10 +676,11 @@ impl<T: RealField + Copy> Metrics<T> {
         if !(h > T::zero()) {
             return;
         }
-        let x = ends.map(|e| (e.0 - t1) / h);
+        let x = Ends::new(ends.map(|e| (e.0 - t1) / h));
         for (which, g) in [ends.map(|e| e.1), ends.map(|e| e.2)].iter().enumerate() {
-            for theta in cubic_critical_points(&x, g).into_iter().flatten() {
-                let guess = cubic_at(&x, g, theta);
+            let cubic = x.through(g);
+            for theta in cubic.critical_points().into_iter().flatten() {
+                let guess = cubic.at(theta);
                 let better = if which == 0 {
                     guess < self.min_normal_force
                 } else {
@@ -486,8 +709,12 @@ impl<T: RealField + Copy> Metrics<T> {
         c: (T, T),
     ) {
         let value = |m: &mut Self, t: T| -> Option<T> {
-            let k = dynamics.terms(&dense.eval(t)).ok()?;
-            let (n, mu) = m.add_contact(dynamics, &k);
+            let y = dense.eval(t);
+            let k = dynamics.terms(&y).ok()?;
+            let s = State(y);
+            let (n, mu, _) =
+                contact_and_energy(dynamics, &s, &Attitude::of(&s), &(&k).into(), false);
+            m.add_contact(n, mu);
             Some(if sign > T::zero() { n } else { -mu })
         };
         let Some(gb) = value(self, tb) else { return };
@@ -514,27 +741,14 @@ impl<T: RealField + Copy> Metrics<T> {
         }
     }
 
-    /// Takes `N` and `μ_req` at the state of `terms` into the extremes; returns them.
-    fn add_contact<S: Surface<T>>(
-        &mut self,
-        dynamics: &Dynamics<T, S>,
-        terms: &Terms<T>,
-    ) -> (T, T) {
-        let f_c = dynamics.contact_force_from(terms);
-        let n = f_c.dot(&terms.n);
+    /// Takes `N` and `μ_req` into the extremes.
+    fn add_contact(&mut self, n: T, mu: T) {
         if !(n >= self.min_normal_force) {
             self.min_normal_force = n;
         }
-        let mu = if n > T::zero() {
-            (f_c - terms.n * n).norm() / n
-        } else {
-            // Infinite (overflows): rolling without slip is impossible without contact.
-            T::max_value().unwrap_or_else(|| lit(f64::MAX)) * lit(2.0)
-        };
         if !(mu <= self.max_mu_req) {
             self.max_mu_req = mu;
         }
-        (n, mu)
     }
 
     /// The quadrature states at `t` inside the last accepted step (through its dense output;
@@ -633,82 +847,35 @@ fn lobatto_sum<T: RealField + Copy>(
         .add_scaled(w1, r1)
 }
 
-/// The cubic through `(x_i, g_i)` at `x` (Newton form).
-fn cubic_at<T: RealField + Copy>(x: &[T; 4], g: &[T; 4], at: T) -> T {
-    let d01 = (g[1] - g[0]) / (x[1] - x[0]);
-    let d12 = (g[2] - g[1]) / (x[2] - x[1]);
-    let d23 = (g[3] - g[2]) / (x[3] - x[2]);
-    let d012 = (d12 - d01) / (x[2] - x[0]);
-    let d123 = (d23 - d12) / (x[3] - x[1]);
-    let d3 = (d123 - d012) / (x[3] - x[0]);
-    let (u0, u1, u2) = (at - x[0], at - x[1], at - x[2]);
-    g[0] + u0 * (d01 + u1 * (d012 + u2 * d3))
-}
-
-/// The critical points in `(0, 1)` of the cubic through `(x_i, g_i)`, `i = 0..4`
-/// (`x` increasing). Newton's divided differences give
-/// `p(x) = g0 + d1 (x−x0) + d2 (x−x0)(x−x1) + d3 (x−x0)(x−x1)(x−x2)`.
-fn cubic_critical_points<T: RealField + Copy>(x: &[T; 4], g: &[T; 4]) -> [Option<T>; 2] {
-    let d01 = (g[1] - g[0]) / (x[1] - x[0]);
-    let d12 = (g[2] - g[1]) / (x[2] - x[1]);
-    let d23 = (g[3] - g[2]) / (x[3] - x[2]);
-    let d012 = (d12 - d01) / (x[2] - x[0]);
-    let d123 = (d23 - d12) / (x[3] - x[1]);
-    let d3 = (d123 - d012) / (x[3] - x[0]);
-    // p'(x) = A x² + B x + C.
-    let (x0, x1, x2) = (x[0], x[1], x[2]);
-    let two: T = lit(2.0);
-    let three: T = lit(3.0);
-    let a = three * d3;
-    let b = two * d012 - two * d3 * (x0 + x1 + x2);
-    let c = d01 - d012 * (x0 + x1) + d3 * (x0 * x1 + x0 * x2 + x1 * x2);
-    let inside = |r: T| (r > T::zero() && r < T::one()).then_some(r);
-    let scale = a.abs().max(b.abs()).max(c.abs());
-    if !(scale > T::zero()) {
-        return [None, None];
+/// The critical points of `cubic` (through the node values `g`) inside the step that could
+/// be new extremes of `range`: maxima within the values' spread below its max, minima within
+/// the spread above its min.
+#[inline]
+fn critical_candidates<T: RealField + Copy>(
+    cubic: &Cubic<T>,
+    g: &[T; 4],
+    range: &Range<T>,
+) -> [Option<T>; 2] {
+    let roots = cubic.critical_points();
+    if roots == [None, None] {
+        return roots;
     }
-    if a.abs() <= T::default_epsilon() * lit(1e3) * scale {
-        // A quadratic (or linear) cubic: one critical point at most.
-        return [if b != T::zero() { inside(-c / b) } else { None }, None];
-    }
-    let disc = b * b - lit::<T>(4.0) * a * c;
-    if !(disc >= T::zero()) {
-        return [None, None];
-    }
-    let sq = disc.sqrt();
-    // The stable pair of roots.
-    let q = -(b + if b >= T::zero() { sq } else { -sq }) / two;
-    let r1 = q / a;
-    let r2 = if q != T::zero() { c / q } else { r1 };
-    [inside(r1), if r2 != r1 { inside(r2) } else { None }]
+    let hi = g[0].max(g[1]).max(g[2]).max(g[3]);
+    let lo = g[0].min(g[1]).min(g[2]).min(g[3]);
+    let spread = hi - lo;
+    roots.map(|r| {
+        r.filter(|&x| {
+            let (v, k) = (cubic.at(x), cubic.curvature(x));
+            // `!(k > 0)`: a maximum (or an inflection, or NaN); `!(k < 0)`: a minimum.
+            (!(k > T::zero()) && !(v + spread <= range.max))
+                || (!(k < T::zero()) && !(v - spread >= range.min))
+        })
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn critical_points_of_a_cubic() {
-        // g = (x − 0.3)(x − 0.8) x … take g' roots of g = x³ − 1.5 x²  (g' = 3x² − 3x: 0 and 1)
-        // and of g = −(x − 0.4)²: 0.4.
-        let x = [0.0, 0.2764, 0.7236, 1.0];
-        let g = x.map(|v: f64| -(v - 0.4) * (v - 0.4));
-        let r = cubic_critical_points(&x, &g);
-        assert!((r[0].unwrap() - 0.4).abs() < 1e-12, "{r:?}");
-        assert!(r[1].is_none());
-        let g = x.map(|v: f64| (v - 0.25) * (v - 0.25) * (v - 0.25) - 0.1 * v);
-        // g' = 3 (x − 0.25)² − 0.1 = 0 → x = 0.25 ± sqrt(0.1/3).
-        let mut r: [f64; 2] = cubic_critical_points(&x, &g).map(|r| r.unwrap());
-        r.sort_by(f64::total_cmp);
-        let s = (0.1f64 / 3.0).sqrt();
-        assert!(
-            (r[0] - (0.25 - s)).abs() < 1e-12 && (r[1] - (0.25 + s)).abs() < 1e-12,
-            "{r:?}"
-        );
-        // Monotone: none.
-        let g = x.map(|v: f64| v * v * v + v);
-        assert_eq!(cubic_critical_points(&x, &g), [None, None]);
-    }
 
     #[test]
     fn lobatto_integrates_quintics_exactly() {

@@ -24,7 +24,7 @@ use crate::integrate::{
     DenseStep, Dopri5, IntegrationError, Method, OdeSystem, Options, Sampler, Stats, StopReason,
 };
 use crate::kinematics::lit;
-use crate::metrics::{Held, Metrics};
+use crate::metrics::{EndTerms, Held, Metrics};
 use crate::projection::{project_from, residuals_from};
 use crate::state::{State, STATE_LEN};
 use crate::surface::Surface;
@@ -332,6 +332,14 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
             _ => self.dynamics.terms(y),
         }
     }
+    /// The terms the last evaluation kept, if it was at `y` (the FSAL stage of the step, or
+    /// the refresh after a projection).
+    pub fn cached_terms(&self, y: &SVector<T, STATE_LEN>) -> Option<&ContactTerms<T>> {
+        match &self.cache {
+            Some((cy, k)) if same_state(cy, y) => Some(k),
+            _ => None,
+        }
+    }
     /// The model.
     pub fn dynamics(&self) -> &Dynamics<T, S> {
         &self.dynamics
@@ -596,18 +604,31 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
             return Ok(());
         };
         let system = self.solver.system();
-        let terms = system.terms_at(&y).map_err(|source| SimError::Dynamics {
-            t,
-            state: State(y),
-            source,
-        })?;
+        let fresh;
+        let terms: EndTerms<'_, T> = match system.cached_terms(&y) {
+            Some(k) => k.into(),
+            None => {
+                fresh = system
+                    .dynamics()
+                    .terms(&y)
+                    .map_err(|source| SimError::Dynamics {
+                        t,
+                        state: State(y),
+                        source,
+                    })?;
+                (&fresh).into()
+            }
+        };
         let dynamics = system.dynamics();
         match system.control() {
-            None => metrics.accept(dynamics, &dense, t, &y, &terms),
+            None => {
+                let held = Held(dynamics.motor_torque());
+                metrics.accept_end(dynamics, &dense, t, &y, terms, &held)
+            }
             // Observed before `control_step`: the torque held now is the step's.
             Some(c) => match c.rate() {
                 Rate::Sampled { .. } => {
-                    metrics.accept_driven(dynamics, &dense, t, &y, &terms, &Held(c.torque()))
+                    metrics.accept_end(dynamics, &dense, t, &y, terms, &Held(c.torque()))
                 }
                 // Before the commit: the law with the memory the step's stages used.
                 Rate::Continuous => {
@@ -616,7 +637,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
                             .and_then(|m| c.limited(&m))
                             .unwrap_or_else(|_| T::zero() / T::zero())
                     };
-                    metrics.accept_driven(dynamics, &dense, t, &y, &terms, &law)
+                    metrics.accept_end(dynamics, &dense, t, &y, terms, &law)
                 }
             },
         }
