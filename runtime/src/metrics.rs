@@ -95,7 +95,15 @@ pub fn rates<T: RealField + Copy, S: Surface<T>>(
 ) -> Integrals<T> {
     let v2 = r_s_dot.norm_squared();
     let wind = dynamics.environment().drag_force(r_s_dot).dot(r_s_dot);
-    rates_from(dynamics.rover().params(), v2, v2.sqrt(), spin, theta_dot, tau_m, wind)
+    rates_from(
+        dynamics.rover().params(),
+        v2,
+        v2.sqrt(),
+        spin,
+        theta_dot,
+        tau_m,
+        wind,
+    )
 }
 
 /// [`rates`] from `‖ṙ_s‖²`, `‖ṙ_s‖` and the wind's power `f_w·ṙ_s`.
