@@ -9,9 +9,10 @@
 //! `tw_model_f32_new` (which allocate the model; `tw_model_free` / `tw_model_f32_free` release
 //! it).
 //!
-//! The header `capi/include/tumbleweed.h` is written by hand beside this file;
-//! `cargo test -p tumbleweed-capi --test header` fails unless it declares exactly the
-//! functions, `#[repr(C)]` structs and status codes exported here.
+//! The header `capi/include/tumbleweed.h` is generated from this file by cbindgen (with
+//! `capi/cbindgen.toml`; the doc comments here become its comments) and committed;
+//! `cargo test --release -p tumbleweed-capi --test header` regenerates it in memory and fails
+//! when the committed file is stale (`TUMBLEWEED_BLESS=1` rewrites it).
 
 use std::cell::RefCell;
 use std::ffi::{c_char, CStr};
@@ -415,8 +416,8 @@ pub unsafe extern "C" fn tw_last_error(buffer: *mut c_char, length: usize) -> us
     .unwrap_or(0)
 }
 
-// The two precisions' functions are written out (the header test reads this file as text);
-// each is a thin shell over the generic helpers below.
+// The two precisions' functions are written out (cbindgen reads this file, and C has no
+// generics); each is a thin shell over the generic helpers below.
 
 /// Creates a `double` model of `rover` on the shipped terrain `terrain` ("crater",
 /// "wavefield", "plane", …) starting at `initial`, stepped by RK4 with the fixed step `step`

@@ -1,4 +1,4 @@
-/* The C side of the hardware-in-the-loop test (capi/tests/c_program.rs, .ci/check-capi):
+/* The C side of the hardware-in-the-loop test (capi/tests/c_program.rs; capi/bench-callgrind.sh):
  * 60 s of the paper's crater run stepped by RK4 at a fixed 1 ms, with a 100 Hz motor
  * controller in the loop (zero-order hold), in double and in float.
  *
