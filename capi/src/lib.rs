@@ -280,13 +280,16 @@ impl<T: RealField + Copy> Model<T> {
     }
 
     /// `n` RK4 steps; on failure the model keeps the state before the failing step.
+    ///
+    /// Nothing is saved per step: [`Rk4::step`] writes the time and state only once the
+    /// whole step succeeded, so a failing step leaves them as they were (what else it touches
+    /// is the system's cache of the last stage, keyed by its state, and its residual
+    /// statistics, which the C interface does not report).
     pub fn step(&mut self, n: u32) -> Result<(), Failure> {
         for _ in 0..n {
-            let before = self.rk4.clone();
-            if let Err(e) = self.rk4.step() {
-                self.rk4 = before;
-                return Err(Failure(TwStatus::Numerical, e.to_string()));
-            }
+            self.rk4
+                .step()
+                .map_err(|e| Failure(TwStatus::Numerical, e.to_string()))?;
         }
         Ok(())
     }

@@ -241,33 +241,47 @@ fn the_message_is_cut_to_the_buffer() {
     assert_eq!(cut, &last_error()[..4]);
 }
 
-/// A numerical failure (a step far too long for the dynamics) is `TW_STATUS_NUMERICAL`, and
+/// A numerical failure (50 ms steps at 40 rad/s: the second fails) is `TW_STATUS_NUMERICAL`, and
 /// the model keeps its last good state.
 #[test]
 fn a_numerical_failure_keeps_the_last_good_state() {
     let rover = paper();
     let mut start = crater_start();
     start.omega_s = [0.0, 40.0, 0.0];
-    let model = new64(c"crater", &rover, &start, 2.0);
+    let model = new64(c"crater", &rover, &start, 0.05);
     let (mut t, mut y) = (0.0f64, [0.0f64; 16]);
+    let (mut t_good, mut y_good) = (0.0f64, [0.0f64; 16]);
     let mut status = TwStatus::Ok;
     // SAFETY: a live model and writable outputs.
     unsafe {
         for _ in 0..200 {
+            assert_eq!(
+                tw_model_state(model, &mut t_good, y_good.as_mut_ptr()),
+                TwStatus::Ok
+            );
             status = tw_model_step(model, 1);
             if status != TwStatus::Ok {
                 break;
             }
         }
         assert_eq!(tw_model_state(model, &mut t, y.as_mut_ptr()), TwStatus::Ok);
+        // The model is still usable: the same step from the same state fails the same way,
+        // and leaves the state alone again.
+        assert_eq!(tw_model_step(model, 1), status);
+        let (mut t2, mut y2) = (0.0f64, [0.0f64; 16]);
+        assert_eq!(tw_model_state(model, &mut t2, y2.as_mut_ptr()), TwStatus::Ok);
+        assert_eq!((t2, y2), (t, y));
         tw_model_free(model);
     }
     assert_eq!(
         status,
         TwStatus::Numerical,
-        "2 s steps at 40 rad/s never failed"
+        "50 ms steps at 40 rad/s never failed"
     );
     assert!(!last_error().is_empty());
+    assert!(t > 0.0, "the first step already failed: nothing was kept");
+    // Bit for bit the state before the failing step.
+    assert_eq!((t, y), (t_good, y_good));
     assert!(y.iter().all(|v| v.is_finite()), "{y:?}");
     println!("failed after t = {t} s: {}", last_error());
 }

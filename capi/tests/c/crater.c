@@ -3,7 +3,8 @@
  * controller in the loop (zero-order hold), in double and in float.
  *
  *   crater            prints "f64 t s0 … s15", "f32 t s0 … s15" and "diag64 E N" lines
- *   crater bench64 N  only N double steps (for callgrind), likewise bench32
+ *   crater bench64 N  only N double steps, one tw_model_step call each (for callgrind);
+ *                     likewise bench32
  */
 #include "tumbleweed.h"
 
@@ -41,7 +42,8 @@ static int run64(const TwRover *rover, long bench_steps) {
     TwStatus s = tw_model_new("crater", rover, &initial, STEP, &model);
     if (s != TW_STATUS_OK) return fail("tw_model_new", s);
     if (bench_steps > 0) {
-        s = tw_model_step(model, (uint32_t)bench_steps);
+        /* One call per step, as a fixed-rate loop calls it. */
+        for (long i = 0; i < bench_steps && s == TW_STATUS_OK; i++) s = tw_model_step(model, 1);
         tw_model_free(model);
         return s == TW_STATUS_OK ? 0 : fail("tw_model_step", s);
     }
@@ -70,7 +72,8 @@ static int run32(const TwRover *rover, long bench_steps) {
     TwStatus s = tw_model_f32_new("crater", rover, &initial, (float)STEP, &model);
     if (s != TW_STATUS_OK) return fail("tw_model_f32_new", s);
     if (bench_steps > 0) {
-        s = tw_model_f32_step(model, (uint32_t)bench_steps);
+        /* One call per step, as a fixed-rate loop calls it. */
+        for (long i = 0; i < bench_steps && s == TW_STATUS_OK; i++) s = tw_model_f32_step(model, 1);
         tw_model_f32_free(model);
         return s == TW_STATUS_OK ? 0 : fail("tw_model_f32_step", s);
     }
