@@ -269,7 +269,10 @@ fn a_numerical_failure_keeps_the_last_good_state() {
         // and leaves the state alone again.
         assert_eq!(tw_model_step(model, 1), status);
         let (mut t2, mut y2) = (0.0f64, [0.0f64; 16]);
-        assert_eq!(tw_model_state(model, &mut t2, y2.as_mut_ptr()), TwStatus::Ok);
+        assert_eq!(
+            tw_model_state(model, &mut t2, y2.as_mut_ptr()),
+            TwStatus::Ok
+        );
         assert_eq!((t2, y2), (t, y));
         tw_model_free(model);
     }
