@@ -391,7 +391,12 @@ impl<T: RealField + Copy> Node<T> {
 }
 
 /// The branch of `wrapped` (in (−π, π]) nearest to `last`.
+#[inline]
 fn unwrap<T: RealField + Copy>(wrapped: T, last: T) -> T {
+    // Nearly always the same branch: no rounding then.
+    if (last - wrapped).abs() < T::pi() {
+        return wrapped;
+    }
     let two_pi = T::two_pi();
     let turns = ((last - wrapped) / two_pi).round();
     wrapped + turns * two_pi
@@ -572,7 +577,7 @@ impl<T: RealField + Copy> Metrics<T> {
         let h = t - t0;
         let (a, b) = lobatto::<T>();
         let (ta, tb) = (t0 + a * h, t0 + b * h);
-        let (ya, yb) = (dense.eval(ta), dense.eval(tb));
+        let (ya, yb) = dense.eval2(ta, tb);
         let na = Node::interpolated(dynamics, ta, &ya, self.start.swing, torque.at(ta, &ya));
         let nb = Node::interpolated(dynamics, tb, &yb, na.swing, torque.at(tb, &yb));
         let (end, n, mu, energy) =
@@ -684,7 +689,13 @@ impl<T: RealField + Copy> Metrics<T> {
         if !(h > T::zero()) {
             return;
         }
-        let x = Ends::new(ends.map(|e| (e.0 - t1) / h));
+        let inv_h = T::one() / h;
+        let x = Ends::new([
+            (ends[0].0 - t1) * inv_h,
+            (ends[1].0 - t1) * inv_h,
+            T::zero(),
+            T::one(),
+        ]);
         for (which, g) in [ends.map(|e| e.1), ends.map(|e| e.2)].iter().enumerate() {
             let cubic = x.through(g);
             for theta in cubic.critical_points().into_iter().flatten() {

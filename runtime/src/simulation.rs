@@ -600,10 +600,9 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
 
     fn observe(&mut self, metrics: &mut Metrics<T>, t: T) -> Result<(), SimError<T>> {
         let y = *self.solver.y();
-        let Some(dense) = self.solver.dense_output().copied() else {
+        let Some((dense, system)) = self.solver.dense_output_with_system() else {
             return Ok(());
         };
-        let system = self.solver.system();
         let fresh;
         let terms: EndTerms<'_, T> = match system.cached_terms(&y) {
             Some(k) => k.into(),
@@ -623,12 +622,12 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         match system.control() {
             None => {
                 let held = Held(dynamics.motor_torque());
-                metrics.accept_end(dynamics, &dense, t, &y, terms, &held)
+                metrics.accept_end(dynamics, dense, t, &y, terms, &held)
             }
             // Observed before `control_step`: the torque held now is the step's.
             Some(c) => match c.rate() {
                 Rate::Sampled { .. } => {
-                    metrics.accept_end(dynamics, &dense, t, &y, terms, &Held(c.torque()))
+                    metrics.accept_end(dynamics, dense, t, &y, terms, &Held(c.torque()))
                 }
                 // Before the commit: the law with the memory the step's stages used.
                 Rate::Continuous => {
@@ -637,7 +636,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
                             .and_then(|m| c.limited(&m))
                             .unwrap_or_else(|_| T::zero() / T::zero())
                     };
-                    metrics.accept_end(dynamics, &dense, t, &y, terms, &law)
+                    metrics.accept_end(dynamics, dense, t, &y, terms, &law)
                 }
             },
         }

@@ -36,24 +36,26 @@ impl<T: RealField + Copy, const N: usize> DenseStep<T, N> {
         k: &[SVector<T, N>; 7],
         d: &[T; 7],
     ) -> Self {
-        let r2 = y1 - y0;
-        let r3 = k[0] * h - r2;
-        let r4 = r2 - k[6] * h - r3;
-        let mut r5 = SVector::<T, N>::zeros();
+        // One pass over the components (the formulas of the module documentation, in
+        // their order, so the same numbers as vector arithmetic would give).
+        let mut r = [SVector::<T, N>::zeros(); 5];
         for i in 0..N {
-            r5[i] = h
-                * (d[0] * k[0][i]
+            let (k0, k6) = (k[0][i], k[6][i]);
+            let r2 = y1[i] - y0[i];
+            let r3 = k0 * h - r2;
+            r[0][i] = y0[i];
+            r[1][i] = r2;
+            r[2][i] = r3;
+            r[3][i] = r2 - k6 * h - r3;
+            r[4][i] = h
+                * (d[0] * k0
                     + d[2] * k[2][i]
                     + d[3] * k[3][i]
                     + d[4] * k[4][i]
                     + d[5] * k[5][i]
-                    + d[6] * k[6][i]);
+                    + d[6] * k6);
         }
-        Self {
-            t0,
-            h,
-            r: [*y0, r2, r3, r4, r5],
-        }
+        Self { t0, h, r }
     }
 
     /// Start of the step.
@@ -90,5 +92,38 @@ impl<T: RealField + Copy, const N: usize> DenseStep<T, N> {
                 + theta * (r[1][i] + theta1 * (r[2][i] + theta * (r[3][i] + theta1 * r[4][i])));
         }
         y
+    }
+
+    /// [`eval`](Self::eval) at two times in one pass over the coefficients (the same
+    /// numbers as two calls).
+    #[inline]
+    pub fn eval2(&self, ta: T, tb: T) -> (SVector<T, N>, SVector<T, N>) {
+        let (a, b) = ((ta - self.t0) / self.h, (tb - self.t0) / self.h);
+        let (a1, b1) = (T::one() - a, T::one() - b);
+        let r = &self.r;
+        let (mut ya, mut yb) = (SVector::<T, N>::zeros(), SVector::<T, N>::zeros());
+        for i in 0..N {
+            let (r0, r1, r2, r3, r4) = (r[0][i], r[1][i], r[2][i], r[3][i], r[4][i]);
+            ya[i] = r0 + a * (r1 + a1 * (r2 + a * (r3 + a1 * r4)));
+            yb[i] = r0 + b * (r1 + b1 * (r2 + b * (r3 + b1 * r4)));
+        }
+        (ya, yb)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::DenseStep;
+    use nalgebra::SVector;
+
+    #[test]
+    fn two_points_at_once_equal_two_evaluations() {
+        let v = |s: f64| SVector::<f64, 3>::from_fn(|i, _| (s + i as f64).sin());
+        let k = [v(1.0), v(2.0), v(3.0), v(4.0), v(5.0), v(6.0), v(7.0)];
+        let d = [0.3, 0.0, -1.1, 0.7, 0.2, -0.4, 0.9];
+        let dense = DenseStep::new(0.5, 0.25, &v(0.1), &v(0.2), &k, &d);
+        let (ta, tb) = (0.5 + 0.25 * 0.276, 0.5 + 0.25 * 0.724);
+        assert_eq!(dense.eval2(ta, tb), (dense.eval(ta), dense.eval(tb)));
+        assert_eq!(dense.eval(0.5), v(0.1));
     }
 }

@@ -418,6 +418,13 @@ where
         self.dense.as_ref()
     }
 
+    /// [`dense_output`](Self::dense_output) with the system (for an observer of the step
+    /// that reads both, without copying the interpolant).
+    pub fn dense_output_with_system(&mut self) -> Option<(&DenseStep<T, N>, &S)> {
+        self.dense_output()?;
+        Some((self.dense.as_ref()?, &self.system))
+    }
+
     /// The state at `t` inside the last accepted step, from the dense output.
     pub fn interpolate(&mut self, t: T) -> Option<SVector<T, N>> {
         let dense = self.dense_output()?;
