@@ -35,13 +35,13 @@ use crate::dynamics::{ContactTerms, Dynamics, Terms};
 use crate::integrate::DenseStep;
 use crate::kinematics::{dcm, lit};
 use crate::rover::RoverParams;
-use crate::state::{State, STATE_LEN};
+use crate::state::STATE_LEN;
 use crate::surface::Surface;
 
 mod atan;
 mod cubic;
 
-use cubic::{Cubic, Ends, LobattoCubic};
+use cubic::{Ends, LobattoCubic};
 
 /// Declares [`Integrals`] from its field names.
 macro_rules! integrals {
@@ -136,6 +136,8 @@ fn rates_from<T: RealField + Copy>(
 #[derive(Clone, Copy, Debug)]
 pub struct EndTerms<'a, T: RealField + Copy> {
     n: &'a Vector3<T>,
+    /// `n_s = C_si n` if the evaluation kept it.
+    n_s: Option<&'a Vector3<T>>,
     r_s_dot: &'a Vector3<T>,
     omega_p: &'a Vector3<T>,
     a1: &'a Vector3<T>,
@@ -149,6 +151,7 @@ impl<'a, T: RealField + Copy> From<&'a Terms<T>> for EndTerms<'a, T> {
     fn from(k: &'a Terms<T>) -> Self {
         EndTerms {
             n: &k.n,
+            n_s: None,
             r_s_dot: &k.r_s_dot,
             omega_p: &k.omega_p,
             a1: &k.a1,
@@ -164,6 +167,7 @@ impl<'a, T: RealField + Copy> From<&'a ContactTerms<T>> for EndTerms<'a, T> {
     fn from(k: &'a ContactTerms<T>) -> Self {
         EndTerms {
             n: &k.n,
+            n_s: Some(&k.n_s),
             r_s_dot: &k.r_s_dot,
             omega_p: &k.omega_p,
             a1: &k.a1,
@@ -186,13 +190,13 @@ struct Attitude<T: RealField + Copy> {
 
 impl<T: RealField + Copy> Attitude<T> {
     #[inline(always)]
-    fn of(s: &State<T>) -> Self {
-        let q_ps = s.q_ps();
+    fn of(y: &SVector<T, STATE_LEN>) -> Self {
         let two = lit::<T>(2.0);
+        let (eps2, eta) = (y[10], y[11]);
         Attitude {
-            c_si: dcm(&s.q_si()),
-            c: T::one() - two * q_ps.x * q_ps.x,
-            s: two * q_ps.y * q_ps.x,
+            c_si: dcm(&Vector4::new(y[6], y[7], y[8], y[9])),
+            c: T::one() - two * eps2 * eps2,
+            s: two * eta * eps2,
         }
     }
     /// `C_ps v`.
@@ -232,7 +236,7 @@ impl<T: RealField + Copy> Attitude<T> {
 #[inline(always)]
 fn contact_and_energy<T: RealField + Copy, S: Surface<T>>(
     dynamics: &Dynamics<T, S>,
-    s: &State<T>,
+    y: &SVector<T, STATE_LEN>,
     att: &Attitude<T>,
     k: &EndTerms<'_, T>,
     energy: bool,
@@ -266,12 +270,12 @@ fn contact_and_energy<T: RealField + Copy, S: Surface<T>>(
     // E = ½ m ‖ṙ_s‖² − (C_pi ṙ_s)·(c_p × ω_p) + ½ ω_sᵀ J_s ω_s + ½ ω_pᵀ J_p ω_p
     //     + m g e3·r_s + g c_p·(C_pi e3).
     let half = lit::<T>(0.5);
-    let omega = s.omega_s();
+    let omega = Vector3::new(y[12], y[13], y[14]);
     let kinetic = half * m * k.r_s_dot.norm_squared()
         - att.hinge(&(c_si * k.r_s_dot)).dot(&p.c_p.cross(k.omega_p))
         + half * omega.dot(&(p.j_s * omega))
         + half * k.omega_p.dot(&(p.j_p * k.omega_p));
-    let potential = m * g * s.r_s().z + g * p.c_p.dot(&att.up_p());
+    let potential = m * g * y[2] + g * p.c_p.dot(&att.up_p());
     (n, mu, kinetic + potential)
 }
 
@@ -325,6 +329,7 @@ struct Node<T> {
 
 impl<T: RealField + Copy> Node<T> {
     /// At an interpolated state (module documentation: the state-only formulas).
+    #[inline]
     fn interpolated<S: Surface<T>>(
         dynamics: &Dynamics<T, S>,
         t: T,
@@ -332,20 +337,20 @@ impl<T: RealField + Copy> Node<T> {
         last: T,
         tau_m: T,
     ) -> Self {
-        let s = State(*y);
         let p = dynamics.rover().params();
-        let att = Attitude::of(&s);
-        let omega_i = att.c_si.tr_mul(&s.omega_s());
-        let d = s.r_s() - s.r_w();
+        let att = Attitude::of(y);
+        let omega_i = att.c_si.tr_mul(&Vector3::new(y[12], y[13], y[14]));
+        let d = Vector3::new(y[0] - y[3], y[1] - y[4], y[2] - y[5]);
         let r_s_dot = omega_i.cross(&d);
         let spin = omega_i.dot(&d) / p.r;
         let v2 = r_s_dot.norm_squared();
         let speed = v2.sqrt();
         let wind = dynamics.environment().drag_force(&r_s_dot).dot(&r_s_dot);
+        let theta_dot = y[15];
         Node {
             t,
-            rates: rates_from(p, v2, speed, spin, s.theta_dot(), tau_m, wind),
-            theta_dot: s.theta_dot(),
+            rates: rates_from(p, v2, speed, spin, theta_dot, tau_m, wind),
+            theta_dot,
             sin_roll: att.c_si[(1, 2)],
             swing: unwrap(att.swing(), last),
             speed,
@@ -353,6 +358,7 @@ impl<T: RealField + Copy> Node<T> {
     }
 
     /// At a step end, from the right-hand side's terms there; with `N`, `μ_req` and `E`.
+    #[inline]
     fn at_end<S: Surface<T>>(
         dynamics: &Dynamics<T, S>,
         t: T,
@@ -361,31 +367,27 @@ impl<T: RealField + Copy> Node<T> {
         last: Option<T>,
         tau_m: T,
     ) -> (Self, T, T, T) {
-        let s = State(*y);
         let p = dynamics.rover().params();
-        let att = Attitude::of(&s);
-        let omega = s.omega_s();
-        let spin = (att.c_si * k.n).dot(&omega);
+        let att = Attitude::of(y);
+        let omega = Vector3::new(y[12], y[13], y[14]);
+        let spin = match k.n_s {
+            Some(n_s) => n_s.dot(&omega),
+            None => (att.c_si * k.n).dot(&omega),
+        };
         let v2 = k.r_s_dot.norm_squared();
         let speed = v2.sqrt();
         let wrapped = att.swing();
+        let theta_dot = y[15];
+        let wind = k.f_w.dot(k.r_s_dot);
         let node = Node {
             t,
-            rates: rates_from(
-                p,
-                v2,
-                speed,
-                spin,
-                s.theta_dot(),
-                tau_m,
-                k.f_w.dot(k.r_s_dot),
-            ),
-            theta_dot: s.theta_dot(),
+            rates: rates_from(p, v2, speed, spin, theta_dot, tau_m, wind),
+            theta_dot,
             sin_roll: att.c_si[(1, 2)],
             swing: last.map_or(wrapped, |l| unwrap(wrapped, l)),
             speed,
         };
-        let (n, mu, e) = contact_and_energy(dynamics, &s, &att, k, true);
+        let (n, mu, e) = contact_and_energy(dynamics, y, &att, k, true);
         (node, n, mu, e)
     }
 }
@@ -630,13 +632,13 @@ impl<T: RealField + Copy> Metrics<T> {
         let roll = nodes.map(|n| n.sin_roll);
         let swing = nodes.map(|n| n.swing);
         let speed = nodes.map(|n| n.speed);
-        let roll_at = critical_candidates(&self.cubic.through(&roll), &roll, &self.sin_roll);
-        let swing_at = critical_candidates(&self.cubic.through(&swing), &swing, &self.swing);
+        let roll_at = critical_candidates(&self.cubic, &roll, &self.sin_roll);
+        let swing_at = critical_candidates(&self.cubic, &swing, &self.swing);
         let speed_range = Range {
             min: T::min_value().unwrap_or_else(|| lit(f64::MIN)),
             max: self.max_speed,
         };
-        let speed_at = critical_candidates(&self.cubic.through(&speed), &speed, &speed_range);
+        let speed_at = critical_candidates(&self.cubic, &speed, &speed_range);
         for (q, at) in [roll_at, swing_at, speed_at].iter().enumerate() {
             for theta in at.iter().flatten() {
                 let t = t0 + *theta * h;
@@ -730,9 +732,8 @@ impl<T: RealField + Copy> Metrics<T> {
         let value = |m: &mut Self, t: T| -> Option<T> {
             let y = dense.eval(t);
             let k = dynamics.terms(&y).ok()?;
-            let s = State(y);
             let (n, mu, _) =
-                contact_and_energy(dynamics, &s, &Attitude::of(&s), &(&k).into(), false);
+                contact_and_energy(dynamics, &y, &Attitude::of(&y), &(&k).into(), false);
             m.add_contact(n, mu);
             Some(if sign > T::zero() { n } else { -mu })
         };
@@ -866,23 +867,26 @@ fn lobatto_sum<T: RealField + Copy>(
         .add_scaled(w1, r1)
 }
 
-/// The critical points of `cubic` (through the node values `g`) inside the step that could
+/// The critical points inside the step of the cubic through the node values `g` that could
 /// be new extremes of `range`: maxima within the values' spread below its max, minima within
-/// the spread above its min.
+/// the spread above its min. No value of that cubic lies further than `(Λ − 1)/2` spreads
+/// beyond the node values (`Λ < 2`, the Lebesgue constant of the nodes: the test below), so
+/// when the node values stay `1.5` spreads inside the range, no cubic is formed at all.
 #[inline]
 fn critical_candidates<T: RealField + Copy>(
-    cubic: &Cubic<T>,
+    nodes: &LobattoCubic<T>,
     g: &[T; 4],
     range: &Range<T>,
 ) -> [Option<T>; 2] {
-    let roots = cubic.critical_points();
-    if roots == [None, None] {
-        return roots;
-    }
     let hi = g[0].max(g[1]).max(g[2]).max(g[3]);
     let lo = g[0].min(g[1]).min(g[2]).min(g[3]);
     let spread = hi - lo;
-    roots.map(|r| {
+    let reach = spread * lit(1.5);
+    if hi + reach <= range.max && lo - reach >= range.min {
+        return [None, None];
+    }
+    let cubic = nodes.through(g);
+    cubic.critical_points().map(|r| {
         r.filter(|&x| {
             let (v, k) = (cubic.at(x), cubic.curvature(x));
             // `!(k > 0)`: a maximum (or an inflection, or NaN); `!(k < 0)`: a minimum.
@@ -914,6 +918,30 @@ mod tests {
             &one(f(1.0)),
         );
         assert!((q.harvested - exact).abs() < 1e-14, "{}", q.harvested);
+    }
+
+    /// The bound `critical_candidates` skips by: the Lebesgue function of the Lobatto nodes
+    /// (`Σ |L_i|`, the largest factor a cubic through them can reach beyond its values)
+    /// stays below 2 on the step.
+    #[test]
+    fn lobatto_nodes_lebesgue_constant_is_below_two() {
+        let (a, b) = lobatto::<f64>();
+        let x = [0.0, a, b, 1.0];
+        let lebesgue = |t: f64| -> f64 {
+            (0..4)
+                .map(|i| {
+                    (0..4)
+                        .filter(|&j| j != i)
+                        .map(|j| (t - x[j]) / (x[i] - x[j]))
+                        .product::<f64>()
+                        .abs()
+                })
+                .sum()
+        };
+        let worst = (0..=100_000)
+            .map(|k| lebesgue(k as f64 / 1e5))
+            .fold(0.0, f64::max);
+        assert!(worst < 2.0, "{worst}");
     }
 
     #[test]

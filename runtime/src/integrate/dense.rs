@@ -36,9 +36,38 @@ impl<T: RealField + Copy, const N: usize> DenseStep<T, N> {
         k: &[SVector<T, N>; 7],
         d: &[T; 7],
     ) -> Self {
+        let mut dense = Self::placeholder();
+        dense.rebuild(t0, h, y0, y1, k, d);
+        dense
+    }
+
+    /// An interpolant of nothing (zero step, zero coefficients), to be
+    /// [`rebuild`](Self::rebuild) in place.
+    pub(crate) fn placeholder() -> Self {
+        Self {
+            t0: T::zero(),
+            h: T::zero(),
+            r: [SVector::zeros(); 5],
+        }
+    }
+
+    /// [`new`](Self::new) in place (the integrator keeps one interpolant and refills it,
+    /// which spares copying its coefficients).
+    #[inline]
+    pub(crate) fn rebuild(
+        &mut self,
+        t0: T,
+        h: T,
+        y0: &SVector<T, N>,
+        y1: &SVector<T, N>,
+        k: &[SVector<T, N>; 7],
+        d: &[T; 7],
+    ) {
+        self.t0 = t0;
+        self.h = h;
         // One pass over the components (the formulas of the module documentation, in
         // their order, so the same numbers as vector arithmetic would give).
-        let mut r = [SVector::<T, N>::zeros(); 5];
+        let r = &mut self.r;
         for i in 0..N {
             let (k0, k6) = (k[0][i], k[6][i]);
             let r2 = y1[i] - y0[i];
@@ -55,7 +84,6 @@ impl<T: RealField + Copy, const N: usize> DenseStep<T, N> {
                     + d[5] * k[5][i]
                     + d[6] * k6);
         }
-        Self { t0, h, r }
     }
 
     /// Start of the step.

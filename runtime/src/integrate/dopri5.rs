@@ -87,7 +87,9 @@ pub struct Dopri5<T, S, const N: usize, E = NoEvents, const M: usize = 0> {
     y_old: SVector<T, N>,
     y_raw: SVector<T, N>,
     k: [SVector<T, N>; 7],
-    dense: Option<DenseStep<T, N>>,
+    dense: DenseStep<T, N>,
+    /// Whether `dense` is the last accepted step's (built in place on first use).
+    dense_built: bool,
     /// Event values at `(t, y)`, at the end of the last step before projection, and the
     /// crossings located in the last step and not yet reported.
     g: [T; M],
@@ -162,7 +164,8 @@ where
             y_old: y0,
             y_raw: y0,
             k: [SVector::zeros(); 7],
-            dense: None,
+            dense: DenseStep::placeholder(),
+            dense_built: false,
             g: [zero; M],
             g_end: [zero; M],
             roots: [None; M],
@@ -200,7 +203,7 @@ where
         self.h_max = self.options.h_max.unwrap_or((self.t_end - t).abs());
         self.controller = PiController::new(self.options.controller);
         self.rejected = false;
-        self.dense = None;
+        self.dense_built = false;
         self.h_last = T::zero();
         self.roots = [None; M];
         self.events_in_step = false;
@@ -399,30 +402,31 @@ where
         if self.h_last == T::zero() {
             return None;
         }
-        if self.dense.is_none() {
+        if !self.dense_built {
             // RK4's stages carry no continuous extension: with `d = 0` the interpolant is the
             // cubic Hermite one through the step's ends and their derivatives `k₁`, `k₇`.
             let d = match self.options.method {
                 Method::Dopri5 => self.coef.d,
                 Method::Rk4 { .. } => [T::zero(); 7],
             };
-            self.dense = Some(DenseStep::new(
+            self.dense.rebuild(
                 self.t_old,
                 self.h_last,
                 &self.y_old,
                 &self.y_raw,
                 &self.k,
                 &d,
-            ));
+            );
+            self.dense_built = true;
         }
-        self.dense.as_ref()
+        Some(&self.dense)
     }
 
     /// [`dense_output`](Self::dense_output) with the system (for an observer of the step
     /// that reads both, without copying the interpolant).
     pub fn dense_output_with_system(&mut self) -> Option<(&DenseStep<T, N>, &S)> {
         self.dense_output()?;
-        Some((self.dense.as_ref()?, &self.system))
+        Some((&self.dense, &self.system))
     }
 
     /// The state at `t` inside the last accepted step, from the dense output.
@@ -484,7 +488,7 @@ where
                 self.f = self.k[6];
                 self.t = t_new;
                 self.y = y_new;
-                self.dense = None;
+                self.dense_built = false;
                 self.stats.n_accepted += 1;
                 self.h = h_new;
                 return Ok(last);

@@ -110,7 +110,7 @@ where
         self.f = f_new;
         self.t = t_new;
         self.y = y_new;
-        self.dense = None;
+        self.dense_built = false;
         self.stats.n_accepted += 1;
         self.h = self.dir * step;
         Ok(last)
