@@ -567,42 +567,46 @@ impl<T: RealField + Copy> Metrics<T> {
         terms: EndTerms<'_, T>,
         torque: &M,
     ) {
-        self.start = self.end;
+        let mut start = self.end;
         if let Some(tau) = torque.held() {
             // A held torque may have jumped at the step's start: its rate there is the new one.
-            let motor = tau * self.start.theta_dot;
-            self.start.rates.motor_work = motor;
-            self.start.rates.motor_spent = if motor > T::zero() { motor } else { T::zero() };
+            let motor = tau * start.theta_dot;
+            start.rates.motor_work = motor;
+            start.rates.motor_spent = if motor > T::zero() { motor } else { T::zero() };
         }
         self.start_integrals = self.integrals;
-        let t0 = self.start.t;
+        let t0 = start.t;
         let h = t - t0;
         let (a, b) = lobatto::<T>();
         let (ta, tb) = (t0 + a * h, t0 + b * h);
         let (ya, yb) = dense.eval2(ta, tb);
-        let na = Node::interpolated(dynamics, ta, &ya, self.start.swing, torque.at(ta, &ya));
+        let na = Node::interpolated(dynamics, ta, &ya, start.swing, torque.at(ta, &ya));
         let nb = Node::interpolated(dynamics, tb, &yb, na.swing, torque.at(tb, &yb));
         let (end, n, mu, energy) =
             Node::at_end(dynamics, t, y, &terms, Some(nb.swing), torque.at(t, y));
         self.integrals = lobatto_sum(
             &self.start_integrals,
             h,
-            &self.start.rates,
+            &start.rates,
             &na.rates,
             &nb.rates,
             &end.rates,
         );
         self.end = end;
 
-        let nodes = [self.start, na, nb, end];
-        for n in &nodes[1..] {
-            self.sin_roll.add(n.sin_roll);
-            self.swing.add(n.swing);
-            if n.speed > self.max_speed {
-                self.max_speed = n.speed;
+        for node in [&na, &nb, &end] {
+            self.sin_roll.add(node.sin_roll);
+            self.swing.add(node.swing);
+            if node.speed > self.max_speed {
+                self.max_speed = node.speed;
             }
         }
-        self.refine(dynamics, dense, &nodes);
+        let nodes = [&start, &na, &nb, &end];
+        let refined = self.refine_at(&nodes);
+        if refined != [[None; 2]; 3] {
+            self.refine(dynamics, dense, &nodes, &refined);
+        }
+        self.start = start;
         self.contact(dynamics, Some(dense), t, n, mu);
         self.energy = energy;
         let i = &self.integrals;
@@ -616,30 +620,40 @@ impl<T: RealField + Copy> Metrics<T> {
 
     /// Extremes between the nodes of a step: where the cubic through the four node values of
     /// a quantity has a critical point inside the step whose value could be a new extreme
-    /// (it comes within the spread of the four values of the running one), evaluates the
-    /// dense output there.
+    /// (it comes within the spread of the four values of the running one), the dense output
+    /// is evaluated there ([`refine`](Self::refine)). These are those points (`θ` in the
+    /// step) for the roll term, the swing and the speed.
+    #[inline]
+    fn refine_at(&self, nodes: &[&Node<T>; 4]) -> [[Option<T>; 2]; 3] {
+        let roll = nodes.map(|n| n.sin_roll);
+        let swing = nodes.map(|n| n.swing);
+        let speed = nodes.map(|n| n.speed);
+        let speed_range = Range {
+            min: T::min_value().unwrap_or_else(|| lit(f64::MIN)),
+            max: self.max_speed,
+        };
+        [
+            critical_candidates(&self.cubic, &roll, &self.sin_roll),
+            critical_candidates(&self.cubic, &swing, &self.swing),
+            critical_candidates(&self.cubic, &speed, &speed_range),
+        ]
+    }
+
+    /// The dense output at the points of [`refine_at`](Self::refine_at), into the extremes.
+    #[cold]
     fn refine<S: Surface<T>>(
         &mut self,
         dynamics: &Dynamics<T, S>,
         dense: &DenseStep<T, STATE_LEN>,
-        nodes: &[Node<T>; 4],
+        nodes: &[&Node<T>; 4],
+        at: &[[Option<T>; 2]; 3],
     ) {
         let t0 = nodes[0].t;
         let h = nodes[3].t - t0;
         if !(h > T::zero()) {
             return;
         }
-        let roll = nodes.map(|n| n.sin_roll);
-        let swing = nodes.map(|n| n.swing);
-        let speed = nodes.map(|n| n.speed);
-        let roll_at = critical_candidates(&self.cubic, &roll, &self.sin_roll);
-        let swing_at = critical_candidates(&self.cubic, &swing, &self.swing);
-        let speed_range = Range {
-            min: T::min_value().unwrap_or_else(|| lit(f64::MIN)),
-            max: self.max_speed,
-        };
-        let speed_at = critical_candidates(&self.cubic, &speed, &speed_range);
-        for (q, at) in [roll_at, swing_at, speed_at].iter().enumerate() {
+        for (q, at) in at.iter().enumerate() {
             for theta in at.iter().flatten() {
                 let t = t0 + *theta * h;
                 // The nearest node's swing is the reference for unwrapping.
@@ -878,8 +892,13 @@ fn critical_candidates<T: RealField + Copy>(
     g: &[T; 4],
     range: &Range<T>,
 ) -> [Option<T>; 2] {
-    let hi = g[0].max(g[1]).max(g[2]).max(g[3]);
-    let lo = g[0].min(g[1]).min(g[2]).min(g[3]);
+    // Plain comparisons (`RealField::max` spends instructions on NaN, which only makes the
+    // spread NaN here and the test below fail, so that the cubic is formed).
+    let (mut hi, mut lo) = (g[0], g[0]);
+    for &v in &g[1..] {
+        hi = if v > hi { v } else { hi };
+        lo = if v < lo { v } else { lo };
+    }
     let spread = hi - lo;
     let reach = spread * lit(1.5);
     if hi + reach <= range.max && lo - reach >= range.min {
