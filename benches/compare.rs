@@ -35,7 +35,7 @@ use tumbleweed::surfaces::{Crater, WaveField};
 use tumbleweed_runtime::nalgebra::{SVector, Vector3};
 use tumbleweed_runtime::{
     Components, Dynamics, Environment, InitialState, Rover, Simulation, SimulationOptions, State,
-    Surface, STATE_LEN,
+    Surface, SurfaceEval, STATE_LEN,
 };
 
 type Y = SVector<f64, STATE_LEN>;
@@ -71,18 +71,27 @@ pub fn tw_probe_trial_wavefield(d: &Dynamics<f64, WaveField<f64>>, y: &Y, out: &
     d.rhs_trial(y, out).is_ok()
 }
 
+/// The ten distinct outputs of a kernel (f, ∇f, the six entries of H) summed as the anchor's
+/// harness sums them (`harness_surface.c`, `ACC`: a pairwise tree), so both sides count and
+/// time the same work around the kernel.
+#[inline(always)]
+fn outputs_sum(e: &SurfaceEval<f64>) -> f64 {
+    let (g, h) = (&e.grad, &e.hessian);
+    ((e.f + g.x) + (g.y + g.z))
+        + ((h[(0, 0)] + h[(0, 1)]) + (h[(0, 2)] + h[(1, 1)]))
+        + (h[(1, 2)] + h[(2, 2)])
+}
+
 /// One evaluation of the crater's kernel (f, ∇f, H); returns a sum so nothing is dropped.
 #[inline(never)]
 pub fn tw_probe_kernel_crater(s: &Crater<f64>, p: &Vector3<f64>) -> f64 {
-    let e = s.eval(p);
-    e.f + e.grad.sum() + e.hessian.sum()
+    outputs_sum(&s.eval(p))
 }
 
 /// One evaluation of the wavefield's kernel.
 #[inline(never)]
 pub fn tw_probe_kernel_wavefield(s: &WaveField<f64>, p: &Vector3<f64>) -> f64 {
-    let e = s.eval(p);
-    e.f + e.grad.sum() + e.hessian.sum()
+    outputs_sum(&s.eval(p))
 }
 
 /// One whole 60 s crater run at 1e-6 with projection and the lost-contact event, as

@@ -272,6 +272,17 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
     pub fn environment(&self) -> &Environment<T> {
         &self.env
     }
+    /// `½ ρ A C_d`, the drag force's factor (`f_w = ½ ρ A C_d ‖v_rel‖ v_rel`), as the
+    /// right-hand side takes it.
+    #[inline]
+    pub fn drag_factor(&self) -> T {
+        self.constants.drag
+    }
+    /// `1/r`.
+    #[inline]
+    pub fn inv_r(&self) -> T {
+        self.constants.inv_r
+    }
     /// The threshold of the curvature check.
     #[inline]
     pub fn curvature_threshold(&self) -> T {

@@ -342,10 +342,11 @@ impl<T: RealField + Copy> Node<T> {
         let omega_i = att.c_si.tr_mul(&Vector3::new(y[12], y[13], y[14]));
         let d = Vector3::new(y[0] - y[3], y[1] - y[4], y[2] - y[5]);
         let r_s_dot = omega_i.cross(&d);
-        let spin = omega_i.dot(&d) / p.r;
+        let spin = omega_i.dot(&d) * dynamics.inv_r();
         let v2 = r_s_dot.norm_squared();
         let speed = v2.sqrt();
-        let wind = dynamics.environment().drag_force(&r_s_dot).dot(&r_s_dot);
+        let v_rel = dynamics.environment().wind - r_s_dot;
+        let wind = (v_rel * (dynamics.drag_factor() * v_rel.norm())).dot(&r_s_dot);
         let theta_dot = y[15];
         Node {
             t,
@@ -706,16 +707,20 @@ impl<T: RealField + Copy> Metrics<T> {
             return;
         }
         let inv_h = T::one() / h;
-        let x = Ends::new([
-            (ends[0].0 - t1) * inv_h,
-            (ends[1].0 - t1) * inv_h,
-            T::zero(),
-            T::one(),
-        ]);
-        for (which, g) in [ends.map(|e| e.1), ends.map(|e| e.2)].iter().enumerate() {
-            let cubic = x.through(g);
-            for theta in cubic.critical_points().into_iter().flatten() {
-                let guess = cubic.at(theta);
+        let x = Ends::last_interval((ends[0].0 - t1) * inv_h, (ends[1].0 - t1) * inv_h);
+        let g_n = [ends[0].1, ends[1].1, ends[2].1, ends[3].1];
+        let g_mu = [ends[0].2, ends[1].2, ends[2].2, ends[3].2];
+        let (cubic_n, cubic_mu) = (x.through(&g_n), x.through(&g_mu));
+        let (at_n, at_mu) = (cubic_n.critical_points(), cubic_mu.critical_points());
+        if at_n == [None, None] && at_mu == [None, None] {
+            return;
+        }
+        for (which, (cubic, at, g)) in [(cubic_n, at_n, g_n), (cubic_mu, at_mu, g_mu)]
+            .iter()
+            .enumerate()
+        {
+            for theta in at.iter().flatten() {
+                let guess = cubic.at(*theta);
                 let better = if which == 0 {
                     guess < self.min_normal_force
                 } else {
@@ -725,7 +730,7 @@ impl<T: RealField + Copy> Metrics<T> {
                     let sign = if which == 0 { T::one() } else { -T::one() };
                     let a = (t1, sign * g[2]);
                     let c = (t, sign * g[3]);
-                    self.minimise_contact(dynamics, dense, sign, a, t1 + theta * h, c);
+                    self.minimise_contact(dynamics, dense, sign, a, t1 + *theta * h, c);
                 }
             }
         }

@@ -114,18 +114,19 @@ pub(super) struct Ends<T> {
 }
 
 impl<T: RealField + Copy> Ends<T> {
-    /// `x` in the last interval's coordinate (`x₂ = 0`, `x₃ = 1`).
-    pub fn new(x: [T; 4]) -> Self {
+    /// For `x = [x0, x1, 0, 1]` (`x0 < x1 < 0`), the last interval's own coordinate.
+    #[inline]
+    pub fn last_interval(x0: T, x1: T) -> Self {
         let one = T::one();
         Ends {
-            x,
+            x: [x0, x1, T::zero(), one],
             inv: [
-                one / (x[1] - x[0]),
-                one / (x[2] - x[1]),
-                one / (x[3] - x[2]),
-                one / (x[2] - x[0]),
-                one / (x[3] - x[1]),
-                one / (x[3] - x[0]),
+                one / (x1 - x0),
+                -one / x1,
+                one,
+                -one / x0,
+                one / (one - x1),
+                one / (one - x0),
             ],
         }
     }
@@ -189,7 +190,7 @@ mod tests {
         // (x − 1)³ − 0.1 x's critical points 1 ∓ sqrt(0.1/3), the maximum lies inside.
         let ends = [-1.7, -0.4, 0.0, 1.0];
         let g = |v: f64| (v - 1.0).powi(3) - 0.1 * v;
-        let c = Ends::new(ends).through(&ends.map(g));
+        let c = Ends::last_interval(-1.7, -0.4).through(&ends.map(g));
         let r = sorted(c.critical_points());
         assert!(r.len() == 1 && (r[0] - (1.0 - s)).abs() < 1e-12, "{r:?}");
         assert!((c.at(0.6) - g(0.6)).abs() < 1e-12 && c.curvature(r[0]) < 0.0);
