@@ -19,11 +19,20 @@
 //!
 //! **Extremes**: min/max of the roll term `C_si[1,2] = sin β`, of the pendulum's swing angle
 //! (unwrapped), and the largest speed, at every Lobatto node; where the cubic through a step's
-//! four node values has an extremum inside the step, the dense output is evaluated there too,
-//! so a peak between nodes is found to interpolation accuracy. The normal force `N`, the
-//! friction `μ_req` it needs and the energy balance need the accelerations `ω̂̇`: they are taken
-//! at every step end, where the last stage (FSAL) already holds them. `N` between step ends is
-//! watched by the lost-contact event on the dense output.
+//! four node values has an extremum inside the step that could be a new extreme (within the
+//! four values' spread of the running one), the dense output is evaluated there too, so a
+//! peak between nodes is found to interpolation accuracy. The normal force `N`, the friction
+//! `μ_req` it needs and the energy balance need the accelerations `ω̂̇`: they are taken at
+//! every step end, where the last stage (FSAL) already holds them ([`EndTerms`]: the
+//! integration's cached [`ContactTerms`], or a fresh [`Terms`], the same numbers), and between
+//! step ends where the cubic through the last four step ends' values has a new extreme inside
+//! the last step (a right-hand side on the dense output there).
+//!
+//! **Cost** (issue 7's bar: a run with every metric ≤ 1.25× the bare run): per accepted step
+//! two interpolated states (one pass over the dense output's coefficients, built in place by
+//! the integrator) and their integrands, one pass over the step end's terms for its node,
+//! `N`, `μ_req` and `E` (`C_pi = C_ps C_si` applied factor by factor), an `atan2` of our own
+//! for the swing at each node (module `atan`), and cubics only where a new extreme is possible.
 //!
 //! **Adding a quadrature** is one name in [`integrals!`] and its integrand in [`rates`].
 
