@@ -589,7 +589,12 @@ impl<T: RealField + Copy> Metrics<T> {
         let h = t - t0;
         let (a, b) = lobatto::<T>();
         let (ta, tb) = (t0 + a * h, t0 + b * h);
-        let (ya, yb) = dense.eval2(ta, tb);
+        // The step's own interpolant (not one a terminal event cut short): its fractions.
+        let (ya, yb) = if dense.t_start() == t0 && dense.h() == h {
+            dense.eval_fractions(a, b)
+        } else {
+            dense.eval2(ta, tb)
+        };
         let na = Node::interpolated(dynamics, ta, &ya, start.swing, torque.at(ta, &ya));
         let nb = Node::interpolated(dynamics, tb, &yb, na.swing, torque.at(tb, &yb));
         let (end, n, mu, energy) =
@@ -887,7 +892,7 @@ fn lobatto_sum<T: RealField + Copy>(
     rb: &Integrals<T>,
     r1: &Integrals<T>,
 ) -> Integrals<T> {
-    let w1 = h / lit(12.0);
+    let w1 = h * lit(1.0 / 12.0);
     let w5 = w1 * lit(5.0);
     q0.add_scaled(w1, r0)
         .add_scaled(w5, ra)

@@ -126,7 +126,13 @@ impl<T: RealField + Copy, const N: usize> DenseStep<T, N> {
     /// numbers as two calls).
     #[inline]
     pub fn eval2(&self, ta: T, tb: T) -> (SVector<T, N>, SVector<T, N>) {
-        let (a, b) = ((ta - self.t0) / self.h, (tb - self.t0) / self.h);
+        self.eval_fractions((ta - self.t0) / self.h, (tb - self.t0) / self.h)
+    }
+
+    /// The interpolated states at the fractions `θa`, `θb` of the step (`t = t_start + θ h`),
+    /// in one pass over the coefficients.
+    #[inline]
+    pub fn eval_fractions(&self, a: T, b: T) -> (SVector<T, N>, SVector<T, N>) {
         let (a1, b1) = (T::one() - a, T::one() - b);
         let r = &self.r;
         let (mut ya, mut yb) = (SVector::<T, N>::zeros(), SVector::<T, N>::zeros());
@@ -152,6 +158,9 @@ mod tests {
         let dense = DenseStep::new(0.5, 0.25, &v(0.1), &v(0.2), &k, &d);
         let (ta, tb) = (0.5 + 0.25 * 0.276, 0.5 + 0.25 * 0.724);
         assert_eq!(dense.eval2(ta, tb), (dense.eval(ta), dense.eval(tb)));
+        // Fractions whose times are exact in binary: the same numbers again.
+        let (ya, yb) = dense.eval_fractions(0.25, 0.75);
+        assert_eq!((ya, yb), (dense.eval(0.5625), dense.eval(0.6875)));
         assert_eq!(dense.eval(0.5), v(0.1));
     }
 }
