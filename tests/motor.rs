@@ -211,3 +211,65 @@ fn controller_gains_are_study_factors() {
         assert!(at(60.0) > at(20.0), "kp {k}: {rows:?}");
     }
 }
+
+/// RK4 drives the motor from a scenario too: the README's speed controller with
+/// `integrator.method=rk4` (5 ms steps, 50 Hz, so every instant is on the grid) holds 2 m/s
+/// as the adaptive run does, and its motor columns close the energy balance at every sample
+/// to the method's accuracy; a rate above the step rate is refused naming `control.rate`.
+#[test]
+fn rk4_drives_the_motor_from_a_scenario() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("rk4");
+    let o = tumbleweed(&[
+        "simulate",
+        "scenarios/speed-plane.toml",
+        "--set",
+        "integrator.method=rk4",
+        "--set",
+        "integrator.step=0.005",
+        "--out",
+        dir.to_str().unwrap(),
+        "-q",
+        "--no-plots",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let c = columns(&dir);
+    let (t, v, w) = (&c["t"], &c["speed"], &c["motor_work"]);
+    let late = (0..t.len())
+        .filter(|&i| t[i] >= 20.0)
+        .map(|i| (v[i] - 2.0).abs())
+        .fold(0.0, f64::max);
+    let e0 = c["energy"][0];
+    let worst = (0..t.len())
+        .map(|i| (c["energy"][i] + c["dissipated"][i] - c["wind_work"][i] - w[i] - e0).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "rk4, 5 ms: |v − 2| ≤ {late:.2e} m/s after 20 s, motor work {} J, balance over the samples {worst:.2e} J, summary residual {}",
+        s["motor_work"], s["energy_balance_residual"]
+    );
+    assert_eq!(s["finish"], "reached_end");
+    assert!(late < 0.01, "{late}");
+    assert!(num(&s, "motor_work") > 500.0);
+    assert!(worst < 1e-6, "{worst}");
+    assert!(num(&s, "energy_balance_residual") < 1e-6);
+
+    let o = tumbleweed(&[
+        "simulate",
+        "scenarios/speed-plane.toml",
+        "--set",
+        "integrator.method=rk4",
+        "--set",
+        "integrator.step=0.05",
+        "--out",
+        tmp.path().join("x").to_str().unwrap(),
+        "-q",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("`control.rate`") && err.contains("20 Hz"),
+        "{err}"
+    );
+}

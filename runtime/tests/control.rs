@@ -10,6 +10,7 @@ use tumbleweed_runtime::control::{
     Constant, ControlLoop, Controller, Limits, Measurement, Rate, Schedule, Shipped, SpeedPi,
     DEFAULT_KI, DEFAULT_KP, DEFAULT_KW,
 };
+use tumbleweed_runtime::integrate::Method;
 use tumbleweed_runtime::{
     DynamicsError, InitialState, Progress, SimError, Simulation, SimulationOptions, Surface,
 };
@@ -335,5 +336,173 @@ fn metrics_account_for_the_motor_work() {
             "{}",
             report.energy_balance_residual
         );
+    }
+}
+
+/// The fixed-step RK4 ([`Method::Rk4`]) with a controller: a run of `controller` on the
+/// crater, damping and wind on, with step `h`, fed to the metrics.
+fn rk4_run<C: Controller<f64>>(
+    controller: C,
+    limits: Limits<f64>,
+    rate: f64,
+    h: f64,
+    t_end: f64,
+) -> (
+    Simulation<f64, Crater, C>,
+    tumbleweed_runtime::metrics::Report<f64>,
+) {
+    let surface = Crater;
+    let dynamics = common::dynamics(surface, common::paper_rover(), true);
+    let y0 = common::crater_initial().build(&surface, 1.0).unwrap();
+    let mut options = SimulationOptions::new(1e-6, 1e-6, t_end);
+    options.method = Method::Rk4 { step: h };
+    options.lost_contact = false;
+    let control = ControlLoop::new(controller, limits, Rate::from_hz(rate).unwrap());
+    let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
+    let mut metrics = sim.metrics().unwrap();
+    sim.run_observed(&mut metrics).unwrap();
+    (sim, metrics.report())
+}
+
+/// RK4 with sampled control stops at every control instant `k / rate` (a step cut short
+/// there when the instant is off its grid) and otherwise keeps its grid `n h`; no step is
+/// longer than `h`, and the torque changes only at instants.
+#[test]
+fn rk4_stops_at_every_control_instant_and_keeps_its_grid() {
+    let (h, rate, t_end): (f64, f64, f64) = (0.01, 7.0, 10.0);
+    let surface = Crater;
+    let dynamics = common::dynamics(surface, common::paper_rover(), true);
+    let y0 = common::crater_initial().build(&surface, 1.0).unwrap();
+    let mut options = SimulationOptions::new(1e-6, 1e-6, t_end);
+    options.method = Method::Rk4 { step: h };
+    let pts = [(0.0, 0.0), (3.0, -30.0), (7.0, 20.0), (10.0, 0.0)];
+    let control = ControlLoop::new(
+        Shipped::Schedule(Schedule::new(&pts).unwrap()),
+        Limits::none(),
+        Rate::from_hz(rate).unwrap(),
+    );
+    let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
+    let mut ends = vec![(0.0, sim.control().unwrap().torque())];
+    loop {
+        let done = matches!(sim.step().unwrap(), Progress::Finished(_));
+        ends.push((sim.t(), sim.control().unwrap().torque()));
+        if done {
+            break;
+        }
+    }
+    let near = |t: f64, grid: f64| ((t / grid).round() * grid - t).abs() < 1e-9 * grid;
+    let instants = (t_end * rate).floor() as usize;
+    for k in 1..=instants {
+        let t_k = k as f64 / rate;
+        assert!(
+            ends.iter().any(|&(t, _)| (t - t_k).abs() < 1e-12),
+            "no step ends on the instant {t_k}"
+        );
+    }
+    for w in ends.windows(2) {
+        let ((t0, tau0), (t1, tau1)) = (w[0], w[1]);
+        assert!(t1 - t0 <= h * (1.0 + 1e-9), "a step of {} s", t1 - t0);
+        assert!(
+            near(t1, h) || near(t1, 1.0 / rate) || t1 == t_end,
+            "the step end {t1} is neither on the grid nor an instant"
+        );
+        if !near(t1, 1.0 / rate) {
+            assert_eq!(tau0, tau1, "torque changed between instants at {t1}");
+        }
+    }
+    // Every grid step, plus one for each instant off the grid (which cuts a step in two).
+    let grid_steps = (t_end / h).round() as usize;
+    let off_grid = (1..=instants)
+        .filter(|&k| !near(k as f64 / rate, h))
+        .count();
+    assert_eq!(
+        off_grid, 60,
+        "k / 7 s is on the 10 ms grid for k = 7, 14, …, 70 only"
+    );
+    assert_eq!(ends.len() - 1, grid_steps + off_grid);
+    assert_eq!(sim.stats().n_rejected, 0);
+}
+
+/// With damping and wind on and the speed controller driving, RK4's metrics close
+/// `E + dissipated − wind work − motor work = E0` to the method's accuracy: the residual
+/// falls with the fourth power of the step (halving `h` divides it by about 16; at least 12
+/// is required), sampled at a rate on the step grid (20 Hz) and one off it (7 Hz), and
+/// continuous. The metrics' motor work (quadrature of `τ θ̇` over the dense output) and the
+/// loop's (`Σ τ_k Δθ` sampled, Gauss–Legendre continuous) converge to each other alike.
+///
+/// Continuous with the power limit acting, the limited torque has kinks inside steps and
+/// the order drops (halving 10 ms gave 3.2); that case is not asserted here.
+#[test]
+fn rk4_closes_the_energy_balance_with_the_motor_to_its_order() {
+    let limited = Limits::new(60.0, 150.0).unwrap();
+    let torque_only = Limits::new(60.0, f64::INFINITY).unwrap();
+    for (rate, limits) in [(20.0, limited), (7.0, limited), (0.0, torque_only)] {
+        let (mut residuals, mut gaps) = (Vec::new(), Vec::new());
+        let mut e0 = 0.0;
+        for h in [0.01, 0.005] {
+            let controller = Shipped::Speed(default_speed(3.0, 60.0));
+            let (sim, report) = rk4_run(controller, limits, rate, h, 20.0);
+            let i = report.integrals;
+            let loop_work = sim.control().unwrap().work();
+            let gap = (i.motor_work - loop_work).abs();
+            e0 = report.initial_energy;
+            println!(
+                "rk4 h = {h}, rate {rate} Hz: motor work {:.4} J (loop: {gap:.2e} J apart), dissipated {:.1} J, balance residual {:.3e} J (E0 = {e0:.1} J), {} steps",
+                i.motor_work, i.dissipated, report.energy_balance_residual,
+                sim.stats().n_accepted
+            );
+            assert!(i.motor_work.abs() > 50.0, "the motor must matter");
+            residuals.push(report.energy_balance_residual);
+            gaps.push(gap);
+        }
+        let (ratio, gap_ratio) = (residuals[0] / residuals[1], gaps[0] / gaps[1]);
+        println!("rate {rate} Hz: halving h divides the residual by {ratio:.1}, the gap by {gap_ratio:.1}");
+        assert!(ratio > 12.0, "rate {rate}: residuals {residuals:?}");
+        // (Continuous, both are quadratures over the same interpolant: apart by rounding.)
+        assert!(
+            gap_ratio > 8.0 || gaps[1] < 1e-12 * e0,
+            "rate {rate}: work gaps {gaps:?}"
+        );
+        assert!(residuals[0] < 1e-6 * e0, "rate {rate}: {residuals:?}");
+    }
+}
+
+/// A controller that returns NaN from t = 1.5 s stops an RK4 run there: exactly at the
+/// instant when sampled, within one step when continuous; the state kept is finite.
+#[test]
+fn rk4_nan_demand_stops_the_run_at_that_time() {
+    #[derive(Clone, Copy, Debug)]
+    struct Broken;
+    impl Controller<f64> for Broken {
+        fn demand(&self, m: &Measurement<f64>) -> f64 {
+            if m.t >= 1.5 {
+                f64::NAN
+            } else {
+                -5.0
+            }
+        }
+    }
+    let h = 0.01;
+    for (rate, latest) in [(10.0, 1.5), (0.0, 1.5 + h)] {
+        let surface = Crater;
+        let dynamics = common::dynamics(surface, common::paper_rover(), true);
+        let y0 = common::crater_initial().build(&surface, 1.0).unwrap();
+        let mut options = SimulationOptions::new(1e-6, 1e-6, 10.0);
+        options.method = Method::Rk4 { step: h };
+        let control = ControlLoop::new(Broken, Limits::none(), Rate::from_hz(rate).unwrap());
+        let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
+        match sim.run(0.1, |_, _| {}) {
+            Err(SimError::Dynamics {
+                t,
+                source: DynamicsError::TorqueNotFinite,
+                ..
+            }) => assert!(
+                (1.5 - h..=latest + 1e-12).contains(&t),
+                "rate {rate}: stopped at {t}"
+            ),
+            other => panic!("rate {rate}: {other:?}"),
+        }
+        assert!(sim.t() <= 1.5 + 1e-12 && sim.t() > 1.4);
+        assert!(sim.state().0.iter().all(|v| v.is_finite()));
     }
 }

@@ -172,15 +172,30 @@ impl ControlSettings {
 
 const KINDS: &str = "`constant`, `schedule`, `speed` or `brake`";
 
-/// Checks `[control]` and resolves it; `None` without the table. `duration` and `max_steps`
-/// bound the rate (each control instant ends a step).
+/// What bounds the control rate: the run's length and step budget, and RK4's fixed step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateBudget {
+    /// The run's duration (s).
+    pub duration: f64,
+    /// `integrator.max_steps`.
+    pub max_steps: u64,
+    /// RK4's `integrator.step` (s); `None` for the adaptive integrator.
+    pub fixed_step: Option<f64>,
+}
+
+/// Checks `[control]` and resolves it; `None` without the table. `budget` bounds the rate:
+/// each control instant ends a step, and RK4 takes a step of its own on every grid point, so
+/// a rate above `1 / integrator.step` (more instants than fixed steps) is refused.
 pub fn resolve(
     section: Option<&ControlSection>,
     src: &Sources,
-    duration: f64,
-    max_steps: u64,
-    fixed_step: bool,
+    budget: RateBudget,
 ) -> Result<Option<ControlSettings>, ScenarioError> {
+    let RateBudget {
+        duration,
+        max_steps,
+        fixed_step,
+    } = budget;
     let Some(c) = section else {
         return Ok(None);
     };
@@ -190,13 +205,6 @@ pub fn resolve(
             format!("missing: the controller, one of {KINDS}"),
         )
     })?;
-    if fixed_step {
-        return Err(src.error(
-            "control.kind",
-            "the hinge motor is driven only with `integrator.method = \"dopri5\"` (RK4 runs \
-             are passive)",
-        ));
-    }
     // Which keys each kind uses, beside the limits and the rate.
     let uses: &[&str] = match kind {
         "constant" => &["torque"],
@@ -266,14 +274,33 @@ pub fn resolve(
             format!("must be in [0, {MAX_RATE:e}] Hz (0 = continuous), got {rate}"),
         ));
     }
+    if let Some(step) = fixed_step {
+        if rate * step > 1.0 + 1e-9 {
+            return Err(src.error(
+                "control.rate",
+                format!(
+                    "{rate} Hz is above the rate of RK4's fixed steps, 1 / integrator.step = {} \
+                     Hz: every control instant would cut a step short; lower the rate or the step",
+                    1.0 / step
+                ),
+            ));
+        }
+    }
     let instants = (rate * duration).floor();
-    if instants > max_steps as f64 {
+    // RK4: its grid steps, and one more for each instant that cuts one.
+    let grid_steps = fixed_step.map_or(0.0, |step| (duration / step).ceil());
+    if instants + grid_steps > max_steps as f64 {
+        let steps = if fixed_step.is_some() {
+            format!(" besides {grid_steps:.0} RK4 steps")
+        } else {
+            String::new()
+        };
         return Err(src.error(
             "control.rate",
             format!(
                 "{rate} Hz for {duration} s makes {instants:.0} control instants, each ending a \
-                 step: more than `integrator.max_steps` = {max_steps}; lower the rate or raise \
-                 the step budget"
+                 step{steps}: more than `integrator.max_steps` = {max_steps}; lower the rate or \
+                 raise the step budget"
             ),
         ));
     }
@@ -389,6 +416,23 @@ mod tests {
         assert!(resolved("kind = \"brake\"", &[]).unwrap().control.is_some());
     }
 
+    /// RK4 drives the motor too, at any rate up to its own step rate.
+    #[test]
+    fn rk4_takes_a_controller() {
+        for (rate, overrides) in [
+            ("0", &["integrator.method=rk4"][..]),
+            ("1000", &["integrator.method=rk4"]),
+            ("7", &["integrator.method=rk4", "integrator.step=0.01"]),
+        ] {
+            let r = resolved(
+                &format!("kind = \"speed\"\ntarget_speed = 2.0\nrate = {rate}"),
+                overrides,
+            )
+            .unwrap();
+            assert_eq!(r.control.unwrap().rate, rate.parse::<f64>().unwrap());
+        }
+    }
+
     #[test]
     fn gains_are_overridable_keys() {
         let r = resolved(
@@ -471,10 +515,16 @@ mod tests {
                 "times must increase: point 1 is at t = 2 s, point 2 at t = 2 s",
             ),
             (
-                "kind = \"speed\"\ntarget_speed = 1",
+                "kind = \"speed\"\ntarget_speed = 1\nrate = 2000",
                 &["integrator.method=rk4"],
-                "control.kind",
-                "only with `integrator.method = \"dopri5\"`",
+                "control.rate",
+                "above the rate of RK4's fixed steps, 1 / integrator.step = 1000 Hz",
+            ),
+            (
+                "kind = \"speed\"\ntarget_speed = 1\nrate = 100",
+                &["integrator.method=rk4", "integrator.max_steps=10500"],
+                "control.rate",
+                "1000 control instants, each ending a step besides 10000 RK4 steps",
             ),
             (
                 "kind = \"speed\"\ntarget_speed = 1",

@@ -488,9 +488,11 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
     let control = super::control::resolve(
         file.control.as_ref(),
         src,
-        duration,
-        integrator.max_steps,
-        integrator.method == Method::Rk4,
+        super::control::RateBudget {
+            duration,
+            max_steps: integrator.max_steps,
+            fixed_step: (integrator.method == Method::Rk4).then_some(integrator.step),
+        },
     )?;
 
     Ok(Resolved {

@@ -10,7 +10,9 @@
 //! - **Sampled** (`rate > 0`, period `1/rate`): at each control instant `t_k = k/rate` the
 //!   demand is evaluated once and held until `t_{k+1}`, as on a real rover's controller. The
 //!   integrator stops at every instant ([`crate::Simulation`] drives it from instant to
-//!   instant without restarting it), so no step straddles a jump of the torque.
+//!   instant without restarting it), so no step straddles a jump of the torque. This holds
+//!   for both methods: fixed-step RK4 cuts the step that would straddle an instant short
+//!   there and then continues on its grid `n·step`.
 //!
 //! In both modes the torque acts as SPEC's hinge pair (`+τ_m e2` on the pendulum, `−τ_m e2`
 //! on the sphere, [`crate::dynamics`]) beside the generator's damping `b_p θ̇`, which still
