@@ -172,6 +172,8 @@ impl From<&Sample> for crate::plot::PlotSample {
             energy: s.energy,
             harvested: s.harvested,
             dissipated: s.dissipated,
+            wind_work: s.wind_work,
+            motor_work: s.motor_work,
             normal_force: s.normal_force,
             mu_req: s.mu_req,
         }

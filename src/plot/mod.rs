@@ -6,7 +6,8 @@
 //! - `side_view`: heights against x and against the distance travelled (Fig. 6/9);
 //! - `attitude`: 3-1-2 Euler angles α β γ, the pendulum's swing angle, `ω_s` and `θ̇` against
 //!   time (Fig. 7/10);
-//! - `energy`: total, harvested and dissipated energy, and the centre's speed, against time;
+//! - `energy`: total, harvested and dissipated energy (with a motor acting, also its work and
+//!   the balance `E + dissipated − wind work − motor work`), and the centre's speed, against time;
 //! - `contact`: normal force N and the friction coefficient μ_req the no-slip contact needs.
 //!
 //! Text is drawn with a DejaVu Sans subset compiled into the binary, so rendering needs no
@@ -62,6 +63,10 @@ pub struct PlotSample {
     pub harvested: f64,
     /// Energy dissipated so far (J).
     pub dissipated: f64,
+    /// Work done by the wind so far (J).
+    pub wind_work: f64,
+    /// Work done by the hinge motor so far, `∫ τ_m θ̇ dt` (J); 0 throughout without a motor.
+    pub motor_work: f64,
     /// Normal contact force N (N).
     pub normal_force: f64,
     /// Friction coefficient the no-slip contact force needs, |f_t| / N (–).

@@ -107,10 +107,48 @@ pub(crate) fn attitude(input: &PlotInput) -> Stacked {
     }
 }
 
+/// The energy figure: total, harvested and dissipated energy over the speed. When a motor
+/// acts (a sample with non-zero motor work), also the motor's work and the balance
+/// `E + dissipated − wind work − motor work`, flat at `E(0)` when the run is right.
 pub(crate) fn energy(input: &PlotInput) -> Stacked {
     let s = input.samples;
     let c = style::SERIES;
     let pts = |f: fn(&super::PlotSample) -> f64| s.iter().map(|p| (p.t, f(p))).collect();
+    let mut lines = vec![
+        Line {
+            label: "total E".into(),
+            color: c[0],
+            dashed: false,
+            points: pts(|p| p.energy),
+        },
+        Line {
+            label: "harvested".into(),
+            color: c[2],
+            dashed: false,
+            points: pts(|p| p.harvested),
+        },
+        Line {
+            label: "dissipated".into(),
+            color: c[1],
+            dashed: true,
+            points: pts(|p| p.dissipated),
+        },
+    ];
+    if s.iter().any(|p| p.motor_work != 0.0) {
+        lines.push(Line {
+            label: "motor work".into(),
+            color: c[3],
+            dashed: false,
+            points: pts(|p| p.motor_work),
+        });
+        lines.push(Line {
+            // Short enough for the legend column: E + dissipated − wind work − motor work.
+            label: "E+diss−wind−motor".into(),
+            color: c[0],
+            dashed: true,
+            points: pts(|p| p.energy + p.dissipated - p.wind_work - p.motor_work),
+        });
+    }
     Stacked {
         title: format!("{} — energy and speed", input.title),
         shared_x: true,
@@ -121,26 +159,7 @@ pub(crate) fn energy(input: &PlotInput) -> Stacked {
                 x_label: "time t (s)".into(),
                 robust: false,
                 wrapped_deg: false,
-                lines: vec![
-                    Line {
-                        label: "total E".into(),
-                        color: c[0],
-                        dashed: false,
-                        points: pts(|p| p.energy),
-                    },
-                    Line {
-                        label: "harvested".into(),
-                        color: c[2],
-                        dashed: false,
-                        points: pts(|p| p.harvested),
-                    },
-                    Line {
-                        label: "dissipated".into(),
-                        color: c[1],
-                        dashed: true,
-                        points: pts(|p| p.dissipated),
-                    },
-                ],
+                lines,
             },
             Panel {
                 y_label: "speed of the centre (m/s)".into(),

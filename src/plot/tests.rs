@@ -50,6 +50,8 @@ fn sample(t: f64, x: f64, y: f64, z: f64, n: [f64; 3], psi: f64, r: f64) -> Plot
         energy: 500.0 * (-t / 25.0).exp(),
         harvested: 100.0 * (1.0 - (-t / 25.0).exp()),
         dissipated: 400.0 * (1.0 - (-t / 25.0).exp()),
+        wind_work: 0.0,
+        motor_work: 0.0,
         normal_force: 980.0 + 50.0 * (2.0 * t).sin(),
         mu_req: 0.05 + 0.02 * (2.0 * t).cos(),
     }
@@ -423,4 +425,65 @@ fn long_runs_are_thinned() {
         // Unthinned, the attitude SVG alone would hold 8 × 60 000 points (≈ 6 MB).
         assert!(len < 1_500_000, "{name}.svg is {len} bytes");
     }
+}
+
+/// With a motor acting, the energy figure also draws the motor's work and the balance
+/// `E + dissipated − wind − motor work` (flat at E(0) for consistent samples); a passive run's
+/// figure has neither.
+#[test]
+fn energy_plot_shows_the_motor_work_when_a_motor_acts() {
+    let passive = crater_run();
+    let labels = |samples: &[PlotSample]| -> Vec<String> {
+        let input = PlotInput {
+            title: "crater",
+            samples,
+            height: &crater,
+            extent: None,
+        };
+        super::series::energy(&input).panels[0]
+            .lines
+            .iter()
+            .map(|l| l.label.clone())
+            .collect()
+    };
+    assert!(!labels(&passive).iter().any(|l| l.contains("motor")));
+
+    // A motor that put in 2 J/s: E grew by what the motor did beyond the losses.
+    let e0 = passive[0].energy + passive[0].dissipated;
+    let driven: Vec<PlotSample> = passive
+        .iter()
+        .map(|s| PlotSample {
+            motor_work: 2.0 * s.t,
+            wind_work: 0.5 * s.t,
+            energy: e0 - s.dissipated + 2.5 * s.t,
+            ..*s
+        })
+        .collect();
+    let input = PlotInput {
+        title: "crater",
+        samples: &driven,
+        height: &crater,
+        extent: None,
+    };
+    let figure = super::series::energy(&input);
+    let lines = &figure.panels[0].lines;
+    let work = lines.iter().find(|l| l.label == "motor work").unwrap();
+    assert_eq!(
+        work.points.last().unwrap().1,
+        2.0 * driven.last().unwrap().t
+    );
+    let balance = lines
+        .iter()
+        .find(|l| l.label == "E+diss−wind−motor")
+        .unwrap();
+    assert_eq!(balance.points.len(), driven.len());
+    assert!(balance.points.iter().all(|&(_, b)| (b - e0).abs() < 1e-9));
+
+    let dir = TempDir::new("driven");
+    write_plots(&dir.0, &input).unwrap();
+    let svg = read_svg(&dir.0.join("energy.svg"));
+    assert!(
+        svg.contains("motor work") && svg.contains("wind"),
+        "energy.svg lacks the motor"
+    );
 }

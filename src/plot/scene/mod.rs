@@ -561,6 +561,8 @@ mod tests {
                     energy: 0.0,
                     harvested: 0.0,
                     dissipated: 0.0,
+                    wind_work: 0.0,
+                    motor_work: 0.0,
                     normal_force: 0.0,
                     mu_req: 0.0,
                 }
