@@ -279,6 +279,17 @@ fn observe<S: Surface<f64>, C: Controller<f64>>(
             break step;
         }
     };
+    // A terminal event (at rest, left the region or the terrain, lost contact) between two
+    // sample times: its state is the trajectory's last row.
+    let terminal = matches!(
+        result,
+        Ok(SimProgress::Finished(_)) | Err(SimError::LostContact { .. })
+    );
+    if let (true, Some(r)) = (terminal, recorder.as_deref_mut()) {
+        let (t, y) = (sim.t(), sim.state());
+        let tau = sim.motor_torque_at(t, &y).unwrap_or(f64::NAN);
+        r.close(sim.dynamics(), t, &y, metrics.integrals(), tau);
+    }
     let stats = sim.stats();
     let stats = StepStats {
         accepted: stats.n_accepted,
@@ -306,7 +317,12 @@ fn observe<S: Surface<f64>, C: Controller<f64>>(
 /// the state in the message.
 fn failed(e: &SimError<f64>) -> Ending {
     let t = e.t();
-    let mut message = e.to_string();
+    // The model's own failure without the runtime's "at t = …" prefix: the program's
+    // message leads with the time already.
+    let mut message = match e {
+        SimError::Dynamics { source, .. } => source.to_string(),
+        _ => e.to_string(),
+    };
     if let Some(s) = e.state() {
         let (r_s, w) = (s.r_s(), s.omega_s());
         // Six decimals, never "-0.000000".
@@ -430,6 +446,31 @@ impl Recorder {
                 hinge,
             ));
         });
+    }
+}
+
+impl Recorder {
+    /// Ends the trajectory at the run's last state `(t, y)` (quadrature states `integrals`,
+    /// motor torque `tau` there) unless the last sample is already at `t`: a run that stops
+    /// between sample times still shows where it stopped.
+    fn close<S: Surface<f64>>(
+        &mut self,
+        dynamics: &Dynamics<f64, S>,
+        t: f64,
+        y: &State<f64>,
+        integrals: &Integrals<f64>,
+        tau: f64,
+    ) {
+        if self.samples.last().is_some_and(|last| last.t >= t) {
+            return;
+        }
+        let Recorder {
+            samples,
+            swing,
+            hinge,
+            ..
+        } = self;
+        samples.push(sample(dynamics, t, y, integrals, tau, swing, hinge));
     }
 }
 

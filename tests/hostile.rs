@@ -594,17 +594,30 @@ fn class2_rk4_ends_exactly_and_honours_every_stop_rule() {
         // Four evaluations a step, one more at the start.
         assert_eq!(m.evaluations, 4 * steps + 1 + m.projections);
     }
-    // A step so small that the run never ends: `max_steps` stops it.
+    // A step so small that the run would need more than `max_steps`: refused before it
+    // starts, with the count and the step that would do (in scientific notation, not 300
+    // zeros), and no output folder.
+    let never = dir.path().join("never");
     let r = simulate(
         "crater",
-        &out,
+        &never,
         &["--duration", "5"],
         &[rk4, "integrator.step=1e-300", "integrator.max_steps=1000"],
     );
-    // Its time in scientific notation, not 297 zeros.
-    assert_error(&r, &["too many steps (1000)", "failed at t = 1e-297 s"]);
-    let m = read_summary(&out).metrics;
-    assert_eq!((m.finish, m.steps_accepted), (Finish::Failed, 1000));
+    assert_error(
+        &r,
+        &[
+            "`integrator.step`",
+            "1e-300 s over 5 s takes 5.000e300 steps",
+            "`integrator.max_steps` = 1000",
+            "at least 5e-3 s",
+        ],
+    );
+    assert!(!never.exists());
+    // Dormand–Prince does not use the step: a run shorter than its default is a run.
+    let r = simulate("crater", &out, &["--duration", "0.0005"], &[]);
+    assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
+    assert_eq!(read_summary(&out).metrics.t_end, 0.0005);
 
     // The stop rules: RK4 at 1 ms stops where Dormand–Prince at rtol = atol = 1e-10 does
     // (4e-10 s apart leaving the region; Dormand–Prince at the default 1e-6 is 5e-5 s off).
@@ -707,6 +720,18 @@ fn class3_stops_that_hold_at_the_start_end_the_run_there() {
             }
         }
     }
+    // A stop between two sample times: the state where it stopped is the last row.
+    for method in ["integrator.method=\"dopri5\"", "integrator.method=\"rk4\""] {
+        let sets = ["stop.region=[-40.5, -39.5, 39.5, 40.5]", method];
+        let r = simulate("crater", &out, &[], &sets);
+        assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
+        let m = read_summary(&out).metrics;
+        assert_eq!(m.finish, Finish::LeftRegion, "{method}");
+        let times = sample_times(&out);
+        assert!(m.t_end > 0.05 && m.t_end < 0.1, "{method}: {}", m.t_end);
+        assert_eq!(times.last().copied(), Some(m.t_end), "{method}: {times:?}");
+        assert_eq!(times[times.len() - 2], 0.05, "{method}: the grid is kept");
+    }
 }
 
 /// Class 6, the surface's part: an undefined surface value, an overflowing component, a
@@ -732,6 +757,45 @@ fn class6_surface_and_rover_errors_name_the_cause_key_and_file() {
         ],
     );
     assert!(!text(&r.stderr).contains("vanishes"), "{}", text(&r.stderr));
+    // Undefined further on (sqrt of a negative number past x = -39, multiplied by a zero
+    // parameter so that the ground stays flat): found where the run gets there, by name.
+    let later = scenario_on(
+        dir.path(),
+        "later",
+        "surface Later { param k = 0; f = z + k * sqrt(-39 - x); }\n",
+        "[initial]\ncontact_xy = [-40, 0]\nomega_s = [0, 6, 0]\n",
+    );
+    for method in ["integrator.method=\"dopri5\"", "integrator.method=\"rk4\""] {
+        let r = simulate(s(&later), &out, &[], &["duration=1", method]);
+        assert_error(
+            &r,
+            &[
+                "the run failed at t = 0.1",
+                "f or its derivatives are not finite",
+            ],
+        );
+        assert!(!text(&r.stderr).contains("vanishes"), "{}", text(&r.stderr));
+        assert!(!text(&r.stderr).contains(": at t ="), "{}", text(&r.stderr));
+    }
+    // A number too large for f64, in a file and in `--set`: the key and the cause.
+    let huge = dir.path().join("huge.toml");
+    std::fs::write(
+        &huge,
+        "surface = \"crater\"\n\n[rover]\nm_payload = 1e400\n",
+    )
+    .unwrap();
+    assert_error(
+        &tumbleweed(&["simulate", s(&huge)]),
+        &["huge.toml:4: `rover.m_payload`", "overflow"],
+    );
+    assert_error(
+        &tumbleweed(&["simulate", "crater", "--set", "rover.m_payload=1e400"]),
+        &["`rover.m_payload`", "`1e400` is too large"],
+    );
+    assert_error(
+        &tumbleweed(&["simulate", "crater", "--set", "rover=1"]),
+        &["`rover`", "expected a table"],
+    );
     // A mass so large that the derived inertias would overflow: the key and its line.
     let heavy = dir.path().join("heavy.toml");
     std::fs::write(

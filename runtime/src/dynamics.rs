@@ -61,9 +61,21 @@ pub const DEFAULT_CURVATURE_THRESHOLD: f64 = 1e-3;
 /// Why the right-hand side cannot be evaluated at a state.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum DynamicsError<T: RealField + Copy> {
-    /// `∇f` vanishes (or is not finite) at the contact point.
+    /// `∇f` vanishes at the contact point.
     #[error("∇f vanishes at the contact point ({x}, {y}, {z})")]
     VanishingGradient {
+        /// Contact point x.
+        x: T,
+        /// Contact point y.
+        y: T,
+        /// Contact point z.
+        z: T,
+    },
+    /// The terrain function's value or derivatives are NaN or infinite at the contact point
+    /// (the log or root of a negative number, a division by zero, an overflowing exp in the
+    /// expression; a point off a terrain model's grid).
+    #[error("the terrain f or its derivatives are not finite (NaN or infinite) at the contact point ({x}, {y}, {z}): the expression is undefined there")]
+    NonFiniteSurface {
         /// Contact point x.
         x: T,
         /// Contact point y.
@@ -111,6 +123,20 @@ pub enum DynamicsError<T: RealField + Copy> {
         /// Contact point z.
         z: T,
     },
+}
+
+impl<T: RealField + Copy> DynamicsError<T> {
+    /// The failure of a surface whose gradient has the norm `grad_norm` at `p` (too small,
+    /// or not a number): [`NonFiniteSurface`](Self::NonFiniteSurface) when it is NaN or
+    /// infinite, [`VanishingGradient`](Self::VanishingGradient) otherwise.
+    pub fn bad_gradient(grad_norm: T, p: &Vector3<T>) -> Self {
+        let (x, y, z) = (p.x, p.y, p.z);
+        if grad_norm.is_finite() {
+            DynamicsError::VanishingGradient { x, y, z }
+        } else {
+            DynamicsError::NonFiniteSurface { x, y, z }
+        }
+    }
 }
 
 /// The terms of one evaluation that the end-of-step checks need, kept by the integration
@@ -362,12 +388,8 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         let s = State(*y);
         let r_w = s.r_w();
         let eval = self.surface.eval(&r_w);
-        let geom =
-            ContactGeometry::new(&eval, p.r).map_err(|_| DynamicsError::VanishingGradient {
-                x: r_w.x,
-                y: r_w.y,
-                z: r_w.z,
-            })?;
+        let geom = ContactGeometry::new(&eval, p.r)
+            .map_err(|_| DynamicsError::bad_gradient(eval.grad.norm(), &r_w))?;
         let n_s = dcm(&s.q_si()) * geom.n;
         let q_ps = s.q_ps();
         let hinge = reduced::Hinge::new(q_ps.x, q_ps.y);

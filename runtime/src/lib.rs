@@ -28,7 +28,8 @@ pub use environment::Environment;
 pub use metrics::{Integrals, Metrics, Report};
 pub use rover::{Components, ParamError, Rover, RoverParams};
 pub use simulation::{
-    Finish, Progress, Region, RestCriterion, RoverSystem, SimError, Simulation, SimulationOptions,
+    Compact, ContactLoss, Finish, Progress, Region, RestCriterion, RoverSystem, SimError,
+    Simulation, SimulationOptions,
 };
 pub use state::{InitialState, State, StateError, STATE_LEN};
 pub use surface::{Domain, Surface, SurfaceEval, SurfaceParams};

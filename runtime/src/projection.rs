@@ -80,12 +80,11 @@ pub fn project_from<T: RealField + Copy, S: Surface<T>>(
     for _ in 0..10 {
         let e = surface.eval(&p);
         let gn = e.grad.norm();
+        if !e.f.is_finite() {
+            return Err(DynamicsError::bad_gradient(e.f, &p));
+        }
         if !(gn > T::zero()) || !gn.is_finite() {
-            return Err(DynamicsError::VanishingGradient {
-                x: p.x,
-                y: p.y,
-                z: p.z,
-            });
+            return Err(DynamicsError::bad_gradient(gn, &p));
         }
         let n = e.grad / gn;
         let hn = e.hessian * n;

@@ -138,14 +138,52 @@ pub enum Progress<T: RealField + Copy> {
     Finished(Finish<T>),
 }
 
+/// How the normal force `N` ended the run ([`SimError::LostContact`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactLoss {
+    /// `N` fell through zero during a step (the lost-contact event).
+    FellToZero,
+    /// `N ≤ 0` already at the start, or right after the motor torque jumped at a control
+    /// instant: no step would see a crossing.
+    NotPositive,
+}
+
+impl core::fmt::Display for ContactLoss {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            ContactLoss::FellToZero => "the normal force fell to zero",
+            ContactLoss::NotPositive => "the normal force is not positive (N ≤ 0)",
+        })
+    }
+}
+
+/// A time (or step) in a message: plain decimals from 10⁻⁴ to 10¹⁶, scientific notation
+/// outside (so a step of 10⁻³⁰⁰ is not printed with three hundred zeros).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Compact<T>(pub T);
+
+impl<T: RealField + Copy> core::fmt::Display for Compact<T> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let value: Option<f64> = self.0.to_subset();
+        match value {
+            Some(v) if v != 0.0 && (v.abs() < 1e-4 || v.abs() >= 1e16) => write!(f, "{v:e}"),
+            Some(v) => write!(f, "{v}"),
+            None => write!(f, "{}", self.0),
+        }
+    }
+}
+
 /// Why a run failed. Every variant carries the time and the state where it happened.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum SimError<T: RealField + Copy> {
-    /// The normal force reached zero: the rover would leave the ground.
-    #[error("lost contact at t = {t}: the normal force reached zero with the contact point at ({x}, {y}, {z})")]
+    /// The normal force reached zero, or is not positive at the start or after a jump of
+    /// the motor torque: the rover would leave the ground.
+    #[error("lost contact at t = {}: {how} with the contact point at ({x}, {y}, {z})", Compact(*t))]
     LostContact {
         /// Time of the event.
         t: T,
+        /// How the normal force got there.
+        how: ContactLoss,
         /// Contact point x.
         x: T,
         /// Contact point y.
@@ -156,7 +194,7 @@ pub enum SimError<T: RealField + Copy> {
         state: State<T>,
     },
     /// The model failed: vanishing `∇f`, surface too curved, projection failure.
-    #[error("at t = {t}: {source}")]
+    #[error("at t = {}: {source}", Compact(*t))]
     Dynamics {
         /// Time.
         t: T,
@@ -167,7 +205,7 @@ pub enum SimError<T: RealField + Copy> {
         source: DynamicsError<T>,
     },
     /// The step size underflowed.
-    #[error("step size underflow at t = {t} (h = {h})")]
+    #[error("step size underflow at t = {} (h = {})", Compact(*t), Compact(*h))]
     StepSizeTooSmall {
         /// Time.
         t: T,
@@ -177,7 +215,7 @@ pub enum SimError<T: RealField + Copy> {
         state: State<T>,
     },
     /// A state or derivative became NaN or infinite.
-    #[error("non-finite state or derivative at t = {t}")]
+    #[error("non-finite state or derivative at t = {}", Compact(*t))]
     NonFinite {
         /// Time of the last finite state.
         t: T,
@@ -185,7 +223,7 @@ pub enum SimError<T: RealField + Copy> {
         state: State<T>,
     },
     /// The step limit was reached.
-    #[error("too many steps ({max_steps}) at t = {t}")]
+    #[error("too many steps ({max_steps}) at t = {}", Compact(*t))]
     TooManySteps {
         /// Time.
         t: T,
@@ -206,10 +244,11 @@ pub enum SimError<T: RealField + Copy> {
 
 impl<T: RealField + Copy> SimError<T> {
     /// Lost contact at `t` in `state`, with its contact point.
-    pub fn lost_contact(t: T, state: State<T>) -> Self {
+    pub fn lost_contact(t: T, how: ContactLoss, state: State<T>) -> Self {
         let r_w = state.r_w();
         SimError::LostContact {
             t,
+            how,
             x: r_w.x,
             y: r_w.y,
             z: r_w.z,
@@ -712,7 +751,11 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         if self.solver.events().lost_contact
             && !(self.solver.system().normal_force(&y).map_err(fail)? > T::zero())
         {
-            return Err(SimError::lost_contact(t, State(y)));
+            return Err(SimError::lost_contact(
+                t,
+                ContactLoss::NotPositive,
+                State(y),
+            ));
         }
         self.solver
             .resume(next)

@@ -6,7 +6,7 @@ mod common;
 use common::{Crater, WaveField};
 use tumbleweed_runtime::nalgebra::{Matrix3, Vector3};
 use tumbleweed_runtime::{
-    DynamicsError, Finish, InitialState, Region, RestCriterion, SimError, Simulation,
+    ContactLoss, DynamicsError, Finish, InitialState, Region, RestCriterion, SimError, Simulation,
     SimulationOptions, Surface, SurfaceEval,
 };
 
@@ -18,10 +18,19 @@ fn lost_contact_stops_with_time_and_place() {
     let y0 = common::wavefield_initial().build(&WaveField, 1.0).unwrap();
     let mut sim = Simulation::new(dynamics, y0, &SimulationOptions::new(1e-8, 1e-8, 60.0)).unwrap();
     let err = sim.run_to_end().unwrap_err();
-    let SimError::LostContact { t, x, y, z, state } = err else {
+    let SimError::LostContact {
+        t,
+        how,
+        x,
+        y,
+        z,
+        state,
+    } = err
+    else {
         panic!("expected lost contact, got {err}");
     };
     println!("{err}");
+    assert_eq!(how, ContactLoss::FellToZero, "found by the event");
     assert!(t > 5.0 && t < 10.0, "t = {t}");
     assert!(x > 40.0, "in the wave field: x = {x}");
     assert_eq!((x, y, z), (state.r_w().x, state.r_w().y, state.r_w().z));

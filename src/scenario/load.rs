@@ -174,18 +174,18 @@ impl Template {
                 .and_then(|table| failing_key(&table, ""));
             match culprit {
                 Some((key, message)) => file_error(line_of_key(text, &key), Some(key), message),
-                None => file_error(
-                    e.span().map(|s| line_of_offset(text, s.start)),
-                    None,
-                    e.message().to_owned(),
-                ),
+                None => {
+                    let line = e.span().map(|s| line_of_offset(text, s.start));
+                    let key = line.and_then(|l| key_at_line(text, l));
+                    file_error(line, key, plain(e.message()))
+                }
             }
         })?;
         let mut table: toml::Table = toml::from_str(text).map_err(|e| {
             file_error(
                 e.span().map(|s| line_of_offset(text, s.start)),
                 None,
-                e.message().to_owned(),
+                plain(e.message()),
             )
         })?;
         if let Some((derived, wind)) = keys::wind_conflict(&keys::keys_set_in(&table)) {
@@ -273,7 +273,7 @@ impl Template {
                 // Else a key of the file itself: the one that fails on its own (a vector of the
                 // wrong length, which the text parser lets through).
                 match (&key, failing_key(&table, "")) {
-                    (Some(k), _) => sources.error(k, e.message().to_owned()),
+                    (Some(k), _) => sources.error(k, plain(e.message())),
                     (None, Some((k, message))) => sources.error(&k, message),
                     (None, None) => ScenarioError {
                         origin: Origin::File {
@@ -281,7 +281,7 @@ impl Template {
                             line: None,
                         },
                         key: None,
-                        message: e.message().to_owned(),
+                        message: plain(e.message()),
                     },
                 }
             })?;
@@ -365,7 +365,7 @@ fn check_alone(key: &KeyPath, value: &toml::Value) -> Result<(), String> {
         keys::set(&mut table, key, value.clone())?;
         ScenarioFile::deserialize(toml::Value::Table(table))
             .map(|_| ())
-            .map_err(|e| e.message().to_owned())
+            .map_err(|e| plain(e.message()))
     };
     let message = match alone(value) {
         Ok(()) => return Ok(()),
@@ -477,4 +477,122 @@ fn line_of_key(text: &str, key: &str) -> Option<usize> {
         }
     }
     None
+}
+
+/// The dotted key written on 1-based `line` of a TOML text that may not parse (a value
+/// TOML refuses, such as a float that overflows): the last `[table]` header above it and the
+/// bare or quoted key before the line's `=`. `None` where the line holds no `key = value`.
+fn key_at_line(text: &str, line: usize) -> Option<String> {
+    let mut table = String::new();
+    for (i, row) in text.lines().enumerate().take(line) {
+        let row = row.trim();
+        if i + 1 == line {
+            let (key, _) = row.split_once('=')?;
+            let key: String = key.trim().chars().filter(|&c| c != '"').collect();
+            if key.is_empty() || row.starts_with('[') {
+                return None;
+            }
+            return Some(if table.is_empty() {
+                key
+            } else {
+                format!("{table}.{key}")
+            });
+        }
+        if let Some(header) = row.strip_prefix('[').and_then(|h| h.split(']').next()) {
+            table = header.trim_matches(['[', ' ']).replace('"', "");
+        }
+    }
+    None
+}
+
+/// The leading identifier of `text` and the rest.
+fn token(text: &str) -> (&str, &str) {
+    let end = text
+        .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .unwrap_or(text.len());
+    text.split_at(end)
+}
+
+/// serde's wording in terms a scenario's author writes: a number, a whole number, a table,
+/// not `f64`, `u64` or a Rust struct's name; a value too large for a number says so rather
+/// than being called a string; an empty value says it is missing.
+fn plain(message: &str) -> String {
+    if let Some((text, expected)) = message
+        .strip_prefix("invalid type: string \"")
+        .and_then(|rest| rest.split_once("\", expected "))
+    {
+        let numeric = matches!(expected, "f64" | "u64" | "usize" | "i64");
+        if numeric && text.trim().is_empty() {
+            return "no value given: expected a number".into();
+        }
+        if numeric && text.parse::<f64>().is_ok_and(f64::is_infinite) {
+            return format!("`{text}` is too large for a number (the largest is about 1.8e308)");
+        }
+    }
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(at) = rest.find("expected ") {
+        let (head, tail) = rest.split_at(at + "expected ".len());
+        out.push_str(head);
+        let (word, after) = token(tail);
+        rest = match word {
+            "f64" | "f32" => {
+                out.push_str("a number");
+                after
+            }
+            "u64" | "usize" | "u32" | "i64" => {
+                out.push_str("a whole number");
+                after
+            }
+            "struct" => {
+                out.push_str("a table");
+                token(after.trim_start()).1
+            }
+            _ => {
+                out.push_str(word);
+                after
+            }
+        };
+    }
+    out.push_str(rest);
+    out
+}
+
+#[cfg(test)]
+mod plain_tests {
+    use super::plain;
+
+    #[test]
+    fn serde_types_become_what_a_toml_author_writes() {
+        assert_eq!(
+            plain("invalid type: boolean `true`, expected f64"),
+            "invalid type: boolean `true`, expected a number"
+        );
+        assert_eq!(
+            plain("invalid type: integer `1`, expected struct RoverSection"),
+            "invalid type: integer `1`, expected a table"
+        );
+        assert_eq!(
+            plain("invalid type: string \"1e400\", expected f64"),
+            "`1e400` is too large for a number (the largest is about 1.8e308)"
+        );
+        assert_eq!(
+            plain("invalid type: string \"\", expected f64"),
+            "no value given: expected a number"
+        );
+        assert_eq!(
+            plain("invalid type: string \"5\", expected f64"),
+            "invalid type: string \"5\", expected a number"
+        );
+        assert_eq!(
+            super::key_at_line("a = 1\n[rover]\nm_payload = 1e400\n", 3).as_deref(),
+            Some("rover.m_payload")
+        );
+        assert_eq!(super::key_at_line("x = 1e400\n", 1).as_deref(), Some("x"));
+        assert_eq!(super::key_at_line("[rover]\n", 1), None);
+        assert_eq!(
+            plain("unknown field `r`, expected one of `radius`"),
+            "unknown field `r`, expected one of `radius`"
+        );
+    }
 }

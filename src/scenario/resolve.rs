@@ -126,6 +126,21 @@ pub const ATOL_RANGE: (f64, f64) = (1e-16, 1.0);
 /// The most samples a run keeps (each is a row of trajectory.csv and a point of the plots).
 pub const MAX_SAMPLES: f64 = 2e6;
 
+/// Refuses a fixed step that would need more steps than `integrator.max_steps` to cover
+/// `duration`, before the run rather than after ten million steps.
+fn check_step_count(duration: f64, step: f64, max_steps: u64) -> Result<(), String> {
+    let steps = (duration / step).ceil();
+    if steps > max_steps as f64 {
+        return Err(format!(
+            "a fixed step of {step:e} s over {duration} s takes {steps:.3e} steps, more than \
+             `integrator.max_steps` = {max_steps}: take a step of at least {:e} s, or raise \
+             `integrator.max_steps`",
+            duration / max_steps as f64
+        ));
+    }
+    Ok(())
+}
+
 /// Refuses, before the run, a sampling that would keep more than [`MAX_SAMPLES`] samples,
 /// saying what it would take.
 fn check_sample_count(duration: f64, sample: f64) -> Result<(), String> {
@@ -434,22 +449,19 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         method,
         rtol: within("integrator.rtol", int.rtol.unwrap_or(1e-6), RTOL_RANGE)?,
         atol: within("integrator.atol", int.atol.unwrap_or(1e-6), ATOL_RANGE)?,
-        // RK4 ends exactly at the duration (its last step shortened), so a step up to the
-        // whole duration is meaningful; with a zero duration no step is taken.
-        step: within(
-            "integrator.step",
-            int.step.unwrap_or(1e-3),
-            (
-                f64::MIN_POSITIVE,
-                if duration > 0.0 { duration } else { f64::MAX },
-            ),
-        )?,
+        // RK4 ends exactly at the duration (its last step shortened), so any step longer
+        // than the duration is one step; Dormand–Prince does not use it.
+        step: positive("integrator.step", int.step.unwrap_or(1e-3))?,
         sample: positive("integrator.sample", int.sample.unwrap_or(0.05))?,
         max_steps: match int.max_steps.unwrap_or(10_000_000) {
             0 => return Err(src.error("integrator.max_steps", "must be positive")),
             n => n,
         },
     };
+    if method == Method::Rk4 {
+        check_step_count(duration, integrator.step, integrator.max_steps)
+            .map_err(|message| src.error("integrator.step", message))?;
+    }
 
     check_sample_count(duration, integrator.sample)
         .map_err(|message| src.error("integrator.sample", message))?;

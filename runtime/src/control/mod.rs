@@ -65,12 +65,8 @@ pub fn measure<T: RealField + Copy, S: Surface<T>>(
     let r_w = s.r_w();
     let grad = dynamics.surface().eval(&r_w).grad;
     let gn = grad.norm();
-    if !(gn > T::zero()) {
-        return Err(DynamicsError::VanishingGradient {
-            x: r_w.x,
-            y: r_w.y,
-            z: r_w.z,
-        });
+    if !(gn > T::zero()) || !gn.is_finite() {
+        return Err(DynamicsError::bad_gradient(gn, &r_w));
     }
     let n = grad / gn;
     let c_si = dcm(&s.q_si());

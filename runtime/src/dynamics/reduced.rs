@@ -264,11 +264,7 @@ pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE
     let grad_norm = eval.grad.norm();
     // `!(x > tiny)` also catches NaN.
     if !(grad_norm > T::default_epsilon() * T::default_epsilon()) || !grad_norm.is_finite() {
-        return Err(DynamicsError::VanishingGradient {
-            x: r_w.x,
-            y: r_w.y,
-            z: r_w.z,
-        });
+        return Err(DynamicsError::bad_gradient(grad_norm, &r_w));
     }
     let inv = T::one() / grad_norm;
     let n = eval.grad * inv;

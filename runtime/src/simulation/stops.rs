@@ -22,7 +22,7 @@
 
 use nalgebra::{RealField, SVector};
 
-use super::{Finish, RoverSystem, SimError};
+use super::{ContactLoss, Finish, RoverSystem, SimError};
 use crate::control::Controller;
 use crate::dynamics::{Dynamics, DynamicsError};
 use crate::integrate::{Crossing, Direction, EventHit, EventSet, EventSpec};
@@ -112,7 +112,7 @@ impl<T: RealField + Copy> RoverEvents<T> {
             source,
         };
         if self.lost_contact && !(dynamics.normal_force(y0).map_err(fail)? > T::zero()) {
-            return Err(SimError::lost_contact(t0, s));
+            return Err(SimError::lost_contact(t0, ContactLoss::NotPositive, s));
         }
         let r_w = s.r_w();
         if let Some(d) = self.terrain {
@@ -141,7 +141,7 @@ impl<T: RealField + Copy> RoverEvents<T> {
     pub(super) fn finish(hit: &EventHit<T, STATE_LEN>) -> Result<Finish<T>, SimError<T>> {
         let s = State(hit.y);
         Ok(match hit.index {
-            LOST_CONTACT => return Err(SimError::lost_contact(hit.t, s)),
+            LOST_CONTACT => return Err(SimError::lost_contact(hit.t, ContactLoss::FellToZero, s)),
             HOLD => Finish::AtRest { t: hit.t },
             TERRAIN => Finish::LeftTerrain {
                 t: hit.t,
@@ -217,12 +217,8 @@ fn speed<T: RealField + Copy, S: Surface<T>>(
     let r_w = s.r_w();
     let g = dynamics.surface().eval(&r_w).grad;
     let gn = g.norm();
-    if !(gn > T::zero()) {
-        return Err(DynamicsError::VanishingGradient {
-            x: r_w.x,
-            y: r_w.y,
-            z: r_w.z,
-        });
+    if !(gn > T::zero()) || !gn.is_finite() {
+        return Err(DynamicsError::bad_gradient(gn, &r_w));
     }
     let c_si = crate::kinematics::dcm(&s.q_si());
     Ok((g / gn).cross(&c_si.tr_mul(&s.omega_s())).norm() * dynamics.rover().params().r)
