@@ -281,9 +281,12 @@ fn observe<S: Surface<f64>, C: Controller<f64>>(
     };
     // A terminal event (at rest, left the region or the terrain, lost contact) between two
     // sample times: its state is the trajectory's last row.
+    // (A run that reaches its duration keeps the sample grid: its end is in the summary.)
     let terminal = matches!(
         result,
-        Ok(SimProgress::Finished(_)) | Err(SimError::LostContact { .. })
+        Ok(SimProgress::Finished(
+            Finish::AtRest { .. } | Finish::LeftRegion { .. } | Finish::LeftTerrain { .. }
+        )) | Err(SimError::LostContact { .. })
     );
     if let (true, Some(r)) = (terminal, recorder.as_deref_mut()) {
         let (t, y) = (sim.t(), sim.state());
@@ -325,8 +328,15 @@ fn failed(e: &SimError<f64>) -> Ending {
     };
     if let Some(s) = e.state() {
         let (r_s, w) = (s.r_s(), s.omega_s());
-        // Six decimals, never "-0.000000".
-        let f = |x: f64| crate::output::fixed(x, 6);
+        // Six decimals, never "-0.000000"; scientific notation for huge values (a spin of
+        // 1e308 rad/s is not 309 digits).
+        let f = |x: f64| {
+            if x.abs() >= 1e9 {
+                format!("{x:.6e}")
+            } else {
+                crate::output::fixed(x, 6)
+            }
+        };
         message.push_str(&format!(
             " (state: r_s = ({}, {}, {}) m, ω_s = ({}, {}, {}) rad/s, θ̇ = {} rad/s)",
             f(r_s.x),

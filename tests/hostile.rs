@@ -297,6 +297,10 @@ fn class4_an_output_folder_describes_exactly_one_run() {
     ]);
     assert_error(&result, &["`chapter1.tex`", "not a run folder"]);
     assert_eq!(names(&foreign), ["chapter1.tex"]);
+    // A file where a folder of the path should be: named, before the run.
+    let file = foreign.join("chapter1.tex");
+    let result = tumbleweed(&["simulate", "crater", "--out", &format!("{}/run", s(&file))]);
+    assert_error(&result, &["chapter1.tex: it is a file, not a folder"]);
 }
 
 /// Class 7: terrain files. Bytes that are not UTF-8 get the line and column of the first
@@ -407,6 +411,12 @@ fn class5_wrong_lengths_hidden_keys_and_absurd_tolerances_are_errors() {
         ),
         ("stop.region", "[0, 1, 0]", "expected 4 numbers, got 3"),
         ("rover.c_p", "[0, 0, 0, 0]", "expected 3 numbers, got 4"),
+        // Finite but beyond what a double can follow: the rover would not move at all.
+        (
+            "initial.contact_xy",
+            "[1e308, 0]",
+            "is farther than 1e9 m from the terrain's origin",
+        ),
     ] {
         // In a file: the key and its line.
         let (section, name) = key.split_once('.').unwrap();

@@ -183,7 +183,7 @@ mod fail {
         reserved_names, fn_sees_only_args, invalid_number, many_errors, keyword_param,
         domain, value_called, function_as_value, bad_item, unknown_statement, empty_parens,
         fn_arguments, builtin_fn_name, too_deep, unicode_pi, lex_superscript,
-        non_ascii_name, no_surface, lex_nul, not_utf8, grid_arity, grid_not_affine, grid_as_value,
+        non_ascii_name, non_ascii_use, no_surface, lex_nul, not_utf8, grid_arity, grid_not_affine, grid_as_value,
         grid_file, grid_in_fn,
     );
 }

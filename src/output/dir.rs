@@ -81,7 +81,22 @@ impl OutputDir {
             Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
             _ => PathBuf::from("."),
         };
-        std::fs::create_dir_all(&parent).map_err(io(&parent))?;
+        std::fs::create_dir_all(&parent).map_err(|e| {
+            // "File exists" from a file where a folder of the path should be: say which.
+            let file = parent
+                .ancestors()
+                .find(|a| std::fs::metadata(a).is_ok_and(|m| !m.is_dir()));
+            match file {
+                Some(file) => OutputDirError::Io {
+                    path: file.to_owned(),
+                    source: std::io::Error::new(
+                        std::io::ErrorKind::AlreadyExists,
+                        "it is a file, not a folder, so it cannot hold the output folder",
+                    ),
+                },
+                None => io(&parent)(e),
+            }
+        })?;
         match std::fs::symlink_metadata(target) {
             Ok(meta) if meta.is_dir() => check_run_folder(target)?,
             Ok(_) => {

@@ -516,7 +516,7 @@ fn token(text: &str) -> (&str, &str) {
 /// serde's wording in terms a scenario's author writes: a number, a whole number, a table,
 /// not `f64`, `u64` or a Rust struct's name; a value too large for a number says so rather
 /// than being called a string; an empty value says it is missing.
-fn plain(message: &str) -> String {
+pub fn plain(message: &str) -> String {
     if let Some((text, expected)) = message
         .strip_prefix("invalid type: string \"")
         .and_then(|rest| rest.split_once("\", expected "))

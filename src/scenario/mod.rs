@@ -14,7 +14,7 @@ pub use file::{
     EnvironmentSection, Inertia, InitialSection, IntegratorSection, PlotSection, RoverSection,
     ScenarioFile, StopSection, SurfaceSection,
 };
-pub use load::{Origin, Override, ScenarioError, Sources, Template};
+pub use load::{plain as plain_message, Origin, Override, ScenarioError, Sources, Template};
 pub use resolve::{resolve, IntegratorSettings, Method, Resolved, StopSettings};
 
 /// A scenario that ships with the program.

@@ -117,6 +117,10 @@ fn check_name(name: &str) -> Result<(), String> {
     ))
 }
 
+/// The largest start coordinate accepted (m): 10⁹ m, six times the radius of Jupiter, where
+/// a double still resolves 0.2 µm.
+pub const MAX_COORDINATE: f64 = 1e9;
+
 /// The relative tolerances Dormand–Prince can meet: above 10⁻¹⁴ (a few ulps of the state)
 /// and at most 1 (larger is no control at all).
 pub const RTOL_RANGE: (f64, f64) = (1e-14, 1.0);
@@ -409,6 +413,22 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
             .map_err(|message| src.error("initial.contact_map", message))?,
         (xy, None) => xy.unwrap_or([0.0, 0.0]),
     };
+    if !(x.abs() <= MAX_COORDINATE && y.abs() <= MAX_COORDINATE) {
+        let key = if init.contact_map.is_some() {
+            "initial.contact_map"
+        } else {
+            "initial.contact_xy"
+        };
+        return Err(src.error(
+            key,
+            format!(
+                "the start ({x:e}, {y:e}) m is farther than {MAX_COORDINATE:e} m from the \
+                 terrain's origin: there a double's resolution ({:e} m) is too coarse to \
+                 follow the motion",
+                (x.abs().max(y.abs()) * f64::EPSILON)
+            ),
+        ));
+    }
     let q_si = init.q_si.unwrap_or([0.0, 0.0, 0.0, 1.0]);
     // Scaled before the norm, so that huge components do not overflow it.
     let scale = q_si.iter().fold(0.0f64, |m, v| m.max(v.abs()));

@@ -102,7 +102,7 @@ impl Study {
                 &file,
                 e.span().map(|s| file::line_of_offset(&text, s.start)),
                 None,
-                e.message().trim().to_owned(),
+                scenario::plain_message(e.message().trim()),
             )
         })?;
         let top = |key: &str| file::key_line(&text, None, key);

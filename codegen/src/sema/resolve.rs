@@ -179,6 +179,11 @@ impl<'a, 's> Resolver<'a, 's> {
         let d = self.sink.error(span, format!("unknown name `{text}`"));
         if text == "\u{3c0}" {
             d.add_help("write `pi`");
+        } else if text.contains(['\u{b7}', '\u{22c5}']) {
+            // A middle dot is a Unicode identifier character: `x·y` lexes as one name.
+            d.add_help("write `*` to multiply");
+        } else if !text.is_ascii() {
+            d.add_help("names are made of ASCII letters, digits and `_`");
         } else if let Some(best) = suggest(text, &candidates) {
             d.add_help(format!("did you mean `{best}`?"));
         }
