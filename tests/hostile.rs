@@ -569,12 +569,25 @@ fn class8_no_negative_zero_in_outputs() {
     let report = text(&result.stdout);
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    // `surface eval` at a point typed with negative zeros, where f is a negative zero too.
+    let bowl = dir.path().join("bowl.surf");
+    std::fs::write(&bowl, "surface Bowl { f = z - x^2 / 40 - y; }\n").unwrap();
+    let eval = |extra: &[&str]| {
+        let mut args = vec!["surface", "eval", s(&bowl), "--at", "-0,-0,-0"];
+        args.extend(extra);
+        let r = tumbleweed(&args);
+        assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
+        text(&r.stdout)
+    };
+    let (eval_text, eval_json) = (eval(&[]), eval(&["--json"]));
     for (what, body) in [
         ("report", &report),
         ("trajectory.csv", &csv),
         ("summary.json", &json),
+        ("surface eval", &eval_text),
+        ("surface eval --json", &eval_json),
     ] {
-        for token in body.split([',', ' ', '(', '[', '\n']) {
+        for token in body.split([',', ' ', '(', '[', '\n', ':']) {
             let t = token.trim_end_matches([',', ')', ']']);
             assert!(
                 !(t.starts_with("-0") && t.trim_start_matches('-').parse::<f64>() == Ok(0.0)),

@@ -65,35 +65,11 @@ pub fn run(command: SurfaceCommand) -> Result<(), Error> {
                 }
                 (ir.name.clone(), surface.eval(&Vector3::from(point)))
             };
-            let hessian: Vec<[f64; 3]> = (0..3)
-                .map(|i| [e.hessian[(i, 0)], e.hessian[(i, 1)], e.hessian[(i, 2)]])
-                .collect();
+            let report = EvalReport::new(surface_name, point, &e);
             if json {
-                let value = serde_json::json!({
-                    "surface": surface_name, "at": point, "f": e.f,
-                    "grad": [e.grad.x, e.grad.y, e.grad.z], "hessian": hessian,
-                });
-                writeln!(out, "{}", serde_json::to_string_pretty(&value)?)?;
+                writeln!(out, "{}", serde_json::to_string_pretty(&report)?)?;
             } else {
-                writeln!(
-                    out,
-                    "surface {} at ({}, {}, {})",
-                    surface_name, point[0], point[1], point[2]
-                )?;
-                writeln!(out, "f       = {:.17e}", e.f)?;
-                writeln!(
-                    out,
-                    "grad    = [{:.17e}, {:.17e}, {:.17e}]",
-                    e.grad.x, e.grad.y, e.grad.z
-                )?;
-                for (i, row) in hessian.iter().enumerate() {
-                    let label = if i == 0 { "hessian = " } else { "          " };
-                    writeln!(
-                        out,
-                        "{label}[{:.17e}, {:.17e}, {:.17e}]",
-                        row[0], row[1], row[2]
-                    )?;
-                }
+                report.write_text(&mut out)?;
             }
             Ok(())
         }
@@ -167,5 +143,42 @@ fn off_the_grids(at: &str, path: &str, surface: &InterpretedSurface) -> BadValue
             "the point is off the grids of {path}, which cover x in [{}, {}], y in [{}, {}] (m)",
             d.x_min, d.x_max, d.y_min, d.y_max
         ),
+    }
+}
+
+/// What `surface eval` prints: f, ∇f and the Hessian at a point, without negative zeros (a
+/// `-0` typed in `--at`, or a product that rounds to `-0.0`, reads as 0).
+#[derive(Debug, serde::Serialize)]
+struct EvalReport {
+    surface: String,
+    at: [f64; 3],
+    f: f64,
+    grad: [f64; 3],
+    hessian: [[f64; 3]; 3],
+}
+
+impl EvalReport {
+    fn new(surface: String, at: [f64; 3], e: &tumbleweed_runtime::SurfaceEval<f64>) -> Self {
+        let z = crate::output::unsigned_zero;
+        EvalReport {
+            surface,
+            at: at.map(z),
+            f: z(e.f),
+            grad: [z(e.grad.x), z(e.grad.y), z(e.grad.z)],
+            hessian: [0, 1, 2].map(|i| [0, 1, 2].map(|j| z(e.hessian[(i, j)]))),
+        }
+    }
+
+    fn write_text(&self, out: &mut impl Write) -> std::io::Result<()> {
+        let [x, y, z] = self.at;
+        writeln!(out, "surface {} at ({x}, {y}, {z})", self.surface)?;
+        writeln!(out, "f       = {:.17e}", self.f)?;
+        let [gx, gy, gz] = self.grad;
+        writeln!(out, "grad    = [{gx:.17e}, {gy:.17e}, {gz:.17e}]")?;
+        for (i, [a, b, c]) in self.hessian.iter().enumerate() {
+            let label = if i == 0 { "hessian = " } else { "          " };
+            writeln!(out, "{label}[{a:.17e}, {b:.17e}, {c:.17e}]")?;
+        }
+        Ok(())
     }
 }
