@@ -279,6 +279,20 @@ fn observe<S: Surface<f64>, C: Controller<f64>>(
             break step;
         }
     };
+    // A terminal event (at rest, left the region or the terrain, lost contact) between two
+    // sample times: its state is the trajectory's last row.
+    // (A run that reaches its duration keeps the sample grid: its end is in the summary.)
+    let terminal = matches!(
+        result,
+        Ok(SimProgress::Finished(
+            Finish::AtRest { .. } | Finish::LeftRegion { .. } | Finish::LeftTerrain { .. }
+        )) | Err(SimError::LostContact { .. })
+    );
+    if let (true, Some(r)) = (terminal, recorder.as_deref_mut()) {
+        let (t, y) = (sim.t(), sim.state());
+        let tau = sim.motor_torque_at(t, &y).unwrap_or(f64::NAN);
+        r.close(sim.dynamics(), t, &y, metrics.integrals(), tau);
+    }
     let stats = sim.stats();
     let stats = StepStats {
         accepted: stats.n_accepted,
@@ -306,11 +320,23 @@ fn observe<S: Surface<f64>, C: Controller<f64>>(
 /// the state in the message.
 fn failed(e: &SimError<f64>) -> Ending {
     let t = e.t();
-    let mut message = e.to_string();
+    // The model's own failure without the runtime's "at t = …" prefix: the program's
+    // message leads with the time already.
+    let mut message = match e {
+        SimError::Dynamics { source, .. } => source.to_string(),
+        _ => e.to_string(),
+    };
     if let Some(s) = e.state() {
         let (r_s, w) = (s.r_s(), s.omega_s());
-        // Six decimals, never "-0.000000".
-        let f = |x: f64| crate::output::fixed(x, 6);
+        // Six decimals, never "-0.000000"; scientific notation for huge values (a spin of
+        // 1e308 rad/s is not 309 digits).
+        let f = |x: f64| {
+            if x.abs() >= 1e9 {
+                format!("{x:.6e}")
+            } else {
+                crate::output::fixed(x, 6)
+            }
+        };
         message.push_str(&format!(
             " (state: r_s = ({}, {}, {}) m, ω_s = ({}, {}, {}) rad/s, θ̇ = {} rad/s)",
             f(r_s.x),
@@ -430,6 +456,31 @@ impl Recorder {
                 hinge,
             ));
         });
+    }
+}
+
+impl Recorder {
+    /// Ends the trajectory at the run's last state `(t, y)` (quadrature states `integrals`,
+    /// motor torque `tau` there) unless the last sample is already at `t`: a run that stops
+    /// between sample times still shows where it stopped.
+    fn close<S: Surface<f64>>(
+        &mut self,
+        dynamics: &Dynamics<f64, S>,
+        t: f64,
+        y: &State<f64>,
+        integrals: &Integrals<f64>,
+        tau: f64,
+    ) {
+        if self.samples.last().is_some_and(|last| last.t >= t) {
+            return;
+        }
+        let Recorder {
+            samples,
+            swing,
+            hinge,
+            ..
+        } = self;
+        samples.push(sample(dynamics, t, y, integrals, tau, swing, hinge));
     }
 }
 

@@ -10,7 +10,9 @@
 //! - **Sampled** (`rate > 0`, period `1/rate`): at each control instant `t_k = k/rate` the
 //!   demand is evaluated once and held until `t_{k+1}`, as on a real rover's controller. The
 //!   integrator stops at every instant ([`crate::Simulation`] drives it from instant to
-//!   instant without restarting it), so no step straddles a jump of the torque.
+//!   instant without restarting it), so no step straddles a jump of the torque. This holds
+//!   for both methods: fixed-step RK4 cuts the step that would straddle an instant short
+//!   there and then continues on its grid `n·step`.
 //!
 //! In both modes the torque acts as SPEC's hinge pair (`+τ_m e2` on the pendulum, `−τ_m e2`
 //! on the sphere, [`crate::dynamics`]) beside the generator's damping `b_p θ̇`, which still
@@ -65,12 +67,8 @@ pub fn measure<T: RealField + Copy, S: Surface<T>>(
     let r_w = s.r_w();
     let grad = dynamics.surface().eval(&r_w).grad;
     let gn = grad.norm();
-    if !(gn > T::zero()) {
-        return Err(DynamicsError::VanishingGradient {
-            x: r_w.x,
-            y: r_w.y,
-            z: r_w.z,
-        });
+    if !(gn > T::zero()) || !gn.is_finite() {
+        return Err(DynamicsError::bad_gradient(gn, &r_w));
     }
     let n = grad / gn;
     let c_si = dcm(&s.q_si());
