@@ -288,7 +288,7 @@ fn observe<S: Surface<f64>, C: Controller<f64>>(
             Finish::AtRest { .. } | Finish::LeftRegion { .. } | Finish::LeftTerrain { .. }
         )) | Err(SimError::LostContact { .. })
     );
-    if let (true, Some(r)) = (terminal, recorder.as_deref_mut()) {
+    if let (true, Some(r)) = (terminal, recorder) {
         let (t, y) = (sim.t(), sim.state());
         let tau = sim.motor_torque_at(t, &y).unwrap_or(f64::NAN);
         r.close(sim.dynamics(), t, &y, metrics.integrals(), tau);
