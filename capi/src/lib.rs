@@ -289,7 +289,7 @@ impl<T: RealField + Copy> Model<T> {
         for _ in 0..n {
             self.rk4
                 .step()
-                .map_err(|e| Failure(TwStatus::Numerical, e.to_string()))?;
+                .map_err(|e| Failure(TwStatus::Numerical, with_causes(&e)))?;
         }
         Ok(())
     }
@@ -325,6 +325,19 @@ impl<T: RealField + Copy> Model<T> {
             residual_offset: f(d.residuals.offset),
         })
     }
+}
+
+/// `error`'s message followed by those of its causes, `": "`-separated (the integrator's
+/// "the system failed at t" says what failed only through its source).
+fn with_causes(error: &dyn std::error::Error) -> String {
+    let mut message = error.to_string();
+    let mut cause = error.source();
+    while let Some(c) = cause {
+        message.push_str(": ");
+        message.push_str(&c.to_string());
+        cause = c.source();
+    }
+    message
 }
 
 /// The projection threshold after each step: well above the precision's rounding, far

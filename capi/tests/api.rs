@@ -281,7 +281,12 @@ fn a_numerical_failure_keeps_the_last_good_state() {
         TwStatus::Numerical,
         "50 ms steps at 40 rad/s never failed"
     );
-    assert!(!last_error().is_empty());
+    // The message says what failed, not only when (the integrator's error and its cause).
+    let message = last_error();
+    assert!(
+        message.contains("failed at t = ") && message.matches(": ").count() >= 1,
+        "{message}"
+    );
     assert!(t > 0.0, "the first step already failed: nothing was kept");
     // Bit for bit the state before the failing step.
     assert_eq!((t, y), (t_good, y_good));
