@@ -20,14 +20,14 @@ fn plane() -> Incline {
 }
 
 /// Runs `controller` from rest at the origin of `surface` for `t_end`, returning
-/// `(t, forward speed, torque)` at each accepted step.
+/// `(t, forward speed, torque)` at each accepted step, or how the run failed.
 fn drive<S: Surface<f64> + Copy, C: Controller<f64>>(
     surface: S,
     controller: C,
     limits: Limits<f64>,
     rate: f64,
     t_end: f64,
-) -> Vec<(f64, f64, f64)> {
+) -> Result<Vec<(f64, f64, f64)>, SimError<f64>> {
     let dynamics = common::dynamics(surface, common::paper_rover(), true);
     let y0 = InitialState::at_rest(0.0, 0.0)
         .build(&surface, 1.0)
@@ -37,55 +37,87 @@ fn drive<S: Surface<f64> + Copy, C: Controller<f64>>(
     let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
     let mut out = Vec::new();
     loop {
-        let p = sim.step().unwrap();
+        let p = sim.step()?;
         let s = sim.state();
         let m = tumbleweed_runtime::control::measure(sim.dynamics(), sim.t(), &s.0).unwrap();
         out.push((sim.t(), m.forward_speed, sim.control().unwrap().torque()));
         if let Progress::Finished(_) = p {
-            return out;
+            return Ok(out);
         }
     }
 }
 
-#[test]
-#[ignore = "tuning experiment: prints step responses"]
-fn tune_speed_gains() {
-    for &(kp, ki, kw) in &[
-        (2.0f64, 0.5f64, 2.0f64),
-        (4.0, 1.0, 0.0),
-        (4.0, 1.0, 5.0),
-        (8.0, 2.0, 10.0),
-        (15.0, 4.0, 20.0),
-        (30.0, 8.0, 40.0),
-        (20.0, 5.0, 10.0),
-        (20.0, 5.0, 30.0),
-    ] {
-        let c = SpeedPi::new(2.0, kp, ki, 60.0)
-            .unwrap()
-            .with_swing_damping(kw)
-            .unwrap();
-        let run = drive(
-            plane(),
-            Shipped::Speed(c),
-            Limits::new(60.0, f64::INFINITY).unwrap(),
-            0.0,
-            40.0,
-        );
-        let peak = run.iter().map(|r| r.1).fold(f64::MIN, f64::max);
-        let t90 = run.iter().find(|r| r.1 > 1.8).map_or(f64::NAN, |r| r.0);
-        let settled = run
+/// The step response of the speed controller with gains `(k_p, k_i, k_w)` on the plane from
+/// rest to 2 m/s, `|τ_m| ≤ 60 N·m`, over 40 s.
+struct StepResponse {
+    /// First time at 90 % of the target (s).
+    t90: f64,
+    /// Largest speed (m/s).
+    peak: f64,
+    /// Last time outside ±2 % of the target (s).
+    settled: f64,
+    /// Largest |v − 2| after 20 s (m/s).
+    late: f64,
+    /// Largest |τ_m| (N·m).
+    max_torque: f64,
+}
+
+fn step_response(kp: f64, ki: f64, kw: f64) -> Result<StepResponse, SimError<f64>> {
+    let c = SpeedPi::new(2.0, kp, ki, 60.0)
+        .unwrap()
+        .with_swing_damping(kw)
+        .unwrap();
+    let run = drive(
+        plane(),
+        Shipped::Speed(c),
+        Limits::new(60.0, f64::INFINITY).unwrap(),
+        0.0,
+        40.0,
+    )?;
+    Ok(StepResponse {
+        t90: run.iter().find(|r| r.1 > 1.8).map_or(f64::NAN, |r| r.0),
+        peak: run.iter().map(|r| r.1).fold(f64::MIN, f64::max),
+        settled: run
             .iter()
             .rev()
             .find(|r| (r.1 - 2.0).abs() > 0.04)
-            .map_or(0.0, |r| r.0);
-        let late = run
+            .map_or(0.0, |r| r.0),
+        late: run
             .iter()
             .filter(|r| r.0 > 20.0)
             .map(|r| (r.1 - 2.0).abs())
-            .fold(0.0, f64::max);
-        let tmax = run.iter().map(|r| r.2.abs()).fold(0.0, f64::max);
-        println!("kp {kp} ki {ki} kw {kw}: t90 {t90:.2} s, peak {peak:.3}, settled(2%) {settled:.2} s, late err {late:.2e}, max |τ| {tmax:.1}, steps {}", run.len());
-    }
+            .fold(0.0, f64::max),
+        max_torque: run.iter().map(|r| r.2.abs()).fold(0.0, f64::max),
+    })
+}
+
+/// The default gains do what [`DEFAULT_KP`]'s documentation says they were chosen for, and
+/// the swing damping is what keeps the pendulum's mode from ringing.
+#[test]
+fn default_speed_gains_meet_their_documented_step_response() {
+    let d = step_response(DEFAULT_KP, DEFAULT_KI, DEFAULT_KW).expect("the defaults run");
+    println!(
+        "defaults: t90 {:.2} s, peak {:.3} m/s, settled (2 %) {:.2} s, late {:.2e} m/s, max |τ| {:.1} N·m",
+        d.t90, d.peak, d.settled, d.late, d.max_torque
+    );
+    assert!(d.t90 <= 3.0, "90 % after {} s", d.t90);
+    assert!(d.peak <= 2.0 * 1.08, "overshoot to {}", d.peak);
+    assert!(d.settled <= 13.0, "within 2 % only after {} s", d.settled);
+    assert!(d.late < 0.04, "late error {}", d.late);
+    assert!(d.max_torque <= 45.0, "peak torque {}", d.max_torque);
+    // Without swing damping the same gains excite the pendulum's swing mode until the run
+    // fails; with half the damping it still settles.
+    let undamped = step_response(DEFAULT_KP, DEFAULT_KI, 0.0);
+    println!(
+        "k_w = 0: {:?}",
+        undamped.as_ref().map(|r| r.late).map_err(|e| e.to_string())
+    );
+    assert!(
+        undamped.is_err() || undamped.as_ref().is_ok_and(|r| r.late > 0.1),
+        "without swing damping the default gains should not settle"
+    );
+    let half = step_response(DEFAULT_KP, DEFAULT_KI, DEFAULT_KW / 2.0).expect("k_w / 2 runs");
+    assert!(half.late < 0.04, "k_w / 2: late error {}", half.late);
 }
 
 fn default_speed(target: f64, max_torque: f64) -> SpeedPi<f64> {
@@ -209,7 +241,8 @@ fn speed_controller_holds_two_metres_per_second_on_the_plane() {
             Limits::new(60.0, 300.0).unwrap(),
             rate,
             40.0,
-        );
+        )
+        .expect("the speed controller runs");
         let t90 = run.iter().find(|r| r.1 > 1.8).map_or(f64::NAN, |r| r.0);
         let late = run
             .iter()
@@ -237,7 +270,8 @@ fn brake_holds_on_a_slope_within_its_limit() {
             Limits::new(max_torque, f64::INFINITY).unwrap(),
             0.0,
             40.0,
-        );
+        )
+        .expect("the brake runs");
         let late = run
             .iter()
             .filter(|r| r.0 > 30.0)

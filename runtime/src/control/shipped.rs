@@ -76,11 +76,12 @@ impl<T: RealField + Copy> Controller<T> for Schedule<'_, T> {
 }
 
 /// Default gains of [`SpeedPi`] for the paper's rover (Table 2), from step responses on the
-/// plane from rest to 2 m/s with `|τ_m| ≤ 60 N·m` (`runtime/tests/control.rs`,
-/// `tune_speed_gains`): 90 % of the target after 2.7 s, 7 % overshoot, within 2 % after
-/// 12 s, peak torque 40 N·m. Without swing damping (`k_w = 0`) every gain pair that reached
-/// the target within 10 s left the pendulum's swing mode (≈ 0.7 Hz, damped only by the
-/// generator) ringing at ±0.05 m/s for tens of seconds, and `k_p ≥ 8` made it grow.
+/// plane from rest to 2 m/s with `|τ_m| ≤ 60 N·m`, checked by `runtime/tests/control.rs`,
+/// `default_speed_gains_meet_their_documented_step_response`: 90 % of the target after
+/// 2.8 s, 6 % overshoot, within 2 % after 12 s, peak torque 39 N·m. Without swing damping
+/// (`k_w = 0`) the same gains excite the pendulum's swing mode (≈ 0.7 Hz, damped only by the
+/// generator) until the rover loses contact after 15 s; softer gains that reached the target
+/// within 10 s left it ringing at ±0.05 m/s for tens of seconds.
 pub const DEFAULT_KP: f64 = 20.0;
 /// Default integral gain (N·m per m), see [`DEFAULT_KP`].
 pub const DEFAULT_KI: f64 = 5.0;
