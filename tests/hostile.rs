@@ -800,36 +800,27 @@ fn class6_surface_and_rover_errors_name_the_cause_key_and_file() {
         assert!(!text(&r.stderr).contains("vanishes"), "{}", text(&r.stderr));
         assert!(!text(&r.stderr).contains(": at t ="), "{}", text(&r.stderr));
     }
-    // A number too large for f64, in a file and in `--set`: the key and the cause.
-    let huge = dir.path().join("huge.toml");
-    std::fs::write(
-        &huge,
-        "surface = \"crater\"\n\n[rover]\nm_payload = 1e400\n",
-    )
-    .unwrap();
-    assert_error(
-        &tumbleweed(&["simulate", s(&huge)]),
-        &["huge.toml:4: `rover.m_payload`", "overflow"],
-    );
-    assert_error(
-        &tumbleweed(&["simulate", "crater", "--set", "rover.m_payload=1e400"]),
-        &["`rover.m_payload`", "`1e400` is too large"],
-    );
-    assert_error(
-        &tumbleweed(&["simulate", "crater", "--set", "rover=1"]),
-        &["`rover`", "expected a table"],
-    );
-    // A mass so large that the derived inertias would overflow: the key and its line.
-    let heavy = dir.path().join("heavy.toml");
-    std::fs::write(
-        &heavy,
-        "surface = \"crater\"\n\n[rover]\nm_payload = 1e300\n",
-    )
-    .unwrap();
-    assert_error(
-        &tumbleweed(&["simulate", s(&heavy)]),
-        &["heavy.toml:4: `rover.m_payload`", "1e300 is too large"],
-    );
+    // In a file, a number too large for f64 (TOML refuses it), and a mass so large that the
+    // derived inertias would overflow: the key and its line, and the cause.
+    for (mass, cause) in [("1e400", "overflow"), ("1e300", "1e300 is too large")] {
+        let heavy = dir.path().join("heavy.toml");
+        let toml = format!("surface = \"crater\"\n\n[rover]\nm_payload = {mass}\n");
+        std::fs::write(&heavy, toml).unwrap();
+        assert_error(
+            &tumbleweed(&["simulate", s(&heavy)]),
+            &["heavy.toml:4: `rover.m_payload`", cause],
+        );
+    }
+    // On the command line: the key, and the cause in plain words.
+    for (set, needles) in [
+        (
+            "rover.m_payload=1e400",
+            ["`rover.m_payload`", "`1e400` is too large"],
+        ),
+        ("rover=1", ["`rover`", "expected a table"]),
+    ] {
+        assert_error(&tumbleweed(&["simulate", "crater", "--set", set]), &needles);
+    }
     assert_error(
         &tumbleweed(&["simulate", "crater", "--set", "rover.l_central_rod=1e200"]),
         &["`rover.l_central_rod`", "--set rover.l_central_rod=1e200"],
