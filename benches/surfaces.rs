@@ -2,7 +2,7 @@
 //! the generated code, the interpreter, and num-dual's second-order dual numbers over the same
 //! expression (hand-written). Seeded points, 64 per iteration, so that nothing folds away.
 //!
-//! Also terrain models (`terrain` group): the spline's f + ∇f + H beside the generated crater.
+//! Terrain models' kernels: `benches/terrain_kernel.rs`.
 //!
 //! Run: `cargo bench --bench surfaces -- --warm-up-time 1 --measurement-time 3`
 //! (figures in BENCHMARKS.md, section "Terrain kernels").
@@ -168,105 +168,5 @@ fn surfaces(c: &mut Criterion) {
     );
 }
 
-/// A terrain model of `nx × ny` nodes at 1 m of rough synthetic heights (no structure a cache
-/// could exploit beyond the grid's own layout).
-fn synthetic(nx: usize, ny: usize) -> tumbleweed::terrain::TerrainModel {
-    let mut s = 0x7e55_u64;
-    let heights = (0..nx * ny)
-        .map(|k| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let (i, j) = ((k % nx) as f64, (k / nx) as f64);
-            (i / 40.0).sin() * (j / 30.0).cos() * 5.0
-                + ((s >> 40) as f64 / (1u64 << 24) as f64) * 0.1
-        })
-        .collect();
-    let dem = tumbleweed::terrain::dem::Dem {
-        source: format!("synthetic {nx}×{ny}"),
-        nx,
-        ny,
-        heights,
-        spacing: [1.0, 1.0],
-        origin: [0.0, 0.0],
-        crs: tumbleweed::terrain::dem::Crs::None,
-    };
-    tumbleweed::terrain::model::build(dem, &Default::default()).expect("a valid grid")
-}
-
-/// f + ∇f + H of terrain models (the shipped Jacksboro DEM, 403 × 344, and a synthetic
-/// 4000 × 4000, 128 MB of coefficients) side by side with the generated crater kernel, in one
-/// run (issue 8 asks for the terrain model within 2× the crater).
-fn terrain(c: &mut Criterion) {
-    let crater = generated::Crater::<f64>::default();
-    let jacksboro = tumbleweed::terrain::load("jacksboro", &Default::default())
-        .expect("the shipped model loads");
-    let big = synthetic(4000, 4000);
-    let [jx, jy] = jacksboro.info.extent;
-    let crater_pts = points([-60.0, -60.0, -5.0], [60.0, 60.0, 0.0]);
-    let jacksboro_pts = points([0.0, 0.0, 200.0], [jx, jy, 1100.0]);
-    let big_pts = points([0.0, 0.0, -5.0], [3999.0, 3999.0, 5.0]);
-    let best = |f: &dyn Fn(&Vector3<f64>), pts: &[Vector3<f64>]| {
-        let mut best = f64::INFINITY;
-        for _ in 0..2000 {
-            let t = std::time::Instant::now();
-            for p in pts {
-                f(black_box(p));
-            }
-            best = best.min(t.elapsed().as_secs_f64() * 1e9 / N as f64);
-        }
-        best
-    };
-    let (tc, tj, tb) = (
-        best(
-            &|p| {
-                black_box(crater.eval(p));
-            },
-            &crater_pts,
-        ),
-        best(
-            &|p| {
-                black_box(jacksboro.surface.eval(p));
-            },
-            &jacksboro_pts,
-        ),
-        best(
-            &|p| {
-                black_box(big.surface.eval(p));
-            },
-            &big_pts,
-        ),
-    );
-    println!(
-        "terrain: best-of-2000 batches, ns per f+∇f+H: crater (generated) {tc:.1}, jacksboro spline {tj:.1} ({:.2}× crater), 4000×4000 spline {tb:.1} ({:.2}× crater)",
-        tj / tc,
-        tb / tc
-    );
-    let mut group = c.benchmark_group("terrain");
-    group.throughput(Throughput::Elements(N as u64));
-    group.bench_function("crater generated", |b| {
-        b.iter(|| {
-            for p in &crater_pts {
-                black_box(crater.eval(black_box(p)));
-            }
-        })
-    });
-    group.bench_function("jacksboro spline", |b| {
-        b.iter(|| {
-            for p in &jacksboro_pts {
-                black_box(jacksboro.surface.eval(black_box(p)));
-            }
-        })
-    });
-    group.bench_function("4000x4000 spline", |b| {
-        b.iter(|| {
-            for p in &big_pts {
-                black_box(big.surface.eval(black_box(p)));
-            }
-        })
-    });
-    group.finish();
-}
-
-criterion_group!(benches, surfaces, terrain);
+criterion_group!(benches, surfaces);
 criterion_main!(benches);

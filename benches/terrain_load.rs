@@ -3,7 +3,8 @@
 //! spline's bytes per node; `TUMBLEWEED_BENCH_HUGE=1` adds 6000 × 15000 (a HiRISE-sized
 //! model: 360 MB of float32 on disk) timed once, with the process's peak memory.
 //!
-//! Run: `cargo bench --bench terrain_load -- --warm-up-time 1 --measurement-time 3`
+//! Run: `cargo bench --bench terrain_load -- --warm-up-time 1 --measurement-time 3`, or
+//! `sh scripts/terrain-bench.sh` (with `TERRAIN_BENCH_HUGE=1` for 6000 × 15000).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::PathBuf;
@@ -56,24 +57,32 @@ fn peak_rss_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
+/// Reads the file and builds the spline — not `terrain::load`, which keeps the last model
+/// made and would return it again without reading.
+fn read_and_build(source: &str) -> tumbleweed::terrain::TerrainModel {
+    let dem = tumbleweed::terrain::model::read_dem(source, None).expect("reads");
+    tumbleweed::terrain::model::build(dem, &Default::default()).expect("builds")
+}
+
 fn load(c: &mut Criterion) {
     let path = write(4000, 4000);
     let source = path.display().to_string();
+    let before = peak_rss_mb();
     let t = Instant::now();
-    let m = tumbleweed::terrain::load(&source, &Default::default()).expect("loads");
+    let m = read_and_build(&source);
     let once = t.elapsed().as_secs_f64();
     let bytes = std::mem::size_of_val(m.surface.spline().coefficients());
     println!(
-        "terrain_load: 4000×4000 float32 GeoTIFF → spline in {once:.3} s (first load), {:.1} bytes per node, {:.0} MB of coefficients",
+        "terrain_load: 4000×4000 float32 GeoTIFF → spline in {once:.3} s (first load), {:.1} bytes per node, {:.0} MB of coefficients, peak RSS {:.0} MB (before: {:.0} MB)",
         bytes as f64 / (4000.0 * 4000.0),
-        bytes as f64 / 1e6
+        bytes as f64 / 1e6,
+        peak_rss_mb().unwrap_or(f64::NAN),
+        before.unwrap_or(f64::NAN)
     );
     drop(m);
     let mut group = c.benchmark_group("terrain_load");
     group.sample_size(10);
-    group.bench_function("4000x4000 float32", |b| {
-        b.iter(|| tumbleweed::terrain::load(&source, &Default::default()).expect("loads"))
-    });
+    group.bench_function("4000x4000 float32", |b| b.iter(|| read_and_build(&source)));
     group.finish();
     let _ = std::fs::remove_file(&path);
 
@@ -81,8 +90,7 @@ fn load(c: &mut Criterion) {
         let path = write(6000, 15000);
         let before = peak_rss_mb();
         let t = Instant::now();
-        let m = tumbleweed::terrain::load(&path.display().to_string(), &Default::default())
-            .expect("loads");
+        let m = read_and_build(&path.display().to_string());
         let secs = t.elapsed().as_secs_f64();
         let bytes = m.surface.spline().coefficients().len() * 8;
         println!(

@@ -312,3 +312,106 @@ fn a_start_in_map_coordinates() {
     );
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// `[initial] contact_map` on a `.surf` terrain with one grid: the map point is read in the
+/// grid's map coordinates and taken to x, y through the grid's placement in the expression
+/// (`dem(x + x0, y - 40)`, `x0` set by the scenario), so the run starts where the
+/// equivalent `contact_xy` puts it; two grids, or none, are an error naming the key.
+#[test]
+fn a_start_in_map_coordinates_on_a_grid_expression() {
+    let dir = temp("map-surf");
+    let info = tumbleweed(&["terrain", "info", "jacksboro", "--json"]);
+    assert_exit(&info, 0);
+    let v: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    let origin = numbers(&v["origin_map"]);
+    let spacing = numbers(&v["spacing"]);
+    let per_node = numbers(&v["crs"]["degrees_per_node"]);
+    std::fs::write(
+        dir.join("site.surf"),
+        "surface Site {\n  grid dem = \"jacksboro\";\n  param relief = 0.1;\n  param x0 = 0;\n  \
+         f = z - relief * dem(x + x0, y - 40) - 0.2 * exp(-((x - 16000)^2 + y^2) / 100);\n}\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("two.surf"),
+        "surface Two {\n  grid a = \"jacksboro\";\n  grid b = \"jacksboro\";\n  \
+         f = z - 0.1 * a(x, y) - 0.01 * b(x, y);\n}\n",
+    )
+    .unwrap();
+    let scenario = |surf: &str, start: &str| {
+        format!(
+            "name = \"site\"\nduration = 3.0\n[surface]\nsource = \"{surf}\"\n\
+             params = {{ x0 = 500.0 }}\nterrain = {{ smooth = 150.0 }}\n[initial]\n{start}\n\
+             [integrator]\nmethod = \"dopri5\"\nrtol = 1e-6\natol = 1e-6\nsample = 0.1\n"
+        )
+    };
+    // Grid point (16500, 9000) m is x = 16500 − x0 = 16000, y = 9000 + 40 = 9040.
+    let lon = origin[0] + 16500.0 / spacing[0] * per_node[0];
+    let lat = origin[1] + 9000.0 / spacing[1] * per_node[1];
+    let run = |name: &str, text: String| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        let out_dir = dir.join(format!("out-{name}"));
+        let out = tumbleweed(&[
+            "simulate",
+            &path.display().to_string(),
+            "--out",
+            &out_dir.display().to_string(),
+            "--no-plots",
+            "-q",
+        ]);
+        (out, out_dir)
+    };
+    let start = |out_dir: &Path| -> Vec<f64> {
+        let csv = std::fs::read_to_string(out_dir.join("trajectory.csv")).unwrap();
+        let row = csv.lines().nth(1).unwrap().to_owned();
+        row.split(',')
+            .skip(4)
+            .take(2)
+            .map(|v| v.parse().unwrap())
+            .collect()
+    };
+    let (out, by_xy) = run(
+        "xy.toml",
+        scenario("site.surf", "contact_xy = [16000.0, 9040.0]"),
+    );
+    assert_exit(&out, 0);
+    let (out, by_map) = run(
+        "map.toml",
+        scenario("site.surf", &format!("contact_map = [{lon}, {lat}]")),
+    );
+    assert_exit(&out, 0);
+    let (a, b) = (start(&by_xy), start(&by_map));
+    assert!(
+        (a[0] - 16000.0).abs() < 1e-6 && (a[1] - 9040.0).abs() < 1e-6,
+        "the contact_xy run starts at {a:?}"
+    );
+    assert!(
+        (a[0] - b[0]).abs() < 1e-6 && (a[1] - b[1]).abs() < 1e-6,
+        "{a:?} vs {b:?}"
+    );
+    // Off the grid: named as the grid of the .surf file.
+    let (out, _) = run(
+        "off.toml",
+        scenario("site.surf", "contact_map = [-80.0, 36.5]"),
+    );
+    assert_exit(&out, 1);
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("initial.contact_map") && err.contains("grid `dem`") && err.contains("off"),
+        "{err}"
+    );
+    // Two grids: ambiguous.
+    let (out, _) = run(
+        "two.toml",
+        scenario("two.surf", &format!("contact_map = [{lon}, {lat}]"))
+            .replace("params = { x0 = 500.0 }\n", ""),
+    );
+    assert_exit(&out, 1);
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("initial.contact_map") && err.contains("2 grids (a, b)"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -382,6 +382,85 @@ fn esri_ascii_grid() {
     assert!(err.contains("3 samples for 5 columns × 4 rows"), "{err}");
 }
 
+/// An ASCII grid's `.prj` (ESRI's WKT): geographic degrees are converted to local metres as
+/// for a GeoTIFF, a projected system in metres is kept (with its EPSG code and name), one in
+/// feet or a file that is no WKT is an error naming the `.prj`; without one the grid is in
+/// projected metres.
+#[test]
+fn esri_ascii_grid_with_a_prj() {
+    let dir = std::env::temp_dir().join(format!("tumbleweed-prj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let asc = dir.join("g.asc");
+    let mut text =
+        String::from("ncols 6\nnrows 5\nxllcenter -84.2\nyllcenter 36.1\ncellsize 0.001\n");
+    for r in 0..5 {
+        let row: Vec<String> = (0..6).map(|c| format!("{}", 100 + 7 * r + c)).collect();
+        text.push_str(&row.join(" "));
+        text.push('\n');
+    }
+    std::fs::write(&asc, &text).unwrap();
+    let source = asc.display().to_string();
+    let read = || model::read_dem(&source, None);
+    let dem = read().unwrap();
+    assert!(matches!(dem.crs, Crs::Projected { epsg: None, .. }));
+    assert_eq!(dem.spacing, [0.001, 0.001]);
+    let prj = dir.join("g.prj");
+    std::fs::write(
+        &prj,
+        r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433],AUTHORITY["EPSG","4326"]]"#,
+    )
+    .unwrap();
+    let dem = read().unwrap();
+    let centre = [-84.2 + 2.5 * 0.001, 36.1 + 2.0 * 0.001];
+    let [me, mn] = metres_per_degree(centre[1]);
+    match &dem.crs {
+        Crs::Geographic {
+            epsg,
+            centre: c,
+            degrees_per_node,
+        } => {
+            assert_eq!(*epsg, Some(4326));
+            assert!((c[0] - centre[0]).abs() < 1e-12 && (c[1] - centre[1]).abs() < 1e-12);
+            assert_eq!(*degrees_per_node, [0.001, 0.001]);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        (dem.spacing[0] - 0.001 * me).abs() < 1e-9 && (dem.spacing[1] - 0.001 * mn).abs() < 1e-9
+    );
+    std::fs::write(
+        &prj,
+        r#"PROJCS["WGS_1984_UTM_Zone_16N",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]],PROJECTION["Transverse_Mercator"],PARAMETER["False_Easting",500000.0],PARAMETER["Central_Meridian",-87.0],PARAMETER["Scale_Factor",0.9996],PARAMETER["Latitude_Of_Origin",0.0],UNIT["Meter",1.0],AUTHORITY["EPSG","32616"]]"#,
+    )
+    .unwrap();
+    let dem = read().unwrap();
+    match &dem.crs {
+        Crs::Projected { epsg, citation } => {
+            assert_eq!(*epsg, Some(32616));
+            assert_eq!(citation.as_deref(), Some("WGS_1984_UTM_Zone_16N"));
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(dem.spacing, [0.001, 0.001]);
+    std::fs::write(
+        &prj,
+        r#"PROJCS["NAD_1983_StatePlane_Tennessee_FIPS_4100_Feet",GEOGCS["GCS_North_American_1983",UNIT["Degree",0.0174532925199433]],PROJECTION["Lambert_Conformal_Conic"],UNIT["Foot_US",0.3048006096012192]]"#,
+    )
+    .unwrap();
+    let err = read().unwrap_err().to_string();
+    assert!(
+        err.contains("g.prj") && err.contains("Foot_US") && err.contains("not metres"),
+        "{err}"
+    );
+    std::fs::write(&prj, "Projection GEOGRAPHIC\nDatum WGS84\nUnits DD\n").unwrap();
+    let err = read().unwrap_err().to_string();
+    assert!(
+        err.contains("g.prj") && err.contains("well-known text"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn bad_files_get_clear_messages() {
     let good = strips::<colortype::GrayI16>(

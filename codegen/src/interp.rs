@@ -79,6 +79,19 @@ impl InterpretedSurface {
         &self.grids
     }
 
+    /// Where each call of a grid in the expression reads it, under the current parameters:
+    /// `(grid, [u0, du, v0, dv])` for a call `grid(u0 + du·x, v0 + dv·y)` (`grid` indexes
+    /// [`InterpretedSurface::grids`]), in the order of the calls.
+    pub fn grid_placements(&self) -> Vec<(usize, [f64; 4])> {
+        let mut o = vec![0.0; 4 * self.calls.len()];
+        self.domain_tape.run(&Vector3::zeros(), &mut o, &self.grids);
+        self.calls
+            .iter()
+            .zip(o.chunks_exact(4))
+            .map(|(&k, c)| (usize::from(k), [c[0], c[1], c[2], c[3]]))
+            .collect()
+    }
+
     /// Number of instructions of the `eval` tape.
     pub fn eval_tape_len(&self) -> usize {
         self.eval_tape.code.len()
@@ -110,13 +123,11 @@ impl Surface<f64> for InterpretedSurface {
 
     /// The intersection of the boxes the grid calls cover; `None` without grids.
     fn domain(&self) -> Option<Domain<f64>> {
-        let mut o = vec![0.0; 4 * self.calls.len()];
-        self.domain_tape.run(&Vector3::zeros(), &mut o, &self.grids);
         let mut domain: Option<Domain<f64>> = None;
-        for (&k, c) in self.calls.iter().zip(o.chunks_exact(4)) {
+        for (k, c) in self.grid_placements() {
             let extent = self
                 .grids
-                .get(usize::from(k))
+                .get(k)
                 .map_or((f64::NAN, f64::NAN), |g| g.extent());
             let b = grid_domain(extent, c[0], c[1], c[2], c[3]);
             domain = Some(domain.map_or(b, |d| d.intersect(&b)));

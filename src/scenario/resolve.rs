@@ -390,8 +390,13 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
                  contact_map (the terrain model's map coordinates), not both",
             ))
         }
-        (_, Some(map)) => crate::terrain::map_start(&surface, &terrain, map)
-            .map_err(|message| src.error("initial.contact_map", message))?,
+        (_, Some(map)) => crate::terrain::map_start(
+            &surface,
+            surface_params.iter().map(|(k, v)| (k.as_str(), *v)),
+            &terrain,
+            map,
+        )
+        .map_err(|message| src.error("initial.contact_map", message))?,
         (xy, None) => xy.unwrap_or([0.0, 0.0]),
     };
     let q_si = init.q_si.unwrap_or([0.0, 0.0, 0.0, 1.0]);

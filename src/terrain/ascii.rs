@@ -1,8 +1,9 @@
 //! ESRI ASCII grids (`.asc`): a header (`ncols`, `nrows`, `xllcorner`/`xllcenter`,
 //! `yllcorner`/`yllcenter`, `cellsize` or `dx` + `dy`, optional `NODATA_value`), then `nrows`
-//! rows of heights from the north. Coordinates are taken as projected metres.
+//! rows of heights from the north. Coordinates are projected metres, unless the grid's
+//! `.prj` file (ESRI's WKT, read by [`apply_prj`]) says otherwise.
 
-use super::dem::{Crs, Dem};
+use super::dem::{metres_per_degree, Crs, Dem};
 
 /// Reads an ASCII grid from `text`.
 pub fn parse(text: &str) -> Result<Dem, String> {
@@ -88,4 +89,88 @@ pub fn parse(text: &str) -> Result<Dem, String> {
             citation: None,
         },
     })
+}
+
+/// Applies the coordinate system of an ASCII grid's `.prj` file (its well-known text, as ESRI
+/// writes it) to the grid read from the `.asc`: `GEOGCS[…]` makes the header's coordinates
+/// and cell size degrees (converted to local metres about the grid's centre, as for a
+/// geographic GeoTIFF); `PROJCS[…]` must have metres as its linear unit (`UNIT["Meter",1]`).
+/// Anything else is an error.
+pub fn apply_prj(dem: &mut Dem, wkt: &str) -> Result<(), String> {
+    let text = wkt.trim_start_matches('\u{feff}').trim();
+    let upper = text.to_ascii_uppercase();
+    let epsg = last_epsg(&upper);
+    if upper.starts_with("GEOGCS[") || upper.starts_with("GEOGCRS[") {
+        let degrees = dem.spacing;
+        let centre = [
+            dem.origin[0] + 0.5 * (dem.nx as f64 - 1.0) * degrees[0],
+            dem.origin[1] + 0.5 * (dem.ny as f64 - 1.0) * degrees[1],
+        ];
+        if centre[1].is_nan() || centre[1].abs() >= 89.0 {
+            return Err(format!(
+                "the .prj makes this a geographic grid centred at latitude {}°: the local \
+                 metric conversion needs |latitude| < 89°",
+                centre[1]
+            ));
+        }
+        let [me, mn] = metres_per_degree(centre[1]);
+        dem.spacing = [degrees[0] * me, degrees[1] * mn];
+        dem.crs = Crs::Geographic {
+            epsg,
+            centre,
+            degrees_per_node: degrees,
+        };
+        Ok(())
+    } else if upper.starts_with("PROJCS[") || upper.starts_with("PROJCRS[") {
+        // The projected system's own (linear) unit is its last UNIT (the geographic base's
+        // angular unit comes before it).
+        let unit = upper
+            .rfind("UNIT[")
+            .map(|at| &text[at + 5..])
+            .and_then(|rest| {
+                let mut parts = rest.splitn(3, [',', ']']);
+                let name = parts.next()?.trim().trim_matches('"').to_owned();
+                let factor: f64 = parts.next()?.trim().parse().ok()?;
+                Some((name, factor))
+            });
+        match unit {
+            Some((_, factor)) if (factor - 1.0).abs() < 1e-12 => {
+                let name = text
+                    .get(text.find('"').map_or(0, |i| i + 1)..)
+                    .and_then(|rest| rest.split('"').next())
+                    .map(str::to_owned);
+                dem.crs = Crs::Projected {
+                    epsg,
+                    citation: name,
+                };
+                Ok(())
+            }
+            Some((name, factor)) => Err(format!(
+                "the .prj's linear unit is `{name}` ({factor} m), not metres; reproject the \
+                 grid to metres"
+            )),
+            None => Err("the .prj's projected coordinate system names no linear UNIT".into()),
+        }
+    } else {
+        Err(
+            "the .prj is not a coordinate system in well-known text (GEOGCS[…] or \
+             PROJCS[…])"
+                .into(),
+        )
+    }
+}
+
+/// The last `AUTHORITY["EPSG","n"]` (or `ID["EPSG",n]`) of a WKT text: the outermost
+/// system's code in WKT 1 (an inner one comes first).
+fn last_epsg(upper: &str) -> Option<u16> {
+    let at = upper
+        .rfind("AUTHORITY[\"EPSG\"")
+        .map(|i| i + 17)
+        .or_else(|| upper.rfind("ID[\"EPSG\"").map(|i| i + 10))?;
+    let digits: String = upper[at..]
+        .chars()
+        .skip_while(|c| !c.is_ascii_digit())
+        .take_while(char::is_ascii_digit)
+        .collect();
+    digits.parse().ok()
 }

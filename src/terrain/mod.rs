@@ -9,7 +9,7 @@ pub mod geotiff;
 pub mod model;
 pub mod smooth;
 
-pub use model::{is_model, load, map_start, TerrainModel, TerrainOptions, TerrainSurface};
+pub use model::{is_model, load, TerrainModel, TerrainOptions, TerrainSurface};
 
 use std::path::Path;
 use tumbleweed_codegen::interp::InterpretedSurface;
@@ -182,16 +182,30 @@ pub fn interpret(
     Ok(InterpretedSurface::with_grids(ir, grids))
 }
 
-/// The spline of `grid NAME = "file";` in the `.surf` file `surf`: `file` is a terrain model
-/// (GeoTIFF, ESRI ASCII grid, or a built-in model's name such as `jacksboro`), a relative
-/// path being relative to the `.surf` file's folder; it is made as `options` (a scenario's
-/// `[surface.terrain]`: window, smoothing, spacing, offset) says, like a bare terrain model.
+/// The spline of `grid NAME = "file";` in the `.surf` file `surf` (see [`grid_model`]).
 pub fn grid_spline(
     surf: &Path,
     name: &str,
     file: &str,
     options: &TerrainOptions,
 ) -> Result<SharedSpline, TerrainError> {
+    Ok(grid_model(surf, name, file, options)?
+        .surface
+        .spline()
+        .clone())
+}
+
+/// The terrain model of `grid NAME = "file";` in the `.surf` file `surf`: `file` is a terrain
+/// model (GeoTIFF, ESRI ASCII grid, or a built-in model's name such as `jacksboro`), a
+/// relative path being relative to the `.surf` file's folder; it is made as `options` (a
+/// scenario's `[surface.terrain]`: window, smoothing, spacing, offset) says, like a bare
+/// terrain model.
+pub fn grid_model(
+    surf: &Path,
+    name: &str,
+    file: &str,
+    options: &TerrainOptions,
+) -> Result<TerrainModel, TerrainError> {
     let in_surf = |message: String| TerrainError::Model {
         path: surf.display().to_string(),
         message,
@@ -207,16 +221,7 @@ pub fn grid_spline(
                 .join(", ")
         )));
     }
-    let builtin = model::BUILTIN_MODELS
-        .iter()
-        .any(|(n, _)| n.eq_ignore_ascii_case(file));
-    let source = if builtin || Path::new(file).is_absolute() {
-        file.to_owned()
-    } else {
-        let dir = surf.parent().unwrap_or_else(|| Path::new(""));
-        dir.join(file).display().to_string()
-    };
-    let model = load(&source, options).map_err(|e| match e {
+    load(&grid_source(surf, file), options).map_err(|e| match e {
         TerrainError::Read { path, source } => {
             in_surf(format!("grid `{name}`: cannot read {path}: {source}"))
         }
@@ -224,6 +229,82 @@ pub fn grid_spline(
             in_surf(format!("grid `{name}` ({path}): {message}"))
         }
         other => other,
-    })?;
-    Ok(model.surface.spline().clone())
+    })
+}
+
+/// The file a grid of the `.surf` file `surf` names: a built-in model or an absolute path as
+/// it is, a relative path from the `.surf` file's folder.
+fn grid_source(surf: &Path, file: &str) -> String {
+    let builtin = model::BUILTIN_MODELS
+        .iter()
+        .any(|(n, _)| n.eq_ignore_ascii_case(file));
+    if builtin || Path::new(file).is_absolute() {
+        file.to_owned()
+    } else {
+        let dir = surf.parent().unwrap_or_else(|| Path::new(""));
+        dir.join(file).display().to_string()
+    }
+}
+
+/// The start `map`, given in map coordinates, as a point of the surface `spec` (`[initial]
+/// contact_map`): for a terrain model, in its map coordinates; for a `.surf` file with one
+/// grid, in that grid's map coordinates, taken to x and y through the grid's placement in the
+/// expression (`dem(x - x0, y)` under the scenario's `params`). An error (the message) for
+/// any other surface, or if the point is off the grid.
+pub fn map_start<'a>(
+    spec: &str,
+    params: impl IntoIterator<Item = (&'a str, f64)>,
+    options: &TerrainOptions,
+    map: [f64; 2],
+) -> Result<[f64; 2], String> {
+    let (path, name) = split_spec(spec);
+    if !path.ends_with(".surf") {
+        return model::map_start(spec, options, map);
+    }
+    let message = |e: TerrainError| e.to_string();
+    let file = compile_file(Path::new(path)).map_err(message)?;
+    let ir = select(path, &file.surfaces, name).map_err(message)?;
+    let grid = match ir.grids.as_slice() {
+        [one] => one,
+        [] => {
+            return Err(format!(
+                "map coordinates need a terrain model: {spec} has no grid; give the start as \
+                 contact_xy"
+            ))
+        }
+        several => {
+            return Err(format!(
+                "{spec} has {} grids ({}): map coordinates would be ambiguous; give the start \
+                 as contact_xy",
+                several.len(),
+                several
+                    .iter()
+                    .map(|g| g.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        }
+    };
+    let model = grid_model(Path::new(path), &grid.name, &grid.path, options).map_err(message)?;
+    let mut surface = InterpretedSurface::with_grids(ir, vec![model.surface.spline().clone()]);
+    set_params(&mut surface, params).map_err(message)?;
+    let placements = surface.grid_placements();
+    let Some(&(_, [u0, du, v0, dv])) = placements.first() else {
+        return Err(format!(
+            "{spec} declares grid `{}` but does not use it; give the start as contact_xy",
+            grid.name
+        ));
+    };
+    let invertible = |d: f64| d != 0.0 && d.is_finite();
+    if !(invertible(du) && invertible(dv)) || placements.iter().any(|(_, c)| *c != [u0, du, v0, dv])
+    {
+        return Err(format!(
+            "{spec} reads grid `{}` at several placements, or at one that does not move with \
+             both x and y: map coordinates would be ambiguous; give the start as contact_xy",
+            grid.name
+        ));
+    }
+    let source = format!("{} (grid `{}` of {spec})", model.info.source, grid.name);
+    let [u, v] = model::model_point(&model.info, &source, map)?;
+    Ok([(u - u0) / du, (v - v0) / dv])
 }

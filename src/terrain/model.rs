@@ -113,6 +113,17 @@ pub fn read_dem(source: &str, spacing: Option<[f64; 2]>) -> Result<Dem, TerrainE
             let text = std::str::from_utf8(&bytes)
                 .map_err(|e| bad(format!("not an ESRI ASCII grid: {e}")))?;
             let mut dem = super::ascii::parse(text).map_err(bad)?;
+            let prj = path.with_extension("prj");
+            if prj.exists() {
+                let bytes =
+                    crate::input::read_bounded(&prj, 1 << 20).map_err(|e| TerrainError::Read {
+                        path: prj.display().to_string(),
+                        source: e,
+                    })?;
+                let wkt = String::from_utf8_lossy(&bytes);
+                super::ascii::apply_prj(&mut dem, &wkt)
+                    .map_err(|e| bad(format!("{}: {e}", prj.display())))?;
+            }
             if let Some(s) = spacing {
                 dem.spacing = s;
             }
@@ -189,11 +200,17 @@ pub fn map_start(
     if !is_model(source) {
         return Err(format!(
             "map coordinates need a terrain model as the surface (a .tif, .tiff or .asc file, \
-             or a built-in model), not `{source}`; give the start as contact_xy"
+             a built-in model, or a .surf file with one grid), not `{source}`; give the start \
+             as contact_xy"
         ));
     }
     let model = load(source, options).map_err(|e| e.to_string())?;
-    let info = &model.info;
+    model_point(&model.info, source, map)
+}
+
+/// The model coordinates of the map point `map` of the terrain model `info` (named `source`
+/// in the message), or an error if it is off the model.
+pub fn model_point(info: &ModelInfo, source: &str, map: [f64; 2]) -> Result<[f64; 2], String> {
     let xy = info.map_to_model(map);
     let [xm, ym] = info.extent;
     if !(0.0..=xm).contains(&xy[0]) || !(0.0..=ym).contains(&xy[1]) {

@@ -112,3 +112,48 @@ fn f32_with_borrowed_coefficients() {
     assert!((f64::from(a.f) - b.f).abs() < 1e-4, "{} vs {}", a.f, b.f);
     assert!((f64::from(a.grad.x) - b.grad.x).abs() < 1e-4);
 }
+
+/// Derivatives through a grid inside an expression against num-dual: the compiled type's
+/// `eval` (the spline's own derivatives and the chain rule, emitted as Rust) and the
+/// interpreter's `eval` of the same text, both against `num_dual::hessian` through the
+/// compiled type's `value` instantiated with second-order dual numbers (`T =
+/// Dual2SVec64<3>`, its grid's coefficients dual constants), which differentiates every
+/// operation — the grid's basis polynomials included — on its own.
+#[test]
+fn derivatives_through_the_grid_match_num_dual() {
+    use num_dual::{hessian, Dual2SVec64, DualNum};
+    use tumbleweed_runtime::nalgebra::SVector;
+    type D = Dual2SVec64<3>;
+    let (nx, ny, c) = heights();
+    let cd: Vec<D> = c.iter().map(|&v| D::from_re(v)).collect();
+    let dual = Site::<D, Vec<D>>::new(
+        BicubicSpline::new(nx, ny, D::from_re(3.0), D::from_re(2.0), cd).unwrap(),
+    );
+    let compiled = Site::<f64, SharedCoefficients>::new(spline());
+    let ir = &tumbleweed_codegen::compile(SITE, "site.surf")
+        .unwrap()
+        .surfaces[0];
+    let interpreted =
+        tumbleweed_codegen::interp::InterpretedSurface::with_grids(ir, vec![spline()]);
+    for k in 0..400 {
+        let t = f64::from(k);
+        // The grid covers x ∈ [10, 49], y ∈ [0, 10]: every kind of cell of the 14 × 11 grid.
+        let p = Vector3::new(
+            10.0 + (t * 0.618_034).fract() * 39.0,
+            (t * 0.414_214).fract() * 10.0,
+            (t * 0.3).sin(),
+        );
+        let (v, g, h) = hessian(|q: SVector<D, 3>| dual.value(&q), &p);
+        for (what, e) in [
+            ("compiled", compiled.eval(&p)),
+            ("interpreted", interpreted.eval(&p)),
+        ] {
+            let scale = 1.0 + v.abs() + g.norm() + h.norm();
+            let diff = (e.f - v).abs() + (e.grad - g).norm() + (e.hessian - h).norm();
+            assert!(
+                diff <= 1e-12 * scale,
+                "{what} at {p:?}: {e:?}\nnum-dual f {v}, grad {g}, H {h}"
+            );
+        }
+    }
+}

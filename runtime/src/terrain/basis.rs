@@ -26,7 +26,7 @@ pub struct Basis<T> {
 
 /// Knot `t_k` of the not-a-knot knot vector on `n ≥ 4` nodes.
 #[inline]
-pub fn knot(n: usize, k: usize) -> usize {
+pub const fn knot(n: usize, k: usize) -> usize {
     if k <= 3 {
         0
     } else if k >= n {
@@ -40,7 +40,9 @@ pub fn knot(n: usize, k: usize) -> usize {
 /// `[0, n − 1]` (or NaN) gets the first or last span, whose polynomial continues smoothly.
 #[inline]
 pub fn span<T: RealField + Copy>(n: usize, u: T) -> usize {
-    let cell: f64 = nalgebra::try_convert(u.floor()).unwrap_or(0.0);
+    // Floored as an f64 (exact for f32 and f64; number types that carry derivatives, such
+    // as dual numbers, need not have a floor).
+    let cell: f64 = nalgebra::try_convert::<T, f64>(u).unwrap_or(0.0).floor();
     // `as` saturates and maps NaN to 0.
     let cell = cell.max(-1.0).min(n as f64) as isize;
     (cell + 2).clamp(3, n as isize - 1) as usize

@@ -24,11 +24,16 @@
 //! ```
 
 mod basis;
+mod cells;
 #[cfg(feature = "std")]
 mod fit;
 mod spline;
 
 pub use basis::{basis, cox_de_boor, knot, span, uniform, Basis};
+pub use cells::{
+    eval_cell, eval_uniform, first_index, is_uniform, table_index, CellPolynomials, CELLS,
+    TABLE_MIN_NODES,
+};
 #[cfg(feature = "std")]
 pub use fit::{fit_in_place, Collocation};
 pub use spline::{BicubicSpline, GridError, HeightEval};
@@ -85,12 +90,19 @@ pub fn grid_domain<T: RealField + Copy>(extent: (T, T), u0: T, du: T, v0: T, dv:
 pub struct HeightField<T, C> {
     spline: BicubicSpline<T, C>,
     relief: T,
+    /// `spline.factors(−relief)`: the spline's outputs come out as those of `−s·h`.
+    factors: [T; 6],
 }
 
 impl<T: RealField + Copy, C: AsRef<[T]>> HeightField<T, C> {
     /// `f = z − relief · h(x, y)`.
     pub fn new(spline: BicubicSpline<T, C>, relief: T) -> Self {
-        HeightField { spline, relief }
+        let factors = spline.factors(-relief);
+        HeightField {
+            spline,
+            relief,
+            factors,
+        }
     }
     /// The spline `h`.
     pub fn spline(&self) -> &BicubicSpline<T, C> {
@@ -103,16 +115,17 @@ impl<T: RealField + Copy, C: AsRef<[T]>> HeightField<T, C> {
 }
 
 impl<T: RealField + Copy, C: AsRef<[T]>> Surface<T> for HeightField<T, C> {
-    #[inline]
+    // Always: LLVM does not inline this ~300-instruction kernel on its own, and a call returns
+    // the outputs through memory; the small generated kernels are inlined anyway.
+    #[inline(always)]
     fn eval(&self, p: &Vector3<T>) -> SurfaceEval<T> {
-        let e = self.spline.eval(p.x, p.y);
-        let s = self.relief;
+        // The outputs of −s·h.
+        let e = self.spline.eval_scaled(p.x, p.y, &self.factors);
         let zero = T::zero();
-        let (hxx, hxy, hyy) = (-s * e.hxx, -s * e.hxy, -s * e.hyy);
         SurfaceEval {
-            f: p.z - s * e.h,
-            grad: Vector3::new(-s * e.hx, -s * e.hy, T::one()),
-            hessian: Matrix3::new(hxx, hxy, zero, hxy, hyy, zero, zero, zero, zero),
+            f: p.z + e.h,
+            grad: Vector3::new(e.hx, e.hy, T::one()),
+            hessian: Matrix3::new(e.hxx, e.hxy, zero, e.hxy, e.hyy, zero, zero, zero, zero),
         }
     }
 
@@ -150,5 +163,6 @@ impl<T: RealField + Copy, C> SurfaceParams for HeightField<T, C> {
     }
     fn set_param_value(&mut self, _index: usize, value: f64) {
         self.relief = nalgebra::convert(value);
+        self.factors = self.spline.factors(-self.relief);
     }
 }

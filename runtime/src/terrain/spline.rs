@@ -3,7 +3,10 @@
 
 use nalgebra::RealField;
 
-use super::basis::{basis, span, Basis};
+use super::basis::{cox_de_boor, span, Basis};
+use super::cells::{
+    eval_cell, eval_uniform, first_index, is_uniform, table_index, CELLS, TABLE_MIN_NODES,
+};
 use crate::kinematics::lit;
 
 /// `h` and its first and second derivatives at one point.
@@ -59,8 +62,12 @@ pub struct BicubicSpline<T, C> {
     ny: usize,
     dx: T,
     dy: T,
-    inv_dx: T,
-    inv_dy: T,
+    /// `1/dx`, `1/dy`: metres to node units.
+    inv: [T; 2],
+    /// The last cell along x and y, `n − 2`, as a number (the cell lookup's clamp).
+    last_cell: [T; 2],
+    /// `[1, 1/dx, 1/dy, 1/dx², 1/(dx dy), 1/dy²]`: derivatives per node spacing to per metre.
+    factors: [T; 6],
     coefficients: C,
 }
 
@@ -83,8 +90,9 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
             ny,
             dx,
             dy,
-            inv_dx: T::one() / dx,
-            inv_dy: T::one() / dy,
+            inv: [T::one() / dx, T::one() / dy],
+            last_cell: [lit((nx - 2) as f64), lit((ny - 2) as f64)],
+            factors: derivative_factors(dx, dy, T::one()),
             coefficients,
         })
     }
@@ -114,65 +122,125 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
         self.coefficients.as_ref()
     }
 
-    #[inline]
-    fn locate(&self, x: T, y: T) -> (usize, usize, T, T) {
-        let u = x * self.inv_dx;
-        let v = y * self.inv_dy;
-        (span(self.nx, u), span(self.ny, v), u, v)
+    /// The first of the four non-zero B-splines along an axis of `n` nodes at `u` (node
+    /// units) and their values and derivatives per node spacing. The cell is `⌊u⌋` clamped to
+    /// the grid's cells (NaN gives cell 0), so off the grid the boundary cell's polynomial
+    /// continues.
+    #[inline(always)]
+    fn axis(n: usize, last_cell: T, u: T) -> (usize, Basis<T>) {
+        if n < TABLE_MIN_NODES {
+            return small_axis(n, u);
+        }
+        // `max`/`min` of a NaN give the other operand; the clamped u is in [0, n − 2], where
+        // `as` truncates to ⌊u⌋.
+        let clamped: f64 = nalgebra::try_convert(u.max(T::zero()).min(last_cell)).unwrap_or(0.0);
+        let i = clamped as i64;
+        let s = u - lit::<T>(i as f64);
+        let i = i as usize;
+        if is_uniform(n, i) {
+            (i - 1, eval_uniform(s))
+        } else {
+            (first_index(n, i), eval_cell(&CELLS[table_index(n, i)], s))
+        }
+    }
+
+    /// The 4 × 4 coefficients around `(x, y)` combined along y — for each of the 4 columns
+    /// `Σ_b c_ab B_b(v)`, `Σ_b c_ab B′_b(v)` and `Σ_b c_ab B″_b(v)` — and the x basis.
+    #[inline(always)]
+    fn columns(&self, x: T, y: T) -> ([[T; 4]; 3], Basis<T>) {
+        let (a0, bx) = Self::axis(self.nx, self.last_cell[0], x * self.inv[0]);
+        let (b0, by) = Self::axis(self.ny, self.last_cell[1], y * self.inv[1]);
+        let (r0, r1, r2, r3) = self.rows(a0, b0);
+        let zero = T::zero();
+        let mut w = [[zero; 4]; 3];
+        for a in 0..4 {
+            let (c0, c1, c2, c3) = (r0[a], r1[a], r2[a], r3[a]);
+            w[0][a] = (c0 * by.v[0] + c1 * by.v[1]) + (c2 * by.v[2] + c3 * by.v[3]);
+            w[1][a] = (c0 * by.d1[0] + c1 * by.d1[1]) + (c2 * by.d1[2] + c3 * by.d1[3]);
+            w[2][a] = (c0 * by.d2[0] + c1 * by.d2[1]) + (c2 * by.d2[2] + c3 * by.d2[3]);
+        }
+        (w, bx)
+    }
+
+    /// The 4 × 4 coefficients whose first column is `a0` and first row `b0`.
+    #[inline(always)]
+    fn rows(&self, a0: usize, b0: usize) -> ([T; 4], [T; 4], [T; 4], [T; 4]) {
+        let nx = self.nx;
+        let start = b0 * nx + a0;
+        let window = &self.coefficients.as_ref()[start..start + 3 * nx + 4];
+        let row = |b: usize| -> [T; 4] {
+            let r = &window[b * nx..][..4];
+            [r[0], r[1], r[2], r[3]]
+        };
+        (row(0), row(1), row(2), row(3))
     }
 
     /// `h`, `∇h` and the Hessian of `h` at `(x, y)`. Off the grid the polynomial of the
     /// nearest boundary cell continues (smoothly, for the integrator's trial stages); a run
     /// stops at the grid's edge.
-    #[inline]
+    #[inline(always)]
     pub fn eval(&self, x: T, y: T) -> HeightEval<T> {
-        let (mu, nu, u, v) = self.locate(x, y);
-        let bx = basis(self.nx, mu, u);
-        let by = basis(self.ny, nu, v);
-        let c = self.coefficients.as_ref();
-        let zero = T::zero();
-        // Along x first: for each of the 4 rows, the row's value and x-derivatives.
-        let (mut r, mut rx, mut rxx) = ([zero; 4], [zero; 4], [zero; 4]);
-        for b in 0..4 {
-            let start = (nu - 3 + b) * self.nx + mu - 3;
-            let row = &c[start..start + 4];
-            r[b] = dot(row, &bx.v);
-            rx[b] = dot(row, &bx.d1);
-            rxx[b] = dot(row, &bx.d2);
-        }
-        let (ix, iy) = (self.inv_dx, self.inv_dy);
+        self.eval_scaled(x, y, &self.factors)
+    }
+
+    /// `k·h` and its derivatives at `(x, y)`, given `factors = self.factors(k)`.
+    #[inline(always)]
+    pub fn eval_scaled(&self, x: T, y: T, factors: &[T; 6]) -> HeightEval<T> {
+        let (w, bx) = self.columns(x, y);
         HeightEval {
-            h: dot4(&r, &by.v),
-            hx: dot4(&rx, &by.v) * ix,
-            hy: dot4(&r, &by.d1) * iy,
-            hxx: dot4(&rxx, &by.v) * ix * ix,
-            hxy: dot4(&rx, &by.d1) * ix * iy,
-            hyy: dot4(&r, &by.d2) * iy * iy,
+            h: dot(&w[0], &bx.v) * factors[0],
+            hx: dot(&w[0], &bx.d1) * factors[1],
+            hy: dot(&w[1], &bx.v) * factors[2],
+            hxx: dot(&w[0], &bx.d2) * factors[3],
+            hxy: dot(&w[1], &bx.d1) * factors[4],
+            hyy: dot(&w[2], &bx.v) * factors[5],
         }
     }
 
     /// `h(x, y)` alone.
     #[inline]
     pub fn value(&self, x: T, y: T) -> T {
-        let (mu, nu, u, v) = self.locate(x, y);
-        let bx: Basis<T> = basis(self.nx, mu, u);
-        let by: Basis<T> = basis(self.ny, nu, v);
-        let c = self.coefficients.as_ref();
-        let mut h = T::zero();
-        for b in 0..4 {
-            let start = (nu - 3 + b) * self.nx + mu - 3;
-            h += dot(&c[start..start + 4], &bx.v) * by.v[b];
-        }
-        h
+        let (a0, bx) = Self::axis(self.nx, self.last_cell[0], x * self.inv[0]);
+        let (b0, by) = Self::axis(self.ny, self.last_cell[1], y * self.inv[1]);
+        let (r0, r1, r2, r3) = self.rows(a0, b0);
+        let w = core::array::from_fn(|a| {
+            (r0[a] * by.v[0] + r1[a] * by.v[1]) + (r2[a] * by.v[2] + r3[a] * by.v[3])
+        });
+        dot(&w, &bx.v)
     }
 }
 
-#[inline(always)]
-fn dot<T: RealField + Copy>(a: &[T], b: &[T; 4]) -> T {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+impl<T: RealField + Copy, C> BicubicSpline<T, C> {
+    /// `[k, k/dx, k/dy, k/dx², k/(dx dy), k/dy²]`: what [`BicubicSpline::eval_scaled`]
+    /// multiplies `h, h_x, h_y, h_xx, h_xy, h_yy` by to give them times `k` (a surface
+    /// `z − s·h` takes `k = −s`, so that scaling costs nothing per evaluation).
+    pub fn factors(&self, k: T) -> [T; 6] {
+        derivative_factors(self.dx, self.dy, k)
+    }
+}
+
+fn derivative_factors<T: RealField + Copy>(dx: T, dy: T, k: T) -> [T; 6] {
+    [
+        k,
+        k / dx,
+        k / dy,
+        k / (dx * dx),
+        k / (dx * dy),
+        k / (dy * dy),
+    ]
+}
+
+/// [`BicubicSpline::axis`] for an axis of fewer than [`TABLE_MIN_NODES`] nodes: Cox–de
+/// Boor's recursion on the span.
+#[cold]
+#[inline(never)]
+fn small_axis<T: RealField + Copy>(n: usize, u: T) -> (usize, Basis<T>) {
+    let mu = span(n, u);
+    (mu - 3, cox_de_boor(n, mu, u))
 }
 
 #[inline(always)]
-fn dot4<T: RealField + Copy>(a: &[T; 4], b: &[T; 4]) -> T {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+fn dot<T: RealField + Copy>(a: &[T; 4], b: &[T; 4]) -> T {
+    // Lanes (0, 1) and (2, 3) side by side: the pairing two-wide vector units take.
+    (a[0] * b[0] + a[2] * b[2]) + (a[1] * b[1] + a[3] * b[3])
 }
