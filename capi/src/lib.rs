@@ -9,9 +9,10 @@
 //! `tw_model_f32_new` (which allocate the model; `tw_model_free` / `tw_model_f32_free` release
 //! it).
 //!
-//! The header `capi/include/tumbleweed.h` is written by hand beside this file;
-//! `cargo test -p tumbleweed-capi --test header` fails unless it declares exactly the
-//! functions, `#[repr(C)]` structs and status codes exported here.
+//! The header `capi/include/tumbleweed.h` is generated from this file by cbindgen (with
+//! `capi/cbindgen.toml`; the doc comments here become its comments) and committed;
+//! `cargo test --release -p tumbleweed-capi --test header` regenerates it in memory and fails
+//! when the committed file is stale (`TUMBLEWEED_BLESS=1` rewrites it).
 
 use std::cell::RefCell;
 use std::ffi::{c_char, CStr};
@@ -279,13 +280,16 @@ impl<T: RealField + Copy> Model<T> {
     }
 
     /// `n` RK4 steps; on failure the model keeps the state before the failing step.
+    ///
+    /// Nothing is saved per step: [`Rk4::step`] writes the time and state only once the
+    /// whole step succeeded, so a failing step leaves them as they were (what else it touches
+    /// is the system's cache of the last stage, keyed by its state, and its residual
+    /// statistics, which the C interface does not report).
     pub fn step(&mut self, n: u32) -> Result<(), Failure> {
         for _ in 0..n {
-            let before = self.rk4.clone();
-            if let Err(e) = self.rk4.step() {
-                self.rk4 = before;
-                return Err(Failure(TwStatus::Numerical, e.to_string()));
-            }
+            self.rk4
+                .step()
+                .map_err(|e| Failure(TwStatus::Numerical, e.to_string()))?;
         }
         Ok(())
     }
@@ -415,8 +419,8 @@ pub unsafe extern "C" fn tw_last_error(buffer: *mut c_char, length: usize) -> us
     .unwrap_or(0)
 }
 
-// The two precisions' functions are written out (the header test reads this file as text);
-// each is a thin shell over the generic helpers below.
+// The two precisions' functions are written out (cbindgen reads this file, and C has no
+// generics); each is a thin shell over the generic helpers below.
 
 /// Creates a `double` model of `rover` on the shipped terrain `terrain` ("crater",
 /// "wavefield", "plane", …) starting at `initial`, stepped by RK4 with the fixed step `step`
