@@ -4,7 +4,7 @@
 //! the basis polynomials themselves — the uniform closed form, the end cells' tables and
 //! Cox–de Boor's recursion on small grids), at points in every kind of cell.
 
-use num_dual::{hessian, Dual2SVec64, DualNum};
+use num_dual::{hessian, Dual2SVec64};
 use tumbleweed_runtime::nalgebra::{SVector, Vector3};
 use tumbleweed_runtime::terrain::{fit_in_place, BicubicSpline, HeightField};
 use tumbleweed_runtime::Surface;

@@ -121,7 +121,7 @@ fn f32_with_borrowed_coefficients() {
 /// operation — the grid's basis polynomials included — on its own.
 #[test]
 fn derivatives_through_the_grid_match_num_dual() {
-    use num_dual::{hessian, Dual2SVec64, DualNum};
+    use num_dual::{hessian, Dual2SVec64};
     use tumbleweed_runtime::nalgebra::SVector;
     type D = Dual2SVec64<3>;
     let (nx, ny, c) = heights();
