@@ -117,6 +117,10 @@ fn check_name(name: &str) -> Result<(), String> {
     ))
 }
 
+/// The largest start coordinate accepted (m): 10⁹ m, six times the radius of Jupiter, where
+/// a double still resolves 0.2 µm.
+pub const MAX_COORDINATE: f64 = 1e9;
+
 /// The relative tolerances Dormand–Prince can meet: above 10⁻¹⁴ (a few ulps of the state)
 /// and at most 1 (larger is no control at all).
 pub const RTOL_RANGE: (f64, f64) = (1e-14, 1.0);
@@ -125,6 +129,21 @@ pub const ATOL_RANGE: (f64, f64) = (1e-16, 1.0);
 
 /// The most samples a run keeps (each is a row of trajectory.csv and a point of the plots).
 pub const MAX_SAMPLES: f64 = 2e6;
+
+/// Refuses a fixed step that would need more steps than `integrator.max_steps` to cover
+/// `duration`, before the run rather than after ten million steps.
+fn check_step_count(duration: f64, step: f64, max_steps: u64) -> Result<(), String> {
+    let steps = (duration / step).ceil();
+    if steps > max_steps as f64 {
+        return Err(format!(
+            "a fixed step of {step:e} s over {duration} s takes {steps:.3e} steps, more than \
+             `integrator.max_steps` = {max_steps}: take a step of at least {:e} s, or raise \
+             `integrator.max_steps`",
+            duration / max_steps as f64
+        ));
+    }
+    Ok(())
+}
 
 /// Refuses, before the run, a sampling that would keep more than [`MAX_SAMPLES`] samples,
 /// saying what it would take.
@@ -399,6 +418,22 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         .map_err(|message| src.error("initial.contact_map", message))?,
         (xy, None) => xy.unwrap_or([0.0, 0.0]),
     };
+    if !(x.abs() <= MAX_COORDINATE && y.abs() <= MAX_COORDINATE) {
+        let key = if init.contact_map.is_some() {
+            "initial.contact_map"
+        } else {
+            "initial.contact_xy"
+        };
+        return Err(src.error(
+            key,
+            format!(
+                "the start ({x:e}, {y:e}) m is farther than {MAX_COORDINATE:e} m from the \
+                 terrain's origin: there a double's resolution ({:e} m) is too coarse to \
+                 follow the motion",
+                (x.abs().max(y.abs()) * f64::EPSILON)
+            ),
+        ));
+    }
     let q_si = init.q_si.unwrap_or([0.0, 0.0, 0.0, 1.0]);
     // Scaled before the norm, so that huge components do not overflow it.
     let scale = q_si.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -439,22 +474,19 @@ pub fn resolve(loaded: &Loaded) -> Result<Resolved, ScenarioError> {
         method,
         rtol: within("integrator.rtol", int.rtol.unwrap_or(1e-6), RTOL_RANGE)?,
         atol: within("integrator.atol", int.atol.unwrap_or(1e-6), ATOL_RANGE)?,
-        // RK4 ends exactly at the duration (its last step shortened), so a step up to the
-        // whole duration is meaningful; with a zero duration no step is taken.
-        step: within(
-            "integrator.step",
-            int.step.unwrap_or(1e-3),
-            (
-                f64::MIN_POSITIVE,
-                if duration > 0.0 { duration } else { f64::MAX },
-            ),
-        )?,
+        // RK4 ends exactly at the duration (its last step shortened), so any step longer
+        // than the duration is one step; Dormand–Prince does not use it.
+        step: positive("integrator.step", int.step.unwrap_or(1e-3))?,
         sample: positive("integrator.sample", int.sample.unwrap_or(0.05))?,
         max_steps: match int.max_steps.unwrap_or(10_000_000) {
             0 => return Err(src.error("integrator.max_steps", "must be positive")),
             n => n,
         },
     };
+    if method == Method::Rk4 {
+        check_step_count(duration, integrator.step, integrator.max_steps)
+            .map_err(|message| src.error("integrator.step", message))?;
+    }
 
     check_sample_count(duration, integrator.sample)
         .map_err(|message| src.error("integrator.sample", message))?;
