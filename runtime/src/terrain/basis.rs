@@ -41,10 +41,16 @@ pub const fn knot(n: usize, k: usize) -> usize {
 #[inline]
 pub fn span<T: RealField + Copy>(n: usize, u: T) -> usize {
     // Floored as an f64 (exact for f32 and f64; number types that carry derivatives, such
-    // as dual numbers, need not have a floor).
-    let cell: f64 = nalgebra::try_convert::<T, f64>(u).unwrap_or(0.0).floor();
-    // `as` saturates and maps NaN to 0.
-    let cell = cell.max(-1.0).min(n as f64) as isize;
+    // as dual numbers, need not have a floor). `f64::floor` is not in `core`: `as`
+    // truncates towards zero, one less below an integer floors it. `max` maps NaN to −1.
+    let u: f64 = nalgebra::try_convert::<T, f64>(u).unwrap_or(0.0);
+    let u = u.max(-1.0).min(n as f64);
+    let truncated = u as isize;
+    let cell = if (truncated as f64) > u {
+        truncated - 1
+    } else {
+        truncated
+    };
     (cell + 2).clamp(3, n as isize - 1) as usize
 }
 
