@@ -20,14 +20,14 @@ fn plane() -> Incline {
 }
 
 /// Runs `controller` from rest at the origin of `surface` for `t_end`, returning
-/// `(t, forward speed, torque)` at each accepted step, or how the run failed.
+/// `(t, forward speed, torque)` at each accepted step, or the message of how the run failed.
 fn drive<S: Surface<f64> + Copy, C: Controller<f64>>(
     surface: S,
     controller: C,
     limits: Limits<f64>,
     rate: f64,
     t_end: f64,
-) -> Result<Vec<(f64, f64, f64)>, SimError<f64>> {
+) -> Result<Vec<(f64, f64, f64)>, String> {
     let dynamics = common::dynamics(surface, common::paper_rover(), true);
     let y0 = InitialState::at_rest(0.0, 0.0)
         .build(&surface, 1.0)
@@ -37,7 +37,7 @@ fn drive<S: Surface<f64> + Copy, C: Controller<f64>>(
     let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
     let mut out = Vec::new();
     loop {
-        let p = sim.step()?;
+        let p = sim.step().map_err(|e| e.to_string())?;
         let s = sim.state();
         let m = tumbleweed_runtime::control::measure(sim.dynamics(), sim.t(), &s.0).unwrap();
         out.push((sim.t(), m.forward_speed, sim.control().unwrap().torque()));
@@ -62,7 +62,7 @@ struct StepResponse {
     max_torque: f64,
 }
 
-fn step_response(kp: f64, ki: f64, kw: f64) -> Result<StepResponse, SimError<f64>> {
+fn step_response(kp: f64, ki: f64, kw: f64) -> Result<StepResponse, String> {
     let c = SpeedPi::new(2.0, kp, ki, 60.0)
         .unwrap()
         .with_swing_damping(kw)
