@@ -3,47 +3,9 @@
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
+use common::alloc::{allocations, Counting};
 use common::Crater;
 use tumbleweed_runtime::{Progress, Simulation, SimulationOptions};
-
-struct Counting;
-
-thread_local! {
-    /// Allocations counted in this thread (each test counts its own, so tests running in
-    /// parallel cannot see each other's).
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-    /// Counting is on only in the thread under test: the test harness's own threads may
-    /// allocate meanwhile (output capture, timers).
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn count() {
-    if COUNTING.with(Cell::get) {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-    }
-}
-
-// SAFETY: forwards to the system allocator unchanged and only counts.
-#[allow(unsafe_code)] // reason: a global allocator cannot be written without `unsafe`
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -67,25 +29,21 @@ fn ten_thousand_steps_allocate_nothing() {
     });
     let mut sim = Simulation::new(dynamics, y0, &options).unwrap();
     // The counter itself works: a Vec in the counted region is seen.
-    COUNTING.with(|c| c.set(true));
-    let probe = std::hint::black_box(vec![1u8; 16]);
-    COUNTING.with(|c| c.set(false));
-    assert!(ALLOCATIONS.with(Cell::get) >= 1 && probe.len() == 16);
-    let before = ALLOCATIONS.with(Cell::get);
-    COUNTING.with(|c| c.set(true));
+    let probe = allocations(|| assert_eq!(std::hint::black_box(vec![1u8; 16]).len(), 16));
+    assert!(probe >= 1, "the counter missed a Vec");
     let mut energy = 0.0;
-    for _ in 0..10_000 {
-        match sim.step().unwrap() {
-            Progress::Stepped { .. } => {}
-            Progress::Finished(f) => panic!("finished early: {f:?}"),
+    let counted = allocations(|| {
+        for _ in 0..10_000 {
+            match sim.step().unwrap() {
+                Progress::Stepped { .. } => {}
+                Progress::Finished(f) => panic!("finished early: {f:?}"),
+            }
+            energy += sim.dynamics().diagnostics(&sim.state().0).unwrap().energy;
         }
-        energy += sim.dynamics().diagnostics(&sim.state().0).unwrap().energy;
-    }
-    COUNTING.with(|c| c.set(false));
-    let after = ALLOCATIONS.with(Cell::get);
+    });
     assert!(energy.is_finite());
     assert_eq!(sim.stats().n_accepted, 10_000);
-    assert_eq!(after - before, 0, "heap allocations during 10,000 steps");
+    assert_eq!(counted, 0, "heap allocations during 10,000 steps");
 }
 
 #[test]
@@ -102,12 +60,10 @@ fn the_lean_metrics_allocate_nothing() {
     });
     let mut sim = Simulation::new(dynamics, y0, &options).unwrap();
     let mut metrics = sim.metrics().unwrap();
-    let before = ALLOCATIONS.with(Cell::get);
-    COUNTING.with(|c| c.set(true));
-    let finish = sim.run_observed(&mut metrics);
-    let report = metrics.report();
-    COUNTING.with(|c| c.set(false));
-    let after = ALLOCATIONS.with(Cell::get);
+    let mut outcome = None;
+    let counted =
+        allocations(|| outcome = Some((sim.run_observed(&mut metrics), metrics.report())));
+    let (finish, report) = outcome.expect("the closure ran");
     assert!(
         matches!(finish, Ok(tumbleweed_runtime::Finish::ReachedEnd { .. })),
         "{finish:?}"
@@ -117,5 +73,5 @@ fn the_lean_metrics_allocate_nothing() {
         report.steps > 500 && report.integrals.distance > 100.0,
         "{report:?}"
     );
-    assert_eq!(after - before, 0, "heap allocations in a run with metrics");
+    assert_eq!(counted, 0, "heap allocations in a run with metrics");
 }

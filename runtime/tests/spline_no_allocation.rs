@@ -5,59 +5,15 @@
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use common::alloc::{allocations, Counting};
 
 use common::{Crater, Rng};
 use tumbleweed_runtime::nalgebra::Vector3;
 use tumbleweed_runtime::terrain::{fit_in_place, BicubicSpline, HeightField};
 use tumbleweed_runtime::{InitialState, Progress, Simulation, SimulationOptions, Surface};
 
-struct Counting;
-
-thread_local! {
-    /// Allocations counted in this thread.
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-    /// Counting is on only in the thread under test, only while measuring.
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn count() {
-    if COUNTING.with(Cell::get) {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-    }
-}
-
-// SAFETY: forwards to the system allocator unchanged and only counts.
-#[allow(unsafe_code)] // reason: a global allocator cannot be written without `unsafe`
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-/// Allocations made by `f` in this thread.
-fn allocations(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(Cell::get);
-    COUNTING.with(|c| c.set(true));
-    f();
-    COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.with(Cell::get) - before
-}
 
 /// The crater of SPEC 7 sampled at 1 m over [−120, 120]², its centre at (120, 120).
 fn crater_model() -> HeightField<f64, Vec<f64>> {
