@@ -120,6 +120,31 @@ fn default_speed_gains_meet_their_documented_step_response() {
     assert!(half.late < 0.04, "k_w / 2: late error {}", half.late);
 }
 
+/// The crater run of the paper's rover under a torque schedule through `pts`, sampled at
+/// `rate` Hz: `(t, held torque)` at the start and at every step end, and the rejected steps.
+fn scheduled_crater_run(
+    options: &SimulationOptions<f64>,
+    pts: &[(f64, f64)],
+    rate: f64,
+) -> (Vec<(f64, f64)>, usize) {
+    let dynamics = common::dynamics(Crater, common::paper_rover(), true);
+    let y0 = common::crater_initial().build(&Crater, 1.0).unwrap();
+    let control = ControlLoop::new(
+        Shipped::Schedule(Schedule::new(pts).unwrap()),
+        Limits::none(),
+        Rate::from_hz(rate).unwrap(),
+    );
+    let mut sim = Simulation::with_control(dynamics, y0, options, control).unwrap();
+    let mut ends = vec![(0.0, sim.control().unwrap().torque())];
+    loop {
+        let done = matches!(sim.step().unwrap(), Progress::Finished(_));
+        ends.push((sim.t(), sim.control().unwrap().torque()));
+        if done {
+            return (ends, sim.stats().n_rejected);
+        }
+    }
+}
+
 fn default_speed(target: f64, max_torque: f64) -> SpeedPi<f64> {
     SpeedPi::new(target, DEFAULT_KP, DEFAULT_KI, max_torque)
         .unwrap()
@@ -187,25 +212,9 @@ fn motor_work_is_the_energy_gained_without_losses() {
 #[test]
 fn sampled_control_stops_at_every_instant_and_holds() {
     let rate = 8.0;
-    let surface = Crater;
-    let dynamics = common::dynamics(surface, common::paper_rover(), true);
-    let y0 = common::crater_initial().build(&surface, 1.0).unwrap();
     let options = SimulationOptions::new(1e-6, 1e-6, 20.0);
     let pts = [(0.0, 0.0), (5.0, -30.0), (12.0, 20.0), (20.0, 0.0)];
-    let control = ControlLoop::new(
-        Shipped::Schedule(Schedule::new(&pts).unwrap()),
-        Limits::none(),
-        Rate::from_hz(rate).unwrap(),
-    );
-    let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
-    let mut steps = vec![(0.0, sim.control().unwrap().torque())];
-    loop {
-        let done = matches!(sim.step().unwrap(), Progress::Finished(_));
-        steps.push((sim.t(), sim.control().unwrap().torque()));
-        if done {
-            break;
-        }
-    }
+    let (steps, _) = scheduled_crater_run(&options, &pts, rate);
     for k in 0..=160 {
         let t_k = k as f64 / rate;
         assert!(
@@ -404,26 +413,10 @@ fn rk4_run<C: Controller<f64>>(
 #[test]
 fn rk4_stops_at_every_control_instant_and_keeps_its_grid() {
     let (h, rate, t_end): (f64, f64, f64) = (0.01, 7.0, 10.0);
-    let surface = Crater;
-    let dynamics = common::dynamics(surface, common::paper_rover(), true);
-    let y0 = common::crater_initial().build(&surface, 1.0).unwrap();
     let mut options = SimulationOptions::new(1e-6, 1e-6, t_end);
     options.method = Method::Rk4 { step: h };
     let pts = [(0.0, 0.0), (3.0, -30.0), (7.0, 20.0), (10.0, 0.0)];
-    let control = ControlLoop::new(
-        Shipped::Schedule(Schedule::new(&pts).unwrap()),
-        Limits::none(),
-        Rate::from_hz(rate).unwrap(),
-    );
-    let mut sim = Simulation::with_control(dynamics, y0, &options, control).unwrap();
-    let mut ends = vec![(0.0, sim.control().unwrap().torque())];
-    loop {
-        let done = matches!(sim.step().unwrap(), Progress::Finished(_));
-        ends.push((sim.t(), sim.control().unwrap().torque()));
-        if done {
-            break;
-        }
-    }
+    let (ends, rejected) = scheduled_crater_run(&options, &pts, rate);
     let near = |t: f64, grid: f64| ((t / grid).round() * grid - t).abs() < 1e-9 * grid;
     let instants = (t_end * rate).floor() as usize;
     for k in 1..=instants {
@@ -454,7 +447,7 @@ fn rk4_stops_at_every_control_instant_and_keeps_its_grid() {
         "k / 7 s is on the 10 ms grid for k = 7, 14, …, 70 only"
     );
     assert_eq!(ends.len() - 1, grid_steps + off_grid);
-    assert_eq!(sim.stats().n_rejected, 0);
+    assert_eq!(rejected, 0);
 }
 
 /// With damping and wind on and the speed controller driving, RK4's metrics close
