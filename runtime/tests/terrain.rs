@@ -189,11 +189,15 @@ fn height_field_surface_and_domain() {
     let p = tumbleweed_runtime::nalgebra::Vector3::new(3.1, 7.7, 0.4);
     let (e, h) = (f.eval(&p), s.eval(p.x, p.y));
     assert!((e.f - (0.4 - 2.5 * h.h)).abs() < 1e-14 && (f.value(&p) - e.f).abs() < 1e-14);
-    assert_eq!(
-        e.grad,
-        tumbleweed_runtime::nalgebra::Vector3::new(-2.5 * h.hx, -2.5 * h.hy, 1.0)
+    // Equal up to rounding: the surface folds −s/dy into one factor, h_y is (·/dy) then ·s.
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 * b.abs();
+    let want = [-2.5 * h.hx, -2.5 * h.hy, 1.0];
+    assert!(
+        (0..3).all(|k| close(e.grad[k], want[k])),
+        "{:?} vs {want:?}",
+        e.grad
     );
-    assert_eq!(e.hessian[(0, 1)], -2.5 * h.hxy);
+    assert!(close(e.hessian[(0, 1)], -2.5 * h.hxy));
     assert_eq!(e.hessian[(2, 2)], 0.0);
     let d = f.domain().unwrap();
     assert_eq!((d.x_min, d.x_max, d.y_min, d.y_max), (0.0, 10.0, 0.0, 18.0));

@@ -1,166 +1,111 @@
-//! The cubic B-spline basis of the not-a-knot interpolant on the nodes `0, 1, …, n − 1` (in
-//! units of the grid spacing).
+//! The basis of the not-a-knot cubic interpolant on the nodes `0, 1, …, n − 1` (in units of
+//! the grid spacing), as uniform cubic B-splines.
 //!
-//! Interpolating at every node with not-a-knot ends means dropping the knots at nodes 1 and
-//! `n − 2`: the knots are `t = (0, 0, 0, 0, 2, 3, …, n − 3, n − 1, n − 1, n − 1, n − 1)`
-//! (`n + 4` of them, `n` B-splines `B_0 … B_{n−1}`), exactly FITPACK's choice for an
-//! interpolating (`s = 0`) cubic. On the knot span `[t_μ, t_{μ+1})` the four B-splines
-//! `B_{μ−3} … B_μ` are non-zero; away from the ends (`7 ≤ μ ≤ n − 5`) they are the uniform
-//! cubic B-splines, elsewhere Cox–de Boor's recursion gives them.
+//! Every cubic spline with knots at the nodes is `Σ_k d_k U_k(u)`, `U_k` the uniform cubic
+//! B-spline centred on node `k` (`k = −1 … n`). Not-a-knot ends drop the knots at nodes 1 and
+//! `n − 2`: the third derivative does not jump there, which in these coefficients is a zero
+//! fourth difference, `d_{−1} = 4d_0 − 6d_1 + 4d_2 − d_3` and `d_n = 4d_{n−1} − 6d_{n−2} +
+//! 4d_{n−3} − d_{n−4}`. So the `n` coefficients `d_0 … d_{n−1}`, one per node, hold the
+//! spline (the same function as FITPACK's B-spline form of SciPy's `RectBivariateSpline`, in
+//! a basis that is uniform on every cell), and on cell `[i, i + 1]` with `s = u − i` it is
+//! `Σ_a d_{a0+a} b_a(s)`, `a0 = clamp(i − 1, 0, n − 4)`: the uniform basis in the cells
+//! between, and the end cells' basis folded with the fourth difference ([`fold_start`],
+//! [`fold_end`]). Evaluating it is a closed form, with no table and no recursion.
 
 use nalgebra::RealField;
 
 use crate::kinematics::lit;
 
-/// The four non-zero B-splines on a span and their first and second derivatives (per unit of
-/// the normalized coordinate).
+/// The four B-spline weights of a cell and their first and second derivatives (per node
+/// spacing): `v[a]` multiplies `d_{a0+a}`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Basis<T> {
-    /// `B_{μ−3+a}(u)`, `a = 0..4`.
+    /// The weights.
     pub v: [T; 4],
-    /// `B′`.
+    /// Their first derivatives.
     pub d1: [T; 4],
-    /// `B″`.
+    /// Their second derivatives.
     pub d2: [T; 4],
 }
 
-/// Knot `t_k` of the not-a-knot knot vector on `n ≥ 4` nodes.
-#[inline]
-pub const fn knot(n: usize, k: usize) -> usize {
-    if k <= 3 {
-        0
-    } else if k >= n {
-        n - 1
-    } else {
-        k - 2
+impl<T: RealField + Copy> Basis<T> {
+    /// The same linear map on the weights and on both derivatives.
+    #[inline(always)]
+    fn map(self, f: impl Fn([T; 4]) -> [T; 4]) -> Self {
+        Basis {
+            v: f(self.v),
+            d1: f(self.d1),
+            d2: f(self.d2),
+        }
     }
 }
 
-/// The span `μ` (`3 ≤ μ ≤ n − 1`) whose interval `[t_μ, t_{μ+1}]` holds `u`; `u` outside
-/// `[0, n − 1]` (or NaN) gets the first or last span, whose polynomial continues smoothly.
-#[inline]
-pub fn span<T: RealField + Copy>(n: usize, u: T) -> usize {
-    // Floored as an f64 (exact for f32 and f64; number types that carry derivatives, such
-    // as dual numbers, need not have a floor). `f64::floor` is not in `core`: `as`
-    // truncates towards zero, one less below an integer floors it. `max` maps NaN to −1.
-    let u: f64 = nalgebra::try_convert::<T, f64>(u).unwrap_or(0.0);
-    let u = u.max(-1.0).min(n as f64);
-    let truncated = u as isize;
-    let cell = if (truncated as f64) > u {
-        truncated - 1
-    } else {
-        truncated
-    };
-    (cell + 2).clamp(3, n as isize - 1) as usize
-}
-
-/// The basis on span `mu` at `u`.
-#[inline]
-pub fn basis<T: RealField + Copy>(n: usize, mu: usize, u: T) -> Basis<T> {
-    if mu >= 7 && mu + 5 <= n {
-        uniform(u - lit((mu - 2) as f64))
-    } else {
-        cox_de_boor(n, mu, u)
-    }
-}
-
-/// The uniform cubic B-splines at the local coordinate `s ∈ [0, 1)` of their span.
-#[inline]
-pub fn uniform<T: RealField + Copy>(s: T) -> Basis<T> {
-    let sixth: T = lit(1.0 / 6.0);
-    let half: T = lit(0.5);
+/// The uniform cubic B-splines `U_{i−1} … U_{i+2}` on a cell at `s ∈ [0, 1]`, with few
+/// operations: the outer two in closed form, `U_i` from its polynomial and `U_{i+1}` from the
+/// sums (`Σ U = 1`, `Σ U′ = Σ U″ = 0`).
+#[inline(always)]
+pub fn eval_uniform<T: RealField + Copy>(s: T) -> Basis<T> {
     let one = T::one();
+    let half: T = lit(0.5);
     let two: T = lit(2.0);
     let three: T = lit(3.0);
-    let s2 = s * s;
-    let s3 = s2 * s;
     let m = one - s;
+    let (s2, m2) = (s * s, m * m);
+    let (hs2, hm2) = (half * s2, half * m2);
+    let (v0, v3) = (hm2 * m * lit(1.0 / 3.0), hs2 * s * lit(1.0 / 3.0));
+    // U_i = s³/2 − s² + 2/3, U_i′ = 3s²/2 − 2s, U_i″ = 3s − 2.
+    let v1 = (half * s - one) * s2 + lit(2.0 / 3.0);
+    let d1 = (three * hs2) - two * s;
+    let dd1 = three * s - two;
     Basis {
-        v: [
-            m * m * m * sixth,
-            (three * s3 - lit::<T>(6.0) * s2 + lit(4.0)) * sixth,
-            (-three * s3 + three * s2 + three * s + one) * sixth,
-            s3 * sixth,
-        ],
-        d1: [
-            -m * m * half,
-            (three * s2 - two * two * s) * half,
-            (-three * s2 + two * s + one) * half,
-            s2 * half,
-        ],
-        d2: [m, three * s - two, one - three * s, s],
+        v: [v0, v1, one - (v0 + v1 + v3), v3],
+        d1: [-hm2, d1, hm2 - d1 - hs2, hs2],
+        d2: [m, dd1, -(m + dd1 + s), s],
     }
 }
 
-/// Cox–de Boor's recursion with derivatives (Piegl & Tiller, *The NURBS Book*, A2.3), for
-/// the spans near the ends where the knots are not uniform.
-pub fn cox_de_boor<T: RealField + Copy>(n: usize, mu: usize, u: T) -> Basis<T> {
-    const P: usize = 3;
-    let t = |k: usize| -> T { lit(knot(n, k) as f64) };
-    let zero = T::zero();
-    let mut ndu = [[zero; 4]; 4];
-    let mut left = [zero; 4];
-    let mut right = [zero; 4];
-    ndu[0][0] = T::one();
-    for j in 1..=P {
-        left[j] = u - t(mu + 1 - j);
-        right[j] = t(mu + j) - u;
-        let mut saved = zero;
-        for r in 0..j {
-            ndu[j][r] = right[r + 1] + left[j - r];
-            let temp = ndu[r][j - 1] / ndu[j][r];
-            ndu[r][j] = saved + right[r + 1] * temp;
-            saved = left[j - r] * temp;
-        }
-        ndu[j][j] = saved;
-    }
-    let mut ders = [[zero; 4]; 3];
-    for (j, d) in ders[0].iter_mut().enumerate() {
-        *d = ndu[j][P];
-    }
-    for r in 0..=P {
-        let (mut s1, mut s2) = (0usize, 1usize);
-        let mut a = [[zero; 4]; 2];
-        a[0][0] = T::one();
-        for k in 1..=2usize {
-            let mut d = zero;
-            let rk = r as isize - k as isize;
-            let pk = P - k;
-            if r >= k {
-                a[s2][0] = a[s1][0] / ndu[pk + 1][rk as usize];
-                d = a[s2][0] * ndu[rk as usize][pk];
-            }
-            let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
-            let j2 = if r as isize - 1 <= pk as isize {
-                k - 1
-            } else {
-                P - r
-            };
-            for j in j1..=j2 {
-                let c = (rk + j as isize) as usize;
-                a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][c];
-                d += a[s2][j] * ndu[c][pk];
-            }
-            if r <= pk {
-                a[s2][k] = -a[s1][k - 1] / ndu[pk + 1][r];
-                d += a[s2][k] * ndu[r][pk];
-            }
-            ders[k][r] = d;
-            core::mem::swap(&mut s1, &mut s2);
-        }
-    }
-    let three: T = lit(3.0);
-    let six: T = lit(6.0);
-    for d in &mut ders[1] {
-        *d *= three;
-    }
-    for d in &mut ders[2] {
-        *d *= six;
-    }
-    Basis {
-        v: ders[0],
-        d1: ders[1],
-        d2: ders[2],
+/// Cell 0's weights on `d_0 … d_3` from the uniform ones on `d_{−1} … d_2`, with `d_{−1} =
+/// 4d_0 − 6d_1 + 4d_2 − d_3`.
+#[inline(always)]
+pub fn fold_start<T: RealField + Copy>(b: Basis<T>) -> Basis<T> {
+    let (four, six): (T, T) = (lit(4.0), lit(6.0));
+    b.map(|x| {
+        [
+            x[1] + four * x[0],
+            x[2] - six * x[0],
+            x[3] + four * x[0],
+            -x[0],
+        ]
+    })
+}
+
+/// Cell `n − 2`'s weights on `d_{n−4} … d_{n−1}` from the uniform ones on `d_{n−3} … d_n`,
+/// with `d_n = 4d_{n−1} − 6d_{n−2} + 4d_{n−3} − d_{n−4}`.
+#[inline(always)]
+pub fn fold_end<T: RealField + Copy>(b: Basis<T>) -> Basis<T> {
+    let (four, six): (T, T) = (lit(4.0), lit(6.0));
+    b.map(|x| {
+        [
+            -x[3],
+            x[0] + four * x[3],
+            x[1] - six * x[3],
+            x[2] + four * x[3],
+        ]
+    })
+}
+
+/// The first of the four coefficients cell `i` of an `n`-node axis (`n ≥ 4`, `i ≤ n − 2`)
+/// combines, and their weights at `s`.
+#[inline(always)]
+pub fn cell_basis<T: RealField + Copy>(n: usize, i: usize, s: T) -> (usize, Basis<T>) {
+    let b = eval_uniform(s);
+    // 1 ≤ i ≤ n − 3 in one comparison: the uniform cells.
+    if i.wrapping_sub(1) < n - 3 {
+        (i - 1, b)
+    } else if i == 0 {
+        (0, fold_start(b))
+    } else {
+        (n - 4, fold_end(b))
     }
 }
 
@@ -168,56 +113,75 @@ pub fn cox_de_boor<T: RealField + Copy>(n: usize, mu: usize, u: T) -> Basis<T> {
 mod tests {
     use super::*;
 
-    /// Away from the ends the recursion gives the uniform B-splines.
-    #[test]
-    fn uniform_path_matches_the_recursion() {
-        let n = 20;
-        for mu in 7..=n - 5 {
-            for k in 0..10 {
-                let u = (mu - 2) as f64 + k as f64 / 10.0;
-                let a = uniform(u - (mu - 2) as f64);
-                let b = cox_de_boor(n, mu, u);
-                for i in 0..4 {
-                    assert!((a.v[i] - b.v[i]).abs() < 1e-14);
-                    assert!((a.d1[i] - b.d1[i]).abs() < 1e-13);
-                    assert!((a.d2[i] - b.d2[i]).abs() < 1e-12);
-                }
-            }
-        }
+    /// The uniform cubic B-splines from their textbook polynomials.
+    fn textbook(s: f64) -> [f64; 4] {
+        let m = 1.0 - s;
+        [
+            m * m * m / 6.0,
+            (3.0 * s.powi(3) - 6.0 * s * s + 4.0) / 6.0,
+            (-3.0 * s.powi(3) + 3.0 * s * s + 3.0 * s + 1.0) / 6.0,
+            s.powi(3) / 6.0,
+        ]
     }
 
-    /// Partition of unity on every span, derivatives summing to zero, and `B′`, `B″` against
-    /// central differences.
+    /// Every cell of short and long axes: the weights sum to one and their derivatives to
+    /// zero (constants are reproduced), and `B′`, `B″` agree with central differences.
     #[test]
     fn partition_of_unity_and_derivatives() {
-        for n in [4usize, 5, 6, 7, 8, 12] {
-            for i in 0..=(n - 1) * 16 {
-                let u = i as f64 / 16.0;
-                let mu = span(n, u);
-                let b = basis(n, mu, u);
-                assert!((b.v.iter().sum::<f64>() - 1.0).abs() < 1e-14, "n={n} u={u}");
-                assert!(b.d1.iter().sum::<f64>().abs() < 1e-12);
-                assert!(b.d2.iter().sum::<f64>().abs() < 1e-11);
-                let h = 1e-5;
-                let (lo, hi) = (basis(n, mu, u - h), basis(n, mu, u + h));
-                for a in 0..4 {
-                    assert!(((hi.v[a] - lo.v[a]) / (2.0 * h) - b.d1[a]).abs() < 1e-8);
-                    assert!(((hi.d1[a] - lo.d1[a]) / (2.0 * h) - b.d2[a]).abs() < 1e-7);
+        for n in [4usize, 5, 6, 7, 12] {
+            for i in 0..n - 1 {
+                for q in 0..=8 {
+                    let s = q as f64 / 8.0;
+                    let (a0, b) = cell_basis(n, i, s);
+                    assert!(a0 + 3 < n, "n = {n}, cell {i}");
+                    assert!((b.v.iter().sum::<f64>() - 1.0).abs() < 1e-14, "n={n} i={i}");
+                    assert!(b.d1.iter().sum::<f64>().abs() < 1e-13);
+                    assert!(b.d2.iter().sum::<f64>().abs() < 1e-12);
+                    let h = 1e-5;
+                    let (lo, hi) = (cell_basis(n, i, s - h).1, cell_basis(n, i, s + h).1);
+                    for a in 0..4 {
+                        assert!(((hi.v[a] - lo.v[a]) / (2.0 * h) - b.d1[a]).abs() < 1e-8);
+                        assert!(((hi.d1[a] - lo.d1[a]) / (2.0 * h) - b.d2[a]).abs() < 1e-7);
+                    }
                 }
             }
         }
     }
 
+    /// The closed form is the uniform cubic B-spline basis.
     #[test]
-    fn spans() {
-        assert_eq!(span(4, 0.0), 3);
-        assert_eq!(span(4, 3.0), 3);
-        assert_eq!(span(10, 1.5), 3);
-        assert_eq!(span(10, 2.0), 4);
-        assert_eq!(span(10, 8.5), 9);
-        assert_eq!(span(10, 9.0), 9);
-        assert_eq!(span(10, -5.0), 3);
-        assert_eq!(span(10, 1e300), 9);
-        assert_eq!(span(10, f64::NAN), 3);
+    fn closed_form_is_the_uniform_basis() {
+        for q in 0..=16 {
+            let s = q as f64 / 16.0;
+            let b = eval_uniform(s);
+            for (got, want) in b.v.iter().zip(textbook(s)) {
+                assert!((got - want).abs() < 1e-15, "s = {s}");
+            }
+        }
+    }
+
+    /// Not a knot: with any coefficients, the third derivative does not jump at nodes 1 and
+    /// n − 2 (a cubic there spans two cells), and it does jump at the nodes between.
+    #[test]
+    fn no_knot_at_the_second_and_penultimate_nodes() {
+        // U‴ on every cell, by the finite difference of U″ (linear in s).
+        let third = |n: usize, i: usize, d: &[f64]| {
+            let (a0, b0) = cell_basis(n, i, 0.0);
+            let (_, b1) = cell_basis(n, i, 1.0);
+            (0..4)
+                .map(|a| d[a0 + a] * (b1.d2[a] - b0.d2[a]))
+                .sum::<f64>()
+        };
+        for n in [4usize, 5, 6, 9] {
+            let d: Vec<f64> = (0..n)
+                .map(|k| ((k * k * 7 + 3 * k) % 13) as f64 - 6.0)
+                .collect();
+            let jump = |node: usize| third(n, node, &d) - third(n, node - 1, &d);
+            assert!(jump(1).abs() < 1e-12, "n = {n}");
+            assert!(jump(n - 2).abs() < 1e-12, "n = {n}");
+            if n >= 5 {
+                assert!(jump(2).abs() > 1e-3, "n = {n}: node 2 is a knot");
+            }
+        }
     }
 }

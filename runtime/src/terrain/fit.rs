@@ -2,15 +2,15 @@
 //! product of 1-D not-a-knot interpolations, solved line by line (first along x for every row,
 //! then along y for every column), in place, O(n) per line.
 //!
-//! The 1-D collocation matrix `A_ik = B_k(i)` depends only on the number of nodes (the knots
-//! scale with the spacing). It is banded — two diagonals either side, rows 1 and `n − 2`
-//! reaching two away — and factored once per axis without pivoting (its pivots stay above
-//! 1/3 for every `n` (n = 4: exactly 1/3); checked in the tests).
+//! In the basis of [`super::basis`] (uniform B-splines, the ends folded with the not-a-knot
+//! conditions) interpolating at node `j` reads `(d_{j−1} + 4d_j + d_{j+1}) / 6 = h_j`, with
+//! `d_{−1}` and `d_n` given by the fourth differences; rows 0 and `n − 1` then reach three
+//! away, so each is replaced by itself plus row 2 (row `n − 3`): `(8d_0 − 4d_1 + 8d_2) / 6 =
+//! h_0 + h_2`. The matrix is then banded — two diagonals either side — and factored once per
+//! axis without pivoting (its pivots stay above 1/2 for every `n`; checked in the tests).
 
-use super::basis::{basis, span};
-
-/// `A = LU` of the `n × n` collocation matrix, with `L` unit lower and `U` upper, both of
-/// bandwidth 2.
+/// `A = LU` of the `n × n` collocation matrix (rows 0 and `n − 1` combined as above), with
+/// `L` unit lower and `U` upper, both of bandwidth 2.
 #[derive(Clone, Debug)]
 pub struct Collocation {
     /// `L[i][i−1]`, `L[i][i−2]`.
@@ -24,21 +24,13 @@ impl Collocation {
     pub fn new(n: usize) -> Self {
         assert!(n >= 4, "the caller checks n >= 4");
         // Band storage: a[i][2 + k − i] = A[i][k] for |k − i| ≤ 2.
+        let sixth = 1.0 / 6.0;
         let mut a = vec![[0.0f64; 5]; n];
-        for (i, row) in a.iter_mut().enumerate() {
-            let u = i as f64;
-            let mu = span(n, u);
-            let b = basis(n, mu, u);
-            for (q, &value) in b.v.iter().enumerate() {
-                let k = mu - 3 + q;
-                let off = k as isize - i as isize;
-                if off.abs() <= 2 {
-                    row[(2 + off) as usize] = value;
-                } else {
-                    debug_assert!(value.abs() < 1e-15, "outside the band only zeros");
-                }
-            }
+        for row in a.iter_mut().take(n - 1).skip(1) {
+            *row = [0.0, sixth, 4.0 * sixth, sixth, 0.0];
         }
+        a[0] = [0.0, 0.0, 8.0 * sixth, -4.0 * sixth, 8.0 * sixth];
+        a[n - 1] = [8.0 * sixth, -4.0 * sixth, 8.0 * sixth, 0.0, 0.0];
         let mut l = vec![[0.0f64; 2]; n];
         for k in 0..n {
             let pivot = a[k][2];
@@ -61,9 +53,12 @@ impl Collocation {
         self.u.iter().map(|u| 1.0 / u[0])
     }
 
-    /// Solves `A c = b` in place for one contiguous line.
+    /// Solves for the coefficients of one contiguous line of heights, in place.
     pub fn solve(&self, b: &mut [f64]) {
         let n = b.len();
+        // The combined end rows.
+        b[0] += b[2];
+        b[n - 1] += b[n - 3];
         for i in 1..n {
             let mut s = b[i] - self.l[i][0] * b[i - 1];
             if i >= 2 {
@@ -88,6 +83,16 @@ impl Collocation {
     pub fn solve_columns(&self, data: &mut [f64], width: usize) {
         let n = data.len() / width;
         let row = |i: usize| i * width..(i + 1) * width;
+        // The combined end rows.
+        for (first, last) in [(0, 2), (n - 1, n - 3)] {
+            let (lo, hi) = data.split_at_mut(first.max(last) * width);
+            let (target, source) = if first < last {
+                (&mut lo[row(first)], &hi[..width])
+            } else {
+                (&mut hi[..width], &lo[row(last)])
+            };
+            target.iter_mut().zip(source).for_each(|(t, s)| *t += s);
+        }
         for i in 1..n {
             let (before, rest) = data.split_at_mut(i * width);
             let cur = &mut rest[..width];
@@ -128,7 +133,7 @@ impl Collocation {
 }
 
 /// Turns the heights `values[j·nx + i]` of an `nx × ny` grid (both ≥ 4) into the spline's
-/// B-spline coefficients, in place.
+/// coefficients (one per node, in the basis of [`super::basis`]), in place.
 pub fn fit_in_place(values: &mut [f64], nx: usize, ny: usize) {
     assert!(
         nx >= 4 && ny >= 4 && values.len() == nx * ny,
@@ -150,7 +155,7 @@ mod tests {
     fn pivots_stay_away_from_zero() {
         for n in 4..60 {
             let c = Collocation::new(n);
-            assert!(c.pivots().all(|p| p > 0.33), "n = {n}");
+            assert!(c.pivots().all(|p| p > 0.5), "n = {n}");
         }
     }
 

@@ -24,16 +24,11 @@
 //! ```
 
 mod basis;
-mod cells;
 #[cfg(feature = "std")]
 mod fit;
 mod spline;
 
-pub use basis::{basis, cox_de_boor, knot, span, uniform, Basis};
-pub use cells::{
-    eval_cell, eval_uniform, first_index, is_uniform, table_index, CellPolynomials, CELLS,
-    TABLE_MIN_NODES,
-};
+pub use basis::{cell_basis, eval_uniform, fold_end, fold_start, Basis};
 #[cfg(feature = "std")]
 pub use fit::{fit_in_place, Collocation};
 pub use spline::{BicubicSpline, GridError, HeightEval};

@@ -1,12 +1,10 @@
-//! The bicubic spline `h(x, y) = Σ_ab c_ab B_a(x / dx) B_b(y / dy)`: one B-spline coefficient
-//! per grid node, evaluated in O(1) from the cell lookup and the 4 × 4 coefficients around it.
+//! The bicubic spline `h(x, y) = Σ_ab c_ab B_a(x / dx) B_b(y / dy)`: one coefficient per grid
+//! node (the basis of [`super::basis`]), evaluated in O(1) from the cell lookup and the 4 × 4
+//! coefficients around it.
 
 use nalgebra::RealField;
 
-use super::basis::{cox_de_boor, span, Basis};
-use super::cells::{
-    eval_cell, eval_uniform, first_index, is_uniform, table_index, CELLS, TABLE_MIN_NODES,
-};
+use super::basis::cell_basis;
 use crate::kinematics::lit;
 
 /// `h` and its first and second derivatives at one point.
@@ -122,57 +120,38 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
         self.coefficients.as_ref()
     }
 
-    /// The first of the four non-zero B-splines along an axis of `n` nodes at `u` (node
-    /// units) and their values and derivatives per node spacing. The cell is `⌊u⌋` clamped to
-    /// the grid's cells (NaN gives cell 0), so off the grid the boundary cell's polynomial
-    /// continues.
+    /// The cell along an axis at `u` (node units) and the local coordinate in it: `⌊u⌋`
+    /// clamped to the grid's cells `0 … n − 2` (`last_cell`; NaN gives cell 0), so off the
+    /// grid the boundary cell's polynomial continues.
     #[inline(always)]
-    fn axis(n: usize, last_cell: T, u: T) -> (usize, Basis<T>) {
-        if n < TABLE_MIN_NODES {
-            return small_axis(n, u);
-        }
+    fn cell(last_cell: T, u: T) -> (usize, T) {
         // `max`/`min` of a NaN give the other operand; the clamped u is in [0, n − 2], where
-        // `as` truncates to ⌊u⌋.
+        // `as` truncates to ⌊u⌋. (Through f64: `core` has no `floor`, and number types that
+        // carry derivatives, such as dual numbers, need not have one.)
         let clamped: f64 = nalgebra::try_convert(u.max(T::zero()).min(last_cell)).unwrap_or(0.0);
         let i = clamped as i64;
-        let s = u - lit::<T>(i as f64);
-        let i = i as usize;
-        if is_uniform(n, i) {
-            (i - 1, eval_uniform(s))
-        } else {
-            (first_index(n, i), eval_cell(&CELLS[table_index(n, i)], s))
-        }
+        (i as usize, u - lit::<T>(i as f64))
     }
 
-    /// The 4 × 4 coefficients around `(x, y)` combined along y — for each of the 4 columns
-    /// `Σ_b c_ab B_b(v)`, `Σ_b c_ab B′_b(v)` and `Σ_b c_ab B″_b(v)` — and the x basis.
+    /// The cells and local coordinates at `(x, y)`.
     #[inline(always)]
-    fn columns(&self, x: T, y: T) -> ([[T; 4]; 3], Basis<T>) {
-        let (a0, bx) = Self::axis(self.nx, self.last_cell[0], x * self.inv[0]);
-        let (b0, by) = Self::axis(self.ny, self.last_cell[1], y * self.inv[1]);
-        let (r0, r1, r2, r3) = self.rows(a0, b0);
-        let zero = T::zero();
-        let mut w = [[zero; 4]; 3];
-        for a in 0..4 {
-            let (c0, c1, c2, c3) = (r0[a], r1[a], r2[a], r3[a]);
-            w[0][a] = (c0 * by.v[0] + c1 * by.v[1]) + (c2 * by.v[2] + c3 * by.v[3]);
-            w[1][a] = (c0 * by.d1[0] + c1 * by.d1[1]) + (c2 * by.d1[2] + c3 * by.d1[3]);
-            w[2][a] = (c0 * by.d2[0] + c1 * by.d2[1]) + (c2 * by.d2[2] + c3 * by.d2[3]);
-        }
-        (w, bx)
+    fn cells(&self, x: T, y: T) -> ((usize, T), (usize, T)) {
+        (
+            Self::cell(self.last_cell[0], x * self.inv[0]),
+            Self::cell(self.last_cell[1], y * self.inv[1]),
+        )
     }
 
-    /// The 4 × 4 coefficients whose first column is `a0` and first row `b0`.
+    /// The 4 × 4 coefficients whose first column is `a0` and first row `b0`, by rows.
     #[inline(always)]
-    fn rows(&self, a0: usize, b0: usize) -> ([T; 4], [T; 4], [T; 4], [T; 4]) {
+    fn rows(&self, a0: usize, b0: usize) -> [[T; 4]; 4] {
         let nx = self.nx;
         let start = b0 * nx + a0;
         let window = &self.coefficients.as_ref()[start..start + 3 * nx + 4];
-        let row = |b: usize| -> [T; 4] {
+        core::array::from_fn(|b| {
             let r = &window[b * nx..][..4];
             [r[0], r[1], r[2], r[3]]
-        };
-        (row(0), row(1), row(2), row(3))
+        })
     }
 
     /// `h`, `∇h` and the Hessian of `h` at `(x, y)`. Off the grid the polynomial of the
@@ -186,7 +165,21 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
     /// `k·h` and its derivatives at `(x, y)`, given `factors = self.factors(k)`.
     #[inline(always)]
     pub fn eval_scaled(&self, x: T, y: T, factors: &[T; 6]) -> HeightEval<T> {
-        let (w, bx) = self.columns(x, y);
+        let ((i, s), (j, t)) = self.cells(x, y);
+        self.eval_cell(i, s, j, t, factors)
+    }
+
+    /// [`BicubicSpline::eval_scaled`] on the cell `(i, j)` at `(s, t)`: the basis of each
+    /// axis (folded at the ends), the window combined along y, then six dot products along x.
+    #[inline(always)]
+    fn eval_cell(&self, i: usize, s: T, j: usize, t: T, factors: &[T; 6]) -> HeightEval<T> {
+        let (a0, bx) = cell_basis(self.nx, i, s);
+        let (b0, by) = cell_basis(self.ny, j, t);
+        let [r0, r1, r2, r3] = self.rows(a0, b0);
+        let combine = |b: &[T; 4]| -> [T; 4] {
+            core::array::from_fn(|a| (r0[a] * b[0] + r1[a] * b[1]) + (r2[a] * b[2] + r3[a] * b[3]))
+        };
+        let w = [combine(&by.v), combine(&by.d1), combine(&by.d2)];
         HeightEval {
             h: dot(&w[0], &bx.v) * factors[0],
             hx: dot(&w[0], &bx.d1) * factors[1],
@@ -200,9 +193,10 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
     /// `h(x, y)` alone.
     #[inline]
     pub fn value(&self, x: T, y: T) -> T {
-        let (a0, bx) = Self::axis(self.nx, self.last_cell[0], x * self.inv[0]);
-        let (b0, by) = Self::axis(self.ny, self.last_cell[1], y * self.inv[1]);
-        let (r0, r1, r2, r3) = self.rows(a0, b0);
+        let ((i, s), (j, t)) = self.cells(x, y);
+        let (a0, bx) = cell_basis(self.nx, i, s);
+        let (b0, by) = cell_basis(self.ny, j, t);
+        let [r0, r1, r2, r3] = self.rows(a0, b0);
         let w = core::array::from_fn(|a| {
             (r0[a] * by.v[0] + r1[a] * by.v[1]) + (r2[a] * by.v[2] + r3[a] * by.v[3])
         });
@@ -228,15 +222,6 @@ fn derivative_factors<T: RealField + Copy>(dx: T, dy: T, k: T) -> [T; 6] {
         k / (dx * dy),
         k / (dy * dy),
     ]
-}
-
-/// [`BicubicSpline::axis`] for an axis of fewer than [`TABLE_MIN_NODES`] nodes: Cox–de
-/// Boor's recursion on the span.
-#[cold]
-#[inline(never)]
-fn small_axis<T: RealField + Copy>(n: usize, u: T) -> (usize, Basis<T>) {
-    let mu = span(n, u);
-    (mu - 3, cox_de_boor(n, mu, u))
 }
 
 #[inline(always)]
