@@ -1,7 +1,9 @@
 //! Loading a terrain model: reading a float32 GeoTIFF and building the spline (one banded
 //! solve per row and per column), for 4000 × 4000 (issue 8: < 2 s on one core), with the
 //! spline's bytes per node; `TUMBLEWEED_BENCH_HUGE=1` adds 6000 × 15000 (a HiRISE-sized
-//! model: 360 MB of float32 on disk) timed once, with the process's peak memory.
+//! model: 360 MB of float32 on disk) timed once, with the process's peak memory. The file is
+//! decoded strip by strip straight into the heights, which become the coefficients in place,
+//! so the peak is the grid of f64 (8 bytes per node) and one strip.
 //!
 //! Run: `cargo bench --bench terrain_load -- --warm-up-time 1 --measurement-time 3`, or
 //! `sh scripts/terrain-bench.sh` (with `TERRAIN_BENCH_HUGE=1` for 6000 × 15000).
@@ -50,11 +52,12 @@ fn write(nx: u32, ny: u32) -> PathBuf {
     path
 }
 
+/// The process's peak resident memory in MB (10⁶ bytes, as the spline's size is given).
 fn peak_rss_mb() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb / 1024.0)
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024.0 / 1e6)
 }
 
 /// Reads the file and builds the spline — not `terrain::load`, which keeps the last model

@@ -51,8 +51,9 @@ fn kind(meta: &std::fs::Metadata) -> &'static str {
     }
 }
 
-/// The bytes of the regular file at `path`, at most `limit` of them.
-pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
+/// The regular file at `path`, opened, if it has at most `limit` bytes: for a reader that
+/// takes the file piece by piece (a terrain model decoded strip by strip).
+pub fn open_bounded(path: &Path, limit: u64) -> Result<(std::fs::File, u64), ReadError> {
     let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
         std::io::ErrorKind::NotFound => ReadError::NotFound,
         _ => ReadError::Io(e),
@@ -72,7 +73,13 @@ pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
             limit,
         });
     }
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    Ok((file, meta.len()))
+}
+
+/// The bytes of the regular file at `path`, at most `limit` of them.
+pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
+    let (file, len) = open_bounded(path, limit)?;
+    let mut bytes = Vec::with_capacity(len as usize);
     // One byte more than allowed tells a file that grew past the limit.
     file.take(limit + 1).read_to_end(&mut bytes)?;
     if bytes.len() as u64 > limit {

@@ -3,11 +3,11 @@
 //! terrain models — elevation grids (GeoTIFF, ESRI ASCII) as exact bicubic spline surfaces
 //! ([`model`]).
 
-pub mod ascii;
-pub mod dem;
-pub mod geotiff;
 pub mod model;
 pub mod smooth;
+
+// The file readers live in their own crate (so that the `gdal` feature builds only them).
+pub use tumbleweed_terrain::{ascii, dem, gdal, geotiff};
 
 pub use model::{is_model, load, TerrainModel, TerrainOptions, TerrainSurface};
 
@@ -212,8 +212,9 @@ pub fn grid_model(
     };
     if !is_model(file) {
         return Err(in_surf(format!(
-            "grid `{name}`: `{file}` is not a terrain model (a .tif, .tiff or .asc file, or \
-             one of the built-in models: {})",
+            "grid `{name}`: `{file}` is not a terrain model ({}, or one of the built-in \
+             models: {})",
+            model::MODEL_KINDS,
             model::BUILTIN_MODELS
                 .iter()
                 .map(|(n, _)| *n)

@@ -2,11 +2,11 @@
 //! window, smooth it (Gaussian, σ in metres), check it (at least 4 × 4, no nodata inside),
 //! and fit the spline — `f = z − relief · h(x, y)`.
 
-use super::dem::{Crs, Dem};
 use super::TerrainError;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 use tumbleweed_runtime::terrain::{fit_in_place, BicubicSpline, HeightField};
+use tumbleweed_terrain::{ascii, geotiff, Crs, Dem};
 
 /// How a grid becomes a terrain model (`[surface.terrain]` in a scenario).
 #[derive(Debug, Clone, Default, PartialEq, serde::Deserialize, serde::Serialize)]
@@ -85,52 +85,68 @@ const DEM_LIMIT: u64 = 8 << 30;
 pub const BUILTIN_MODELS: &[(&str, &[u8])] =
     &[("jacksboro", include_bytes!("../../data/jacksboro.tif"))];
 
-/// Whether `source` names a terrain model (a `.tif`, `.tiff` or `.asc` file, or a built-in
-/// model) rather than an expression.
+/// Whether `source` names a terrain model (a `.tif`, `.tiff` or `.asc` file, a file of a
+/// format GDAL reads — PDS3 `.IMG`, ISIS3 `.cub`, PDS4 `.xml`, … — or a built-in model) rather
+/// than an expression.
 pub fn is_model(source: &str) -> bool {
     let lower = source.to_ascii_lowercase();
     [".tif", ".tiff", ".asc"].iter().any(|e| lower.ends_with(e))
+        || tumbleweed_terrain::gdal::is_gdal_format(&lower)
         || BUILTIN_MODELS.iter().any(|(n, _)| *n == lower)
 }
 
-/// Reads the grid of `source` (a file or a built-in model's name).
+/// What [`is_model`] takes, for messages.
+pub const MODEL_KINDS: &str = "a .tif, .tiff or .asc file, a file GDAL reads (PDS3 .IMG, \
+     ISIS3 .cub, PDS4 .xml, …)";
+
+/// Reads the grid of `source` (a file or a built-in model's name): a GeoTIFF strip by strip
+/// from the file (never the whole file in memory), an ESRI ASCII grid and its `.prj`, or any
+/// other format through GDAL (the `gdal` feature).
 pub fn read_dem(source: &str, spacing: Option<[f64; 2]>) -> Result<Dem, TerrainError> {
     let bad = |message: String| TerrainError::Model {
         path: source.to_owned(),
         message,
     };
     let lower = source.to_ascii_lowercase();
+    let path = Path::new(source);
+    let open = || {
+        crate::input::open_bounded(path, DEM_LIMIT).map_err(|e| TerrainError::Read {
+            path: path.display().to_string(),
+            source: e,
+        })
+    };
     let mut dem = if let Some((_, bytes)) = BUILTIN_MODELS.iter().find(|(n, _)| *n == lower) {
-        super::geotiff::parse(bytes, spacing).map_err(bad)?
-    } else {
-        let path = Path::new(source);
+        geotiff::parse(bytes, spacing).map_err(bad)?
+    } else if lower.ends_with(".asc") {
         let bytes =
             crate::input::read_bounded(path, DEM_LIMIT).map_err(|e| TerrainError::Read {
                 path: path.display().to_string(),
                 source: e,
             })?;
-        if lower.ends_with(".asc") {
-            let text = std::str::from_utf8(&bytes)
-                .map_err(|e| bad(format!("not an ESRI ASCII grid: {e}")))?;
-            let mut dem = super::ascii::parse(text).map_err(bad)?;
-            let prj = path.with_extension("prj");
-            if prj.exists() {
-                let bytes =
-                    crate::input::read_bounded(&prj, 1 << 20).map_err(|e| TerrainError::Read {
-                        path: prj.display().to_string(),
-                        source: e,
-                    })?;
-                let wkt = String::from_utf8_lossy(&bytes);
-                super::ascii::apply_prj(&mut dem, &wkt)
-                    .map_err(|e| bad(format!("{}: {e}", prj.display())))?;
-            }
-            if let Some(s) = spacing {
-                dem.spacing = s;
-            }
-            dem
-        } else {
-            super::geotiff::parse(&bytes, spacing).map_err(bad)?
+        let text =
+            std::str::from_utf8(&bytes).map_err(|e| bad(format!("not an ESRI ASCII grid: {e}")))?;
+        let mut dem = ascii::parse(text).map_err(bad)?;
+        let prj = path.with_extension("prj");
+        if prj.exists() {
+            let bytes =
+                crate::input::read_bounded(&prj, 1 << 20).map_err(|e| TerrainError::Read {
+                    path: prj.display().to_string(),
+                    source: e,
+                })?;
+            let wkt = String::from_utf8_lossy(&bytes);
+            ascii::apply_prj(&mut dem, &wkt).map_err(|e| bad(format!("{}: {e}", prj.display())))?;
         }
+        if let Some(s) = spacing {
+            dem.spacing = s;
+        }
+        dem
+    } else if tumbleweed_terrain::gdal::is_gdal_format(&lower) {
+        // The same checks as for any input file (exists, regular, bounded) before GDAL opens it.
+        drop(open()?);
+        tumbleweed_terrain::gdal::read(path, spacing).map_err(bad)?
+    } else {
+        let (file, _) = open()?;
+        geotiff::read(std::io::BufReader::with_capacity(1 << 20, file), spacing).map_err(bad)?
     };
     dem.source = source.to_owned();
     Ok(dem)

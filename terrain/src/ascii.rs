@@ -3,7 +3,7 @@
 //! rows of heights from the north. Coordinates are projected metres, unless the grid's
 //! `.prj` file (ESRI's WKT, read by [`apply_prj`]) says otherwise.
 
-use super::dem::{metres_per_degree, Crs, Dem};
+use crate::dem::{metres_per_degree, Crs, Dem};
 
 /// Reads an ASCII grid from `text`.
 pub fn parse(text: &str) -> Result<Dem, String> {

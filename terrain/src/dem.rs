@@ -67,10 +67,17 @@ const WGS84_E2: f64 = 6.694_379_990_141_317e-3;
 
 /// Metres per degree of longitude and of latitude at latitude `lat` (degrees) on WGS 84.
 pub fn metres_per_degree(lat: f64) -> [f64; 2] {
+    metres_per_degree_on(lat, WGS84_A, WGS84_E2)
+}
+
+/// Metres per degree of longitude and of latitude at latitude `lat` (degrees) on the
+/// ellipsoid of semi-major axis `a` (m) and first eccentricity squared `e2` (0 for a sphere,
+/// as Mars's and the Moon's geographic systems often are).
+pub fn metres_per_degree_on(lat: f64, a: f64, e2: f64) -> [f64; 2] {
     let phi = lat.to_radians();
-    let w = (1.0 - WGS84_E2 * phi.sin().powi(2)).sqrt();
-    let n = WGS84_A / w;
-    let m = WGS84_A * (1.0 - WGS84_E2) / (w * w * w);
+    let w = (1.0 - e2 * phi.sin().powi(2)).sqrt();
+    let n = a / w;
+    let m = a * (1.0 - e2) / (w * w * w);
     let per_rad = std::f64::consts::PI / 180.0;
     [per_rad * n * phi.cos(), per_rad * m]
 }
@@ -87,33 +94,34 @@ impl Dem {
             })
     }
 
-    /// The part `[i0, i0 + nx) × [j0, j0 + ny)` (columns, rows from the south-west).
-    pub fn crop(&self, window: [usize; 4]) -> Result<Dem, String> {
+    /// The part `[i0, i0 + nx) × [j0, j0 + ny)` (columns, rows from the south-west), cut out
+    /// in place (no second grid: the window's rows move down to the front of the heights).
+    pub fn crop(mut self, window: [usize; 4]) -> Result<Dem, String> {
         let [i0, j0, nx, ny] = window;
-        if nx == 0 || ny == 0 || i0 + nx > self.nx || j0 + ny > self.ny {
+        let inside =
+            |start: usize, len: usize, n: usize| start.checked_add(len).is_some_and(|e| e <= n);
+        if nx == 0 || ny == 0 || !inside(i0, nx, self.nx) || !inside(j0, ny, self.ny) {
             return Err(format!(
                 "the window [{i0}, {j0}, {nx}, {ny}] (first column, first row from the south, \
                  columns, rows) is not inside the {} × {} grid",
                 self.nx, self.ny
             ));
         }
-        let mut heights = Vec::with_capacity(nx * ny);
-        for j in j0..j0 + ny {
-            heights.extend_from_slice(&self.heights[j * self.nx + i0..j * self.nx + i0 + nx]);
+        for j in 0..ny {
+            let from = (j0 + j) * self.nx + i0;
+            // `from ≥ j·nx` (the window's rows start no earlier than their new places).
+            self.heights.copy_within(from..from + nx, j * nx);
         }
+        self.heights.truncate(nx * ny);
+        self.heights.shrink_to_fit();
         let (ex, ey) = self.map_per_node();
-        Ok(Dem {
-            source: self.source.clone(),
-            nx,
-            ny,
-            heights,
-            spacing: self.spacing,
-            origin: [
-                self.origin[0] + i0 as f64 * ex,
-                self.origin[1] + j0 as f64 * ey,
-            ],
-            crs: self.crs.clone(),
-        })
+        self.origin = [
+            self.origin[0] + i0 as f64 * ex,
+            self.origin[1] + j0 as f64 * ey,
+        ];
+        self.nx = nx;
+        self.ny = ny;
+        Ok(self)
     }
 
     /// Map units per node east and north (metres, or degrees for a geographic CRS).
@@ -132,6 +140,107 @@ impl Dem {
             .iter()
             .position(|h| h.is_nan())
             .map(|k| (k % self.nx, k / self.nx))
+    }
+}
+
+impl Dem {
+    /// The grid of `nx × ny` heights (rows from the south) placed as the file says, or, for a
+    /// file without georeferencing, at the `spacing` the user gave (which also overrides the
+    /// file's): what every reader ends with.
+    pub fn placed(
+        nx: usize,
+        ny: usize,
+        heights: Vec<f64>,
+        placement: Option<Placement>,
+        spacing: Option<[f64; 2]>,
+    ) -> Result<Dem, String> {
+        let (spacing_m, origin, crs) = match (placement, spacing) {
+            (Some(g), given) => {
+                let (spacing_m, crs) = g.metric(nx, ny)?;
+                (given.unwrap_or(spacing_m), g.origin(ny), crs)
+            }
+            (None, Some(s)) => (s, [0.0, 0.0], Crs::None),
+            (None, None) => return Err(NO_GEOREFERENCING.into()),
+        };
+        Ok(Dem {
+            source: String::new(),
+            nx,
+            ny,
+            heights,
+            spacing: spacing_m,
+            origin,
+            crs,
+        })
+    }
+}
+
+/// What a file without georeferencing is told.
+pub const NO_GEOREFERENCING: &str = "no georeferencing (no ModelPixelScale + ModelTiepoint or \
+     ModelTransformation, nor a geotransform): give the node spacing in metres, \
+     `[surface.terrain] spacing = [DX, DY]` in a scenario or `--spacing DX,DY` on the command \
+     line";
+
+/// Where a raster sits on the map, as its file says (GeoTIFF tags, or GDAL's geotransform and
+/// spatial reference): the centre of its north-west pixel and the map units per pixel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Placement {
+    /// Map coordinates of pixel (0, 0)'s centre.
+    pub nw_centre: [f64; 2],
+    /// Map units per pixel, east and north (both > 0).
+    pub scale: [f64; 2],
+    pub geographic: bool,
+    pub epsg: Option<u16>,
+    pub citation: Option<String>,
+    /// The body's ellipsoid, semi-major and semi-minor axes (m), for a geographic grid off
+    /// the Earth (Mars, the Moon); `None` is the Earth, whose datums all take WGS 84's
+    /// ellipsoid here (they differ from it by less than 1e-5 relative in metres per degree).
+    pub ellipsoid: Option<[f64; 2]>,
+}
+
+impl Placement {
+    /// Map coordinates of the south-west pixel's centre.
+    pub fn origin(&self, ny: usize) -> [f64; 2] {
+        [
+            self.nw_centre[0],
+            self.nw_centre[1] - (ny as f64 - 1.0) * self.scale[1],
+        ]
+    }
+
+    /// Node spacing in metres and the CRS.
+    pub fn metric(&self, nx: usize, ny: usize) -> Result<([f64; 2], Crs), String> {
+        if self.geographic {
+            let centre = [
+                self.nw_centre[0] + 0.5 * (nx as f64 - 1.0) * self.scale[0],
+                self.nw_centre[1] - 0.5 * (ny as f64 - 1.0) * self.scale[1],
+            ];
+            if centre[1].is_nan() || centre[1].abs() >= 89.0 {
+                return Err(format!(
+                    "a geographic grid centred at latitude {}°: the local metric conversion \
+                     needs |latitude| < 89°",
+                    centre[1]
+                ));
+            }
+            let [me, mn] = match self.ellipsoid {
+                Some([a, b]) => metres_per_degree_on(centre[1], a, 1.0 - (b / a).powi(2)),
+                None => metres_per_degree(centre[1]),
+            };
+            Ok((
+                [self.scale[0] * me, self.scale[1] * mn],
+                Crs::Geographic {
+                    epsg: self.epsg,
+                    centre,
+                    degrees_per_node: self.scale,
+                },
+            ))
+        } else {
+            Ok((
+                self.scale,
+                Crs::Projected {
+                    epsg: self.epsg,
+                    citation: self.citation.clone(),
+                },
+            ))
+        }
     }
 }
 

@@ -6,8 +6,8 @@
 //! TIFF rows run from the north; the grid's rows run from the south (row `j` is TIFF row
 //! `height − 1 − j`).
 
-use super::dem::{metres_per_degree, Crs, Dem};
-use std::io::Cursor;
+use crate::dem::{Dem, Placement};
+use std::io::{Cursor, Read, Seek};
 use tiff::decoder::{Decoder, DecodingResult, Limits};
 use tiff::tags::Tag;
 
@@ -26,14 +26,22 @@ const LINEAR_METRE: u16 = 9001;
 /// well before, but a corrupt header claiming 10¹² pixels gets a message, not an abort.
 const MAX_SAMPLES: u64 = 1 << 31;
 
-/// Reads a GeoTIFF from `bytes`; `name` names it in messages; `spacing` (m) is used when the
-/// file has no georeferencing (and overrides it otherwise).
+/// Reads a GeoTIFF held in memory (see [`read`]).
 pub fn parse(bytes: &[u8], spacing: Option<[f64; 2]>) -> Result<Dem, String> {
+    read(Cursor::new(bytes), spacing)
+}
+
+/// Reads a GeoTIFF from `reader`, strip by strip (or tile by tile) straight into the heights:
+/// besides the grid of `f64` heights only one decoded strip or tile is alive at a time, so a
+/// 6000 × 15000 float32 file needs its 720 MB of heights and little more. `spacing` (m) is
+/// used when the file has no georeferencing (and overrides it otherwise).
+pub fn read<R: Read + Seek>(reader: R, spacing: Option<[f64; 2]>) -> Result<Dem, String> {
     let mut limits = Limits::default();
-    limits.decoding_buffer_size = usize::MAX;
+    // One strip or tile is decoded at a time; a chunk larger than this is refused.
+    limits.decoding_buffer_size = 1 << 30;
     limits.intermediate_buffer_size = 1 << 30;
     limits.ifd_value_size = 64 << 20;
-    let mut dec = Decoder::new(Cursor::new(bytes))
+    let mut dec = Decoder::new(reader)
         .map_err(|e| format!("not a readable TIFF: {e}"))?
         .with_limits(limits);
     let (w, h) = dec
@@ -68,139 +76,113 @@ pub fn parse(bytes: &[u8], spacing: Option<[f64; 2]>) -> Result<Dem, String> {
         Ok(None) => None,
         Err(e) => return Err(format!("cannot read GDAL_NODATA: {e}")),
     };
-    let image = dec
-        .read_image()
-        .map_err(|e| format!("cannot decode the image data: {e}"))?;
     let (nx, ny) = (w as usize, h as usize);
-    let heights = match image {
-        DecodingResult::U8(v) => rows_from_south(&v, nx, ny, nodata)?,
-        DecodingResult::U16(v) => rows_from_south(&v, nx, ny, nodata)?,
-        DecodingResult::U32(v) => rows_from_south(&v, nx, ny, nodata)?,
-        DecodingResult::I8(v) => rows_from_south(&v, nx, ny, nodata)?,
-        DecodingResult::I16(v) => rows_from_south(&v, nx, ny, nodata)?,
-        DecodingResult::I32(v) => rows_from_south(&v, nx, ny, nodata)?,
-        DecodingResult::F32(v) => rows_from_south(&v, nx, ny, nodata)?,
-        DecodingResult::F64(v) => rows_from_south(&v, nx, ny, nodata)?,
-        _ => {
-            return Err(
-                "unsupported sample format (supported: int8/16/32, uint8/16/32, \
-                        float32, float64)"
-                    .into(),
-            )
-        }
-    };
-    let (spacing_m, origin, crs) = match (georef, spacing) {
-        (Some(g), given) => {
-            let (spacing_m, crs) = g.metric(nx, ny)?;
-            (given.unwrap_or(spacing_m), g.origin(ny), crs)
-        }
-        (None, Some(s)) => (s, [0.0, 0.0], Crs::None),
-        (None, None) => {
-            return Err("no georeferencing (no ModelPixelScale + ModelTiepoint or \
-                        ModelTransformation): give the node spacing in metres, \
-                        `[surface.terrain] spacing = [DX, DY]` in a scenario or \
-                        `--spacing DX,DY` on the command line"
-                .into())
-        }
-    };
-    Ok(Dem {
-        source: String::new(),
-        nx,
-        ny,
-        heights,
-        spacing: spacing_m,
-        origin,
-        crs,
-    })
+    let heights = decode_chunks(&mut dec, nx, ny, nodata)?;
+    Dem::placed(nx, ny, heights, georef, spacing)
 }
 
-/// The samples (TIFF rows from the north) as heights with rows from the south, nodata and
-/// non-finite values as NaN, in one pass (no intermediate copy: a 6000 × 15000 float32 grid
-/// needs its 360 MB and the 720 MB of heights, nothing more).
-fn rows_from_south<V: Copy + Into<f64>>(
-    samples: &[V],
+/// Decodes every strip or tile in turn into the heights (rows from the south), nodata and
+/// non-finite samples as NaN. The grid is allocated zeroed (pages the system hands out on
+/// first write, so a corrupt header claiming a huge image fails at its first missing chunk
+/// without touching the memory), and every pixel is written by the one chunk holding it.
+fn decode_chunks<R: Read + Seek>(
+    dec: &mut Decoder<R>,
     nx: usize,
     ny: usize,
     nodata: Option<f64>,
 ) -> Result<Vec<f64>, String> {
-    if samples.len() != nx * ny {
-        return Err(format!(
-            "the image data has {} samples for {nx} × {ny} pixels",
-            samples.len()
-        ));
+    let (cw, ch) = dec.chunk_dimensions();
+    let (cw, ch) = (cw as usize, ch as usize);
+    if cw == 0 || ch == 0 {
+        return Err(format!("the strips or tiles are {cw} × {ch} pixels"));
     }
-    let mut heights = Vec::with_capacity(nx * ny);
-    for row in samples.chunks_exact(nx.max(1)).rev() {
-        heights.extend(row.iter().map(|&v| {
-            let v: f64 = v.into();
-            if Some(v) == nodata || !v.is_finite() {
-                f64::NAN
-            } else {
-                v
-            }
-        }));
+    let across = nx.div_ceil(cw);
+    let chunks = across * ny.div_ceil(ch);
+    let mut heights = vec![0.0f64; nx * ny];
+    for k in 0..chunks {
+        let (c0, r0) = ((k % across) * cw, (k / across) * ch);
+        let (width, rows) = (cw.min(nx - c0), ch.min(ny - r0));
+        let chunk = dec
+            .read_chunk(k as u32)
+            .map_err(|e| format!("cannot decode strip or tile {k} of {chunks}: {e}"))?;
+        let at = Chunk {
+            index: k,
+            c0,
+            r0,
+            width,
+            rows,
+        };
+        let h = &mut heights;
+        match &chunk {
+            DecodingResult::U8(v) => place(h, nx, ny, at, v, nodata),
+            DecodingResult::U16(v) => place(h, nx, ny, at, v, nodata),
+            DecodingResult::U32(v) => place(h, nx, ny, at, v, nodata),
+            DecodingResult::I8(v) => place(h, nx, ny, at, v, nodata),
+            DecodingResult::I16(v) => place(h, nx, ny, at, v, nodata),
+            DecodingResult::I32(v) => place(h, nx, ny, at, v, nodata),
+            DecodingResult::F32(v) => place(h, nx, ny, at, v, nodata),
+            DecodingResult::F64(v) => place(h, nx, ny, at, v, nodata),
+            _ => Err(
+                "unsupported sample format (supported: int8/16/32, uint8/16/32, \
+                      float32, float64)"
+                    .into(),
+            ),
+        }?;
     }
     Ok(heights)
 }
 
-/// Placement of the raster: map coordinates of the *corner or centre* of pixel (0, 0) (the
-/// north-west one) and the map units per pixel east and south.
-struct Georef {
-    /// Map coordinates of pixel (0, 0)'s centre.
-    nw_centre: [f64; 2],
-    /// Map units per pixel, east and north (both > 0).
-    scale: [f64; 2],
-    geographic: bool,
-    epsg: Option<u16>,
-    citation: Option<String>,
+/// Where a decoded strip or tile goes: its index, first column and first row (TIFF rows, from
+/// the north), and its size without padding.
+#[derive(Clone, Copy, Debug)]
+struct Chunk {
+    index: usize,
+    c0: usize,
+    r0: usize,
+    width: usize,
+    rows: usize,
 }
 
-impl Georef {
-    /// Map coordinates of the south-west pixel's centre.
-    fn origin(&self, ny: usize) -> [f64; 2] {
-        [
-            self.nw_centre[0],
-            self.nw_centre[1] - (ny as f64 - 1.0) * self.scale[1],
-        ]
+/// Writes the samples of one chunk (rows of `at.width`) into the heights (rows from the
+/// south), nodata and non-finite samples as NaN.
+fn place<V: Copy + Into<f64>>(
+    heights: &mut [f64],
+    nx: usize,
+    ny: usize,
+    at: Chunk,
+    samples: &[V],
+    nodata: Option<f64>,
+) -> Result<(), String> {
+    let Chunk {
+        index,
+        c0,
+        r0,
+        width,
+        rows,
+    } = at;
+    if samples.len() < width * rows {
+        return Err(format!(
+            "strip or tile {index} has {} samples for {width} × {rows} pixels",
+            samples.len()
+        ));
     }
-
-    /// Node spacing in metres and the CRS.
-    fn metric(&self, nx: usize, ny: usize) -> Result<([f64; 2], Crs), String> {
-        if self.geographic {
-            let centre = [
-                self.nw_centre[0] + 0.5 * (nx as f64 - 1.0) * self.scale[0],
-                self.nw_centre[1] - 0.5 * (ny as f64 - 1.0) * self.scale[1],
-            ];
-            if centre[1].is_nan() || centre[1].abs() >= 89.0 {
-                return Err(format!(
-                    "a geographic grid centred at latitude {}°: the local metric conversion \
-                     needs |latitude| < 89°",
-                    centre[1]
-                ));
-            }
-            let [me, mn] = metres_per_degree(centre[1]);
-            Ok((
-                [self.scale[0] * me, self.scale[1] * mn],
-                Crs::Geographic {
-                    epsg: self.epsg,
-                    centre,
-                    degrees_per_node: self.scale,
-                },
-            ))
-        } else {
-            Ok((
-                self.scale,
-                Crs::Projected {
-                    epsg: self.epsg,
-                    citation: self.citation.clone(),
-                },
-            ))
+    for (r, row) in samples.chunks_exact(width).take(rows).enumerate() {
+        // TIFF row r0 + r from the north is grid row ny − 1 − r0 − r from the south.
+        let out = (ny - 1 - r0 - r) * nx + c0;
+        for (h, &v) in heights[out..out + width].iter_mut().zip(row) {
+            let v: f64 = v.into();
+            *h = if Some(v) == nodata || !v.is_finite() {
+                f64::NAN
+            } else {
+                v
+            };
         }
     }
+    Ok(())
 }
 
 fn f64_tag(
-    dec: &mut Decoder<Cursor<&[u8]>>,
+    dec: &mut Decoder<impl Read + Seek>,
     tag: Tag,
     name: &str,
 ) -> Result<Option<Vec<f64>>, String> {
@@ -218,7 +200,7 @@ fn f64_tag(
 type GeoKeys = (Vec<(u16, u16, u16, u16)>, String);
 
 /// The GeoKeys as (key, value) pairs (short values only) and the ASCII parameters.
-fn geokeys(dec: &mut Decoder<Cursor<&[u8]>>) -> Result<GeoKeys, String> {
+fn geokeys(dec: &mut Decoder<impl Read + Seek>) -> Result<GeoKeys, String> {
     let dir = match dec.find_tag(Tag::GeoKeyDirectoryTag) {
         Ok(Some(v)) => v
             .into_u16_vec()
@@ -241,7 +223,7 @@ fn geokeys(dec: &mut Decoder<Cursor<&[u8]>>) -> Result<GeoKeys, String> {
     Ok((keys, ascii))
 }
 
-fn georeferencing(dec: &mut Decoder<Cursor<&[u8]>>) -> Result<Option<Georef>, String> {
+fn georeferencing(dec: &mut Decoder<impl Read + Seek>) -> Result<Option<Placement>, String> {
     let (keys, ascii) = geokeys(dec)?;
     let short = |id: u16| keys.iter().find(|k| k.0 == id && k.1 == 0).map(|k| k.3);
     let text = |id: u16| {
@@ -305,11 +287,12 @@ fn georeferencing(dec: &mut Decoder<Cursor<&[u8]>>) -> Result<Option<Georef>, St
     if !(corner[0].is_finite() && corner[1].is_finite()) {
         return Err("the tiepoint's map coordinates are not finite".into());
     }
-    Ok(Some(Georef {
+    Ok(Some(Placement {
         nw_centre: [corner[0] + half * sx, corner[1] - half * sy],
         scale: [sx, sy],
         geographic,
         epsg,
         citation,
+        ellipsoid: None,
     }))
 }
