@@ -2,92 +2,11 @@
 //! files with overrides, interpreted terrains, every kind of bad input (message and exit code),
 //! and outputs that are complete and parse.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use tumbleweed::output::summary::{Finish, Summary};
+mod common;
 
-/// A fresh directory under the system's temp dir, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let dir =
-            std::env::temp_dir().join(format!("tumbleweed-cli-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        TempDir(dir)
-    }
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let path = self.path(name);
-        std::fs::write(&path, text).unwrap();
-        path
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn tumbleweed(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tumbleweed"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-#[track_caller]
-fn assert_exit(out: &Output, code: i32) {
-    assert_eq!(
-        out.status.code(),
-        Some(code),
-        "exit code\n--- stdout\n{}\n--- stderr\n{}",
-        stdout(out),
-        stderr(out)
-    );
-}
-
-/// Reads trajectory.csv: the header and the rows as numbers.
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| {
-            l.split(',')
-                .map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("number: {v}")))
-                .collect()
-        })
-        .collect();
-    for row in &rows {
-        assert_eq!(row.len(), header.len(), "every row has every column");
-    }
-    (header, rows)
-}
-
-/// `summary.json`, read into the program's own type (so every field is there and typed).
-fn read_summary(dir: &Path) -> Summary {
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("summary.json: {e}\n{text}"))
-}
+use common::{assert_exit, read_csv, read_summary, stderr, stdout, tumbleweed, TempDir};
+use std::path::Path;
+use tumbleweed::output::summary::Finish;
 
 fn column(header: &[String], name: &str) -> usize {
     header

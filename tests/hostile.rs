@@ -2,23 +2,12 @@
 //! over several instances of its class. Every error is exit code 1 with a message naming the
 //! key and where it was written; nothing panics.
 
+mod common;
+
+use common::{bin, read_summary, text, tumbleweed};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use tumbleweed::output::summary::{Finish, Summary};
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_tumbleweed"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
-
-fn tumbleweed(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
+use std::process::{Output, Stdio};
+use tumbleweed::output::summary::Finish;
 
 /// Exit code 1, no panic, and stderr containing every one of `needles`.
 #[track_caller]
@@ -49,11 +38,6 @@ fn names(dir: &Path) -> Vec<String> {
         .collect();
     names.sort();
     names
-}
-
-fn read_summary(dir: &Path) -> Summary {
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("summary.json: {e}\n{text}"))
 }
 
 /// The `t` column of a run's trajectory.csv.

@@ -10,6 +10,9 @@
 //! `target/ci-artifacts/`. Without Chromium, node or playwright-core the test prints
 //! `SKIPPED: …` and passes, unless `TUMBLEWEED_REQUIRE_SERVICES=1`.
 
+mod common;
+
+use common::{read_csv, TempDir};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -107,66 +110,22 @@ fn target_dir() -> PathBuf {
 /// The browser, or `None` after printing why the test skips (a panic under
 /// `TUMBLEWEED_REQUIRE_SERVICES=1`).
 fn browser_or_skip(test: &str) -> Option<Browser> {
-    match browser() {
-        Ok(b) => Some(b),
-        Err(why) if std::env::var("TUMBLEWEED_REQUIRE_SERVICES").as_deref() == Ok("1") => {
-            panic!("{test}: {why} (TUMBLEWEED_REQUIRE_SERVICES=1)")
-        }
-        Err(why) => {
-            eprintln!("SKIPPED: {test}: {why}");
-            None
-        }
-    }
-}
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let dir =
-            std::env::temp_dir().join(format!("tumbleweed-replay-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        TempDir(dir)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
+    browser().map_err(|why| common::skip(test, &why)).ok()
 }
 
 /// Runs `tumbleweed simulate SCENARIO --out DIR --no-plots ARGS…`.
 fn simulate(scenario: &str, dir: &Path, args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tumbleweed"))
+    let out = common::bin()
         .args(["simulate", scenario, "--quiet", "--no-plots", "--out"])
         .arg(dir)
         .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
-        .unwrap();
+        .expect("the binary runs");
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-}
-
-/// trajectory.csv as (header, rows).
-fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
 }
 
 /// The row of the sample at time `t` and a getter of its named columns.

@@ -4,37 +4,11 @@
 //! page on localhost.
 
 use std::io::{BufRead, Read, Write};
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{tumbleweed, TempDir};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let dir =
-            std::env::temp_dir().join(format!("tumbleweed-view-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        TempDir(dir)
-    }
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn tumbleweed(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tumbleweed"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
 
 fn ok(out: Output) -> Output {
     assert!(

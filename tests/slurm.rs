@@ -3,16 +3,12 @@
 //! Needs `sbatch` and a running cluster (`.ci/services-slurm.sh start` makes one on
 //! localhost); without them it prints why it skipped, unless TUMBLEWEED_REQUIRE_SERVICES=1.
 
+mod common;
+
+use common::skip;
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
-
-fn skip(why: &str) {
-    if std::env::var("TUMBLEWEED_REQUIRE_SERVICES").as_deref() == Ok("1") {
-        panic!("slurm_array_shards_merge_to_the_single_machine_result: {why}");
-    }
-    eprintln!("SKIPPED: slurm_array_shards_merge_to_the_single_machine_result: {why}");
-}
 
 /// The Slurm config to use: `.ci/services-slurm.sh`'s, else the environment's.
 fn slurm_conf() -> Option<PathBuf> {
@@ -27,11 +23,12 @@ fn slurm_conf() -> Option<PathBuf> {
 
 #[test]
 fn slurm_array_shards_merge_to_the_single_machine_result() {
+    const T: &str = "slurm_array_shards_merge_to_the_single_machine_result";
     if Command::new("sbatch").arg("--version").output().is_err() {
-        return skip("no sbatch on PATH (run .ci/services-slurm.sh start)");
+        return skip(T, "no sbatch on PATH (run .ci/services-slurm.sh start)");
     }
     let Some(conf) = slurm_conf() else {
-        return skip("no Slurm config (run .ci/services-slurm.sh start)");
+        return skip(T, "no Slurm config (run .ci/services-slurm.sh start)");
     };
     let sinfo = Command::new("sinfo")
         .env("SLURM_CONF", &conf)
@@ -39,7 +36,12 @@ fn slurm_array_shards_merge_to_the_single_machine_result() {
         .output();
     match sinfo {
         Ok(o) if o.status.success() && !o.stdout.is_empty() => {}
-        _ => return skip("no Slurm controller answers (run .ci/services-slurm.sh start)"),
+        _ => {
+            return skip(
+                T,
+                "no Slurm controller answers (run .ci/services-slurm.sh start)",
+            )
+        }
     }
     let exe = env!("CARGO_BIN_EXE_tumbleweed");
     let tmp = tempfile::tempdir().unwrap();

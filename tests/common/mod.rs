@@ -1,65 +1,97 @@
-//! Helpers shared by the terrain-model tests (`terrain_cli.rs`, `terrain_grid.rs`): the
-//! program's runner, exit checks, a GeoTIFF writer and a fresh temporary folder.
+//! Helpers shared by the program's integration tests: the program's runner, its output as
+//! text, exit checks, temporary folders, `summary.json` read into the program's type, the
+//! skip rule for tests that need an outside service, and a GeoTIFF writer.
+//!
+//! Each test binary compiles this module and uses a part of it.
+#![allow(dead_code)] // reason: each test binary uses a different subset of the helpers
 
-use std::io::Cursor;
-use std::path::Path;
+mod tif;
+
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use tiff::encoder::{colortype, TiffEncoder};
-use tiff::tags::Tag;
+use tumbleweed::output::summary::Summary;
 
+#[allow(unused_imports)] // reason: only the terrain-model tests write GeoTIFFs
+pub use tif::write_tif;
+
+/// The program, run from the package root.
+pub fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_tumbleweed"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+/// `tumbleweed ARGS…`, waited for.
 pub fn tumbleweed(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tumbleweed"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
+    bin().args(args).output().expect("the binary runs")
 }
 
 pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
+pub fn stdout(out: &Output) -> String {
+    text(&out.stdout)
+}
+
+pub fn stderr(out: &Output) -> String {
+    text(&out.stderr)
+}
+
+/// Exit code `code` and no panic.
 #[track_caller]
 pub fn assert_exit(out: &Output, code: i32) {
     assert_eq!(
         out.status.code(),
         Some(code),
-        "--- stdout\n{}\n--- stderr\n{}",
-        text(&out.stdout),
-        text(&out.stderr)
+        "exit code\n--- stdout\n{}\n--- stderr\n{}",
+        stdout(out),
+        stderr(out)
     );
-    assert!(
-        !text(&out.stderr).contains("panicked"),
-        "{}",
-        text(&out.stderr)
-    );
+    assert!(!stderr(out).contains("panicked"), "{}", stderr(out));
 }
 
-/// A float32 GeoTIFF of `height(x, y)` on an `nx × ny` grid at spacing `d` (projected metres).
-pub fn write_tif(path: &Path, nx: u32, ny: u32, d: f64, height: impl Fn(f64, f64) -> f64) {
-    let data: Vec<f32> = (0..ny)
-        .flat_map(|r| (0..nx).map(move |c| (c, r)))
-        .map(|(c, r)| height(c as f64 * d, (ny - 1 - r) as f64 * d) as f32)
+/// `summary.json` in `dir`, read into the program's own type (so every field is there and typed).
+pub fn read_summary(dir: &Path) -> Summary {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("summary.json: {e}\n{text}"))
+}
+
+/// Reads a trajectory.csv: the header and the rows as numbers (every row has every column).
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
         .collect();
-    let mut buf = Cursor::new(Vec::new());
-    {
-        let mut enc = TiffEncoder::new(&mut buf).unwrap();
-        let mut image = enc.new_image::<colortype::Gray32Float>(nx, ny).unwrap();
-        let dir = image.encoder();
-        dir.write_tag(Tag::ModelPixelScaleTag, &[d, d, 0.0][..])
-            .unwrap();
-        dir.write_tag(
-            Tag::ModelTiepointTag,
-            &[0.0, 0.0, 0.0, 1000.0, 5000.0, 0.0][..],
-        )
-        .unwrap();
-        image.write_data(&data).unwrap();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("number: {v}")))
+                .collect()
+        })
+        .collect();
+    for row in &rows {
+        assert_eq!(row.len(), header.len(), "every row has every column");
     }
-    std::fs::write(path, buf.into_inner()).unwrap();
+    (header, rows)
 }
 
-/// A fresh, empty folder under the system's temp dir, named after the test binary.
-pub fn temp(name: &str) -> std::path::PathBuf {
+/// Says that `test` skipped and why on stderr (`SKIPPED: test: why`) — or fails it, when
+/// `TUMBLEWEED_REQUIRE_SERVICES=1` (CI, where every service is installed) makes a skip a failure.
+#[track_caller]
+pub fn skip(test: &str, why: &str) {
+    if std::env::var("TUMBLEWEED_REQUIRE_SERVICES").as_deref() == Ok("1") {
+        panic!("{test}: {why} (TUMBLEWEED_REQUIRE_SERVICES=1)");
+    }
+    eprintln!("SKIPPED: {test}: {why}");
+}
+
+/// A fresh, empty folder under the system's temp dir, named after the test binary and `name`.
+fn fresh(name: &str) -> PathBuf {
     let crate_name = env!("CARGO_CRATE_NAME");
     let dir = std::env::temp_dir().join(format!(
         "tumbleweed-{crate_name}-{name}-{}",
@@ -68,4 +100,33 @@ pub fn temp(name: &str) -> std::path::PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+/// A fresh, empty folder (see [`TempDir`] for one that is removed afterwards).
+pub fn temp(name: &str) -> PathBuf {
+    fresh(name)
+}
+
+/// A fresh, empty folder, removed when dropped.
+pub struct TempDir(pub PathBuf);
+
+impl TempDir {
+    pub fn new(name: &str) -> TempDir {
+        TempDir(fresh(name))
+    }
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+    /// Writes `text` to `name` inside the folder and returns its path.
+    pub fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.path(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
 }
