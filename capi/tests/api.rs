@@ -4,8 +4,6 @@
 //! and stepping allocates nothing.
 #![allow(unsafe_code)] // reason: calling the C interface is `unsafe` by nature
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ffi::{c_char, CStr};
 use std::ptr;
 
@@ -14,42 +12,7 @@ use tumbleweed_runtime::integrate::Rk4;
 use tumbleweed_runtime::nalgebra::Vector3;
 use tumbleweed_runtime::simulation::RoverSystem;
 use tumbleweed_runtime::{Components, Dynamics, Environment, InitialState, Rover};
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn count() {
-    if COUNTING.with(Cell::get) {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-    }
-}
-
-// SAFETY: forwards to the system allocator unchanged and only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use tumbleweed_testkit::{allocations, Counting};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -113,25 +76,30 @@ fn the_interface_is_the_runtime_bit_for_bit_and_allocation_free() {
     let mut rk4 = Rk4::new(RoverSystem::new(dynamics, true, 1e-10), 0.0, y0.0, 1e-3).unwrap();
 
     let (mut t, mut y) = (0.0f64, [0.0f64; 16]);
-    COUNTING.with(|c| c.set(true));
-    for k in 0..200 {
-        let tau = -8.0 + 0.1 * f64::from(k % 7);
-        // SAFETY: a live model; t and y are writable.
-        unsafe {
-            assert_eq!(tw_model_set_torque(model, tau), TwStatus::Ok);
-            assert_eq!(tw_model_step(model, 10), TwStatus::Ok);
-            assert_eq!(tw_model_state(model, &mut t, y.as_mut_ptr()), TwStatus::Ok);
-        }
-        rk4.system_mut().dynamics_mut().set_motor_torque(tau);
-        for _ in 0..10 {
-            rk4.step().unwrap();
-        }
-    }
     let mut d = TwDiagnostics::default();
-    // SAFETY: a live model and a writable struct.
-    assert_eq!(unsafe { tw_model_diagnostics(model, &mut d) }, TwStatus::Ok);
-    COUNTING.with(|c| c.set(false));
-    assert_eq!(ALLOCATIONS.with(Cell::get), 0, "stepping allocated");
+    let probe = allocations(|| drop(std::hint::black_box(vec![1u8; 16])));
+    assert_eq!(
+        probe, 1,
+        "the counting allocator is installed and sees this thread"
+    );
+    let n = allocations(|| {
+        for k in 0..200 {
+            let tau = -8.0 + 0.1 * f64::from(k % 7);
+            // SAFETY: a live model; t and y are writable.
+            unsafe {
+                assert_eq!(tw_model_set_torque(model, tau), TwStatus::Ok);
+                assert_eq!(tw_model_step(model, 10), TwStatus::Ok);
+                assert_eq!(tw_model_state(model, &mut t, y.as_mut_ptr()), TwStatus::Ok);
+            }
+            rk4.system_mut().dynamics_mut().set_motor_torque(tau);
+            for _ in 0..10 {
+                rk4.step().unwrap();
+            }
+        }
+        // SAFETY: a live model and a writable struct.
+        assert_eq!(unsafe { tw_model_diagnostics(model, &mut d) }, TwStatus::Ok);
+    });
+    assert_eq!(n, 0, "stepping allocated");
     assert_eq!(t, rk4.t());
     assert_eq!(&y[..], rk4.y().as_slice());
     assert!((d.t - 2.0).abs() < 1e-12 && d.normal_force > 0.0 && d.power_motor != 0.0);

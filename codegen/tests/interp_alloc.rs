@@ -2,49 +2,8 @@
 //! allocation across many calls (the register file lives on the stack). Only the test's own
 //! thread is counted: the harness's threads (output capture, timers) may allocate meanwhile,
 //! and did on a loaded machine.
-#![allow(unsafe_code)] // reason: a `GlobalAlloc` impl is `unsafe`; it only counts and forwards
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    /// Allocations counted in this thread (each test counts its own, so tests running in
-    /// parallel cannot see each other's).
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-    /// Counting is on only in the thread under test.
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn note() {
-    if COUNTING.with(Cell::get) {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-    }
-}
-
-// SAFETY: forwards every call unchanged to the system allocator.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use tumbleweed_testkit::{allocations, Counting};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -63,19 +22,22 @@ fn eval_and_value_do_not_allocate() {
         .map(InterpretedSurface::new)
         .collect();
     let p = Vector3::new(1.3, -0.7, 0.2); // inside every sample's domain
-    let before = ALLOCATIONS.with(Cell::get);
-    COUNTING.with(|c| c.set(true));
+    let probe = allocations(|| drop(std::hint::black_box(vec![1u8; 16])));
+    assert_eq!(
+        probe, 1,
+        "the counting allocator is installed and sees this thread"
+    );
     let mut sum = 0.0;
-    for s in &surfaces {
-        for _ in 0..100 {
-            let e = s.eval(&p);
-            sum += e.f + e.grad.x + e.hessian[(0, 0)] + s.value(&p);
+    let n = allocations(|| {
+        for s in &surfaces {
+            for _ in 0..100 {
+                let e = s.eval(&p);
+                sum += e.f + e.grad.x + e.hessian[(0, 0)] + s.value(&p);
+            }
         }
-    }
-    COUNTING.with(|c| c.set(false));
-    let after = ALLOCATIONS.with(Cell::get);
+    });
     assert!(sum.is_finite());
-    assert_eq!(after - before, 0, "allocations during eval/value");
+    assert_eq!(n, 0, "allocations during eval/value");
 }
 
 /// With a grid term too: the spline's six outputs land in the tape's registers.
@@ -93,20 +55,14 @@ fn grid_terms_do_not_allocate() {
         "surface G { grid dem = \"g.tif\"; param s = 0.5; f = z - s * dem(x - 1, y) - exp(-x^2); }";
     let ir = &tumbleweed_codegen::compile(src, "g.surf").unwrap().surfaces[0];
     let s = InterpretedSurface::with_grids(ir, vec![spline]);
-    let before = ALLOCATIONS.with(Cell::get);
-    COUNTING.with(|c| c.set(true));
     let mut sum = 0.0;
-    for k in 0..1000 {
-        let p = Vector3::new(1.5 + f64::from(k % 25), 0.3 + f64::from(k % 18), 0.1);
-        let e = s.eval(&p);
-        sum += e.f + e.grad.x + e.hessian[(0, 1)] + s.value(&p);
-    }
-    COUNTING.with(|c| c.set(false));
-    let after = ALLOCATIONS.with(Cell::get);
+    let n = allocations(|| {
+        for k in 0..1000 {
+            let p = Vector3::new(1.5 + f64::from(k % 25), 0.3 + f64::from(k % 18), 0.1);
+            let e = s.eval(&p);
+            sum += e.f + e.grad.x + e.hessian[(0, 1)] + s.value(&p);
+        }
+    });
     assert!(sum.is_finite());
-    assert_eq!(
-        after - before,
-        0,
-        "allocations during eval/value with a grid"
-    );
+    assert_eq!(n, 0, "allocations during eval/value with a grid");
 }

@@ -7,63 +7,16 @@
 mod integrator_common;
 
 use core::convert::Infallible;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
 use integrator_common::*;
 use tumbleweed_runtime::integrate::{
     Direction, Dopri5, EventSet, EventSpec, Options, Rk4, Sampler, StopReason,
 };
 use tumbleweed_runtime::nalgebra::{Vector2, Vector4};
-
-struct Counting;
-
-thread_local! {
-    /// Allocations counted in this thread (each test counts its own, so tests running in
-    /// parallel cannot see each other's).
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
-
-fn note() {
-    if COUNTING.with(Cell::get) {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-    }
-}
-
-#[allow(unsafe_code)] // reason: a global allocator is an unsafe trait; this one only counts
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use tumbleweed_testkit::{counted, Counting};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-fn counted<R>(f: impl FnOnce() -> R) -> (R, usize) {
-    let before = ALLOCATIONS.with(Cell::get);
-    COUNTING.with(|c| c.set(true));
-    let r = f();
-    COUNTING.with(|c| c.set(false));
-    (r, ALLOCATIONS.with(Cell::get) - before)
-}
 
 /// Crossings of the x axis by the Arenstorf orbit (reported) — events on a real problem.
 #[derive(Debug)]

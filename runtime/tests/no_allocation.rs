@@ -3,9 +3,9 @@
 
 mod common;
 
-use common::alloc::{allocations, Counting};
 use common::Crater;
 use tumbleweed_runtime::{Progress, Simulation, SimulationOptions};
+use tumbleweed_testkit::{allocations, Counting};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::alloc::{allocations, Counting};
+use tumbleweed_testkit::{allocations, Counting};
 
 use common::{Crater, Rng};
 use tumbleweed_runtime::nalgebra::Vector3;

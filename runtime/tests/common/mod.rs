@@ -3,8 +3,6 @@
 //! the same surfaces; these stay as the independent reference.
 #![allow(dead_code)] // reason: each test binary uses a different subset
 
-pub mod alloc;
-
 use tumbleweed_runtime::nalgebra::{self, Matrix3, RealField, Vector3};
 use tumbleweed_runtime::{
     Components, Dynamics, Environment, InitialState, Rover, Surface, SurfaceEval,
