@@ -1,5 +1,5 @@
 //! Derivatives of every shipped surface (`surfaces/*.surf`): the generated code compiled into
-//! `tumbleweed::surfaces` (by `build.rs`) and the interpreter, against each other, against
+//! `tumbleweed::surfaces` (by `surfaces/build.rs`) and the interpreter, against each other, against
 //! num-dual's second-order dual numbers over f's graph and against central finite
 //! differences, at seeded random points; the Hessian's symmetry; f32 against f64.
 

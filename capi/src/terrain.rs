@@ -1,9 +1,9 @@
-//! The shipped terrains (`surfaces/*.surf`, compiled into the `tumbleweed` crate) as one type
+//! The shipped terrains (`surfaces/*.surf`, compiled into the `tumbleweed-surfaces` crate) as one type
 //! in either precision, chosen by name at run time.
 
-use tumbleweed::surfaces::{Bowl, Crater, CraterField, Dunes, Incline, Mesa, Plane, WaveField};
 use tumbleweed_runtime::nalgebra::{RealField, Vector3};
 use tumbleweed_runtime::{Surface, SurfaceEval};
+use tumbleweed_surfaces::{Bowl, Crater, CraterField, Dunes, Incline, Mesa, Plane, WaveField};
 
 macro_rules! terrains {
     ($($key:literal => $variant:ident),* $(,)?) => {
@@ -61,7 +61,7 @@ mod tests {
     /// Every shipped terrain is here (the list follows `BUILTIN_SURFACES`).
     #[test]
     fn every_shipped_terrain_is_named() {
-        let shipped: Vec<&str> = tumbleweed::surfaces::BUILTIN_SURFACES
+        let shipped: Vec<&str> = tumbleweed_surfaces::BUILTIN_SURFACES
             .iter()
             .map(|s| s.key)
             .collect();

@@ -98,7 +98,7 @@ fn the_interface_is_the_runtime_bit_for_bit_and_allocation_free() {
     let rover = paper();
     let model = new64(c"crater", &rover, &crater_start(), 1e-3);
 
-    let surface = tumbleweed::surfaces::Crater::<f64>::default();
+    let surface = tumbleweed_surfaces::Crater::<f64>::default();
     let components = Components::<f64>::paper();
     let dynamics = Dynamics::new(
         surface,

@@ -10,11 +10,11 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use tumbleweed::surfaces::Crater;
 use tumbleweed_runtime::integrate::Rk4;
 use tumbleweed_runtime::nalgebra::{self, RealField, SVector, Vector3};
 use tumbleweed_runtime::simulation::RoverSystem;
 use tumbleweed_runtime::{Components, Dynamics, Environment, InitialState, Rover, STATE_LEN};
+use tumbleweed_surfaces::Crater;
 
 fn skip(why: &str) {
     if std::env::var("TUMBLEWEED_REQUIRE_SERVICES").as_deref() == Ok("1") {

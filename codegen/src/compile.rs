@@ -45,7 +45,7 @@ pub fn compile_tokens(tokens: TokenStream, file_name: &str) -> Result<Compiled, 
     pipeline(tokens, Sink::new(file_name, None))
 }
 
-/// The `.surf` files directly in `dir`, sorted by name: what `build.rs` compiles and what the
+/// The `.surf` files directly in `dir`, sorted by name: what `surfaces/build.rs` compiles and what the
 /// tests of the shipped terrains read.
 pub fn surf_files(dir: &std::path::Path) -> std::io::Result<Vec<std::path::PathBuf>> {
     let mut paths = std::fs::read_dir(dir)?

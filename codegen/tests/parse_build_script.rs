@@ -1,11 +1,12 @@
-//! The root `build.rs`, included here as a module: what it generates from a `surfaces/`
-//! folder, and that any error of any file fails the build with every rendered diagnostic.
+//! `surfaces/build.rs` (the `tumbleweed-surfaces` crate's build script), included here as a
+//! module: what it generates from a `surfaces/` folder, and that any error of any file fails
+//! the build with every rendered diagnostic.
 
 #[allow(
     dead_code,
     reason = "main and fail are the build script's own entry points"
 )]
-#[path = "../../build.rs"]
+#[path = "../../surfaces/build.rs"]
 mod build_script;
 
 use std::path::{Path, PathBuf};
@@ -41,9 +42,9 @@ fn generates_types_registry_and_dispatch() {
     assert!(code.contains("pub const BUILTIN_SURFACES: &[BuiltinSurface]"));
     assert!(code.contains("key: \"hill\""));
     assert!(code.contains("params: &[(\"height\", 2.0)]"));
-    assert!(code.contains(
-        "\"hill\" => {\n                let $s = $crate::surfaces::Hill::<f64>::default();"
-    ));
+    assert!(
+        code.contains("\"hill\" => {\n                let $s = $crate::Hill::<f64>::default();")
+    );
     assert!(generated.warnings.is_empty());
     // The generated code parses as Rust.
     syn::parse_file(code).unwrap_or_else(|e| panic!("{e}\n{code}"));
@@ -126,7 +127,7 @@ fn the_shipped_surfaces_build() {
 }
 
 /// A surface with a grid is generated (a `Name<T, C>` with `load`) and listed apart, in
-/// `BUILTIN_GRID_SURFACES`, with a dispatch that loads its grids through the program.
+/// `BUILTIN_GRID_SURFACES`, with a dispatch that loads its grids with the caller's loader.
 #[test]
 fn grid_surfaces_are_listed_apart_and_load_their_grids() {
     let root = folder(
@@ -151,11 +152,14 @@ fn grid_surfaces_are_listed_apart_and_load_their_grids() {
     assert!(code.contains("pub const BUILTIN_GRID_SURFACES: &[BuiltinSurface]"));
     assert!(code.contains("key: \"site\""));
     assert!(
-        code.contains("$crate::surfaces::Site::<f64, $crate::terrain::Coefficients>::load("),
+        code.contains("$crate::Site::<f64, $coefficients>::load("),
         "{code}"
     );
-    assert!(code.contains("$crate::terrain::grid_spline("), "{code}");
-    assert!(code.contains("\"/surfaces/site.surf\""), "{code}");
+    assert!(code.contains("($load)("), "{code}");
+    assert!(
+        code.contains("Path::new($crate::REPOSITORY).join(\"surfaces/site.surf\")"),
+        "{code}"
+    );
     assert!(!code.contains("Site::<f64>::default()"), "{code}");
     syn::parse_file(code).unwrap_or_else(|e| panic!("{e}\n{code}"));
 }

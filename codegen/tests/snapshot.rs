@@ -1,7 +1,7 @@
 //! The emitted Rust is committed, so that a change of the emitter (or of a shipped terrain)
 //! shows as a reviewable diff: `generated/samples.rs` for the back end's sample surfaces
 //! (compiled and run by `tests/emitted.rs`) and `generated/shipped.rs` for every
-//! `surfaces/*.surf` (what `build.rs` compiles into the program; run by the root
+//! `surfaces/*.surf` (what `surfaces/build.rs` compiles into `tumbleweed-surfaces`; run by the root
 //! `tests/surfaces_derivatives.rs`). Regenerate both with
 //! `UPDATE_SNAPSHOTS=1 cargo test -p tumbleweed-codegen --test snapshot`.
 

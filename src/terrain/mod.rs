@@ -1,4 +1,4 @@
-//! Terrains for a run: the compiled built-ins (`surfaces/*.surf`, compiled by `build.rs`),
+//! Terrains for a run: the compiled built-ins (`surfaces/*.surf`, compiled by `surfaces/build.rs`),
 //! `.surf` files read at run time, which the interpreter evaluates without recompiling, and
 //! terrain models — elevation grids (GeoTIFF, ESRI ASCII) as exact bicubic spline surfaces
 //! ([`model`]).

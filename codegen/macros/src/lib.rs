@@ -1,5 +1,5 @@
 //! `surface! { … }`: terrains written inline in Rust, in the language of `.surf` files (see
-//! `tumbleweed-codegen`), compiled at build time into the same generated code as `build.rs`
+//! `tumbleweed-codegen`), compiled at build time into the same generated code as `surfaces/build.rs`
 //! makes from `surfaces/`:
 //!
 //! ```
