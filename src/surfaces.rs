@@ -13,7 +13,7 @@ macro_rules! with_builtin_grid_surface {
     ($key:expr, $options:expr, |$s:pat_param| $body:expr) => {
         ::tumbleweed_surfaces::with_builtin_grid_surface_loaded_by!(
             $key,
-            $crate::terrain::Coefficients,
+            $crate::terrain::model::Coefficients,
             |surf: &::std::path::Path, name: &str, file: &str| {
                 $crate::terrain::grid_spline(surf, name, file, $options)
             },
