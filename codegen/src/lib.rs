@@ -57,6 +57,8 @@
 //! - [`compile`]: the text of a `.surf` file → [`Compiled`] (one [`ir::SurfaceIr`] per
 //!   surface), or every error.
 //! - [`compile_tokens`]: the same for the tokens of the `surface!` macro.
+//! - [`folder::generate`]: a folder of `.surf` files → one Rust source with a registry (what
+//!   `surfaces/build.rs` compiles the shipped terrains with).
 
 // Front end: one module per stage; `compile` only chains them.
 pub mod ast;
@@ -79,6 +81,7 @@ pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 pub mod diff;
 pub mod emit;
 pub mod eval;
+pub mod folder;
 pub mod grid;
 pub mod interp;
 pub mod opcount;

@@ -1,8 +1,8 @@
 //! The emitted Rust is committed, so that a change of the emitter (or of a shipped terrain)
 //! shows as a reviewable diff: `generated/samples.rs` for the back end's sample surfaces
 //! (compiled and run by `tests/emitted.rs`) and `generated/shipped.rs` for every
-//! `surfaces/*.surf` (what `surfaces/build.rs` compiles into `tumbleweed-surfaces`; run by the root
-//! `tests/surfaces_derivatives.rs`). Regenerate both with
+//! `surfaces/*.surf` (what `surfaces/build.rs` compiles into `tumbleweed-surfaces`; run by
+//! `tests/shipped_derivatives.rs`). Regenerate both with
 //! `UPDATE_SNAPSHOTS=1 cargo test -p tumbleweed-codegen --test snapshot`.
 
 mod common;

@@ -1,12 +1,10 @@
 //! Derivatives of every shipped surface (`surfaces/*.surf`): the generated code compiled into
-//! `tumbleweed::surfaces` (by `surfaces/build.rs`) and the interpreter, against each other, against
+//! `tumbleweed-surfaces` (by `surfaces/build.rs`) and the interpreter, against each other, against
 //! num-dual's second-order dual numbers over f's graph and against central finite
 //! differences, at seeded random points; the Hessian's symmetry; f32 against f64.
 
 use nalgebra::{SVector, Vector3};
 use num_dual::{hessian, Dual2SVec64};
-/// The codegen tests' helpers: `eval_dual` (num-dual over any graph), `shipped_surfaces`.
-#[path = "../codegen/tests/common/mod.rs"]
 mod common;
 
 use common::eval_dual;
@@ -15,7 +13,7 @@ use tumbleweed_codegen::ir::SurfaceIr;
 use tumbleweed_runtime::{Surface, SurfaceParams};
 
 fn shipped() -> Vec<(String, SurfaceIr)> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("surfaces");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../surfaces");
     let out = common::shipped_surfaces(&dir);
     assert!(
         out.len() >= 7,
@@ -209,7 +207,7 @@ macro_rules! generated_surfaces {
             let irs = shipped();
             let listed = [$(stringify!($ty)),*];
             let mut built: Vec<&str> =
-                tumbleweed::surfaces::BUILTIN_SURFACES.iter().map(|s| s.type_name).collect();
+                tumbleweed_surfaces::BUILTIN_SURFACES.iter().map(|s| s.type_name).collect();
             built.sort_unstable();
             let mut sorted = listed.to_vec();
             sorted.sort_unstable();
@@ -220,7 +218,7 @@ macro_rules! generated_surfaces {
                     .map(|(_, ir)| ir)
                     .find(|ir| ir.name == stringify!($ty))
                     .expect("a shipped surface of that name");
-                check_generated::<tumbleweed::surfaces::$ty<f64>, tumbleweed::surfaces::$ty<f32>>(ir);
+                check_generated::<tumbleweed_surfaces::$ty<f64>, tumbleweed_surfaces::$ty<f32>>(ir);
             )*
         }
     };

@@ -1,13 +1,8 @@
-//! `surfaces/build.rs` (the `tumbleweed-surfaces` crate's build script), included here as a
-//! module: what it generates from a `surfaces/` folder, and that any error of any file fails
-//! the build with every rendered diagnostic.
+//! `folder::generate`, what `surfaces/build.rs` compiles the shipped terrains with: what it
+//! generates from a `surfaces/` folder, and that any error of any file fails the build with
+//! every rendered diagnostic.
 
-#[allow(
-    dead_code,
-    reason = "main and fail are the build script's own entry points"
-)]
-#[path = "../../surfaces/build.rs"]
-mod build_script;
+use tumbleweed_codegen::folder::generate;
 
 use std::path::{Path, PathBuf};
 
@@ -33,8 +28,8 @@ fn generates_types_registry_and_dispatch() {
         ],
     );
     let mut inputs = Vec::new();
-    let generated = build_script::generate(&root, &mut |p| inputs.push(p.to_owned()))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let generated =
+        generate(&root, &mut |p| inputs.push(p.to_owned())).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(inputs, ["surfaces/flat.surf", "surfaces/hill.surf"]);
     let code = &generated.code;
     assert!(code.contains("pub struct Hill<T>"), "{code}");
@@ -63,9 +58,7 @@ fn every_error_of_every_file_is_reported() {
             ("good.surf", "surface Good { f = z; }\n"),
         ],
     );
-    let err = build_script::generate(&root, &mut |_| {})
-        .err()
-        .expect("the build fails");
+    let err = generate(&root, &mut |_| {}).err().expect("the build fails");
     for expected in [
         "error: unknown name `radus`",
         " --> surfaces/crater.surf:3:23",
@@ -93,9 +86,7 @@ fn one_surface_per_file_named_like_it() {
             ),
         ],
     );
-    let err = build_script::generate(&root, &mut |_| {})
-        .err()
-        .expect("the build fails");
+    let err = generate(&root, &mut |_| {}).err().expect("the build fails");
     assert!(err.contains("surfaces/hills.surf defines surface `Hill`, so the file must be named surfaces/hill.surf"), "{err}");
     assert!(
         err.contains("surfaces/two.surf defines 2 surfaces"),
@@ -109,7 +100,7 @@ fn warnings_do_not_fail_the_build() {
         "warn",
         &[("pillar.surf", "surface Pillar { f = x^2 + y^2 - 1; }\n")],
     );
-    let generated = build_script::generate(&root, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let generated = generate(&root, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
     assert!(generated
         .warnings
         .contains("warning: `f` of surface `Pillar` does not depend on z"));
@@ -121,7 +112,7 @@ fn warnings_do_not_fail_the_build() {
 #[test]
 fn the_shipped_surfaces_build() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let generated = build_script::generate(&root, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let generated = generate(&root, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
     assert!(generated.warnings.is_empty(), "{}", generated.warnings);
     assert!(generated.code.contains("key: \"wavefield\""));
 }
@@ -140,7 +131,7 @@ fn grid_surfaces_are_listed_apart_and_load_their_grids() {
             ),
         ],
     );
-    let generated = build_script::generate(&root, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let generated = generate(&root, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
     let code = &generated.code;
     assert!(code.contains("pub struct Site<T, C>"), "{code}");
     let plain = &code[code.find("pub const BUILTIN_SURFACES").unwrap()..];
