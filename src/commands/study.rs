@@ -308,7 +308,7 @@ struct StudyRunner<'a> {
 impl Runner for StudyRunner<'_> {
     fn run(&self, _run: u64, overrides: &[Override]) -> RunMetrics {
         let result = (|| -> Result<RunMetrics, Error> {
-            let loaded = self.study.base.load(overrides)?;
+            let loaded = self.study.runs.load(overrides)?;
             let resolved = scenario::resolve(&loaded)?;
             prepare::on_terrain(
                 &resolved,
@@ -325,7 +325,7 @@ impl Runner for StudyRunner<'_> {
 
     fn keep(&self, run: u64, overrides: &[Override]) -> Result<(), String> {
         let dir = self.out.join("trajectories").join(format!("run-{run:010}"));
-        let loaded = self.study.base.load(overrides).map_err(|e| e.to_string())?;
+        let loaded = self.study.runs.load(overrides).map_err(|e| e.to_string())?;
         let cli = <super::Cli as clap::Parser>::try_parse_from([
             "tumbleweed",
             "simulate",

@@ -81,6 +81,15 @@ impl Override {
         }
     }
 
+    /// An error about this override's key, where it was given.
+    pub fn error(&self, message: String) -> ScenarioError {
+        ScenarioError {
+            origin: self.origin.clone(),
+            key: Some(self.key.clone()),
+            message,
+        }
+    }
+
     /// A number for `key` (integral values become TOML integers, see [`super::keys::number`]).
     pub fn number(key: &str, value: f64, origin: Origin) -> Override {
         Override {
@@ -221,19 +230,35 @@ impl Template {
 
     /// The scenario with `overrides` applied in order.
     pub fn apply(&self, overrides: &[Override]) -> Result<(ScenarioFile, Sources), ScenarioError> {
+        let (table, paths) = self.merged(overrides)?;
+        let sources = self.sources(overrides);
+        let scenario = self.typed(&table, &paths, &sources)?;
+        Ok((scenario, sources))
+    }
+
+    /// Where the keys of the scenario with `overrides` came from.
+    pub(super) fn sources(&self, overrides: &[Override]) -> Sources {
+        Sources {
+            file: self.file.clone(),
+            text: self.text.clone(),
+            overrides: overrides.to_vec(),
+        }
+    }
+
+    /// The table with `overrides` applied in order, and their parsed keys: each whole-key
+    /// override checked on its own, the derived wind keys against `environment.wind`.
+    pub(super) fn merged(
+        &self,
+        overrides: &[Override],
+    ) -> Result<(toml::Table, Vec<KeyPath>), ScenarioError> {
         let mut table = self.table.clone();
         let mut paths = Vec::with_capacity(overrides.len());
         for o in overrides {
-            let error = |message: String| ScenarioError {
-                origin: o.origin.clone(),
-                key: Some(o.key.clone()),
-                message,
-            };
-            let path = KeyPath::parse(&o.key).map_err(error)?;
+            let path = KeyPath::parse(&o.key).map_err(|m| o.error(m))?;
             if path.index.is_none() {
-                check_alone(&path, &o.value).map_err(error)?;
+                check_alone(&path, &o.value).map_err(|m| o.error(m))?;
             } else if o.value.as_float().is_none() && o.value.as_integer().is_none() {
-                return Err(error("a vector component must be a number".into()));
+                return Err(o.error("a vector component must be a number".into()));
             }
             paths.push(path);
         }
@@ -242,26 +267,23 @@ impl Template {
                 .iter()
                 .find(|o| o.key == derived)
                 .expect("the conflict names a key given here");
-            return Err(ScenarioError {
-                origin: o.origin.clone(),
-                key: Some(derived.clone()),
-                message: format!("give either `{derived}` or `{wind}`, not both"),
-            });
+            return Err(o.error(format!("give either `{derived}` or `{wind}`, not both")));
         }
         for (o, path) in overrides.iter().zip(&paths) {
-            let error = |message: String| ScenarioError {
-                origin: o.origin.clone(),
-                key: Some(o.key.clone()),
-                message,
-            };
-            keys::prepare_wind_override(&mut table, path).map_err(error)?;
-            keys::set(&mut table, path, o.value.clone()).map_err(error)?;
+            keys::prepare_wind_override(&mut table, path).map_err(|m| o.error(m))?;
+            keys::set(&mut table, path, o.value.clone()).map_err(|m| o.error(m))?;
         }
-        let sources = Sources {
-            file: self.file.clone(),
-            text: self.text.clone(),
-            overrides: overrides.to_vec(),
-        };
+        Ok((table, paths))
+    }
+
+    /// The typed scenario of a merged table (`paths`: the overrides' keys), every number
+    /// finite and every vector of its length.
+    pub(super) fn typed(
+        &self,
+        table: &toml::Table,
+        paths: &[KeyPath],
+        sources: &Sources,
+    ) -> Result<ScenarioFile, ScenarioError> {
         let scenario =
             ScenarioFile::deserialize(toml::Value::Table(table.clone())).map_err(|e| {
                 // Only a component can get here (whole keys were checked alone): name the last.
@@ -272,7 +294,7 @@ impl Template {
                     .map(|p| p.base());
                 // Else a key of the file itself: the one that fails on its own (a vector of the
                 // wrong length, which the text parser lets through).
-                match (&key, failing_key(&table, "")) {
+                match (&key, failing_key(table, "")) {
                     (Some(k), _) => sources.error(k, plain(e.message())),
                     (None, Some((k, message))) => sources.error(&k, message),
                     (None, None) => ScenarioError {
@@ -285,9 +307,9 @@ impl Template {
                     },
                 }
             })?;
-        check_finite(&scenario, &sources)?;
-        check_lengths(&table, &scenario, &sources)?;
-        Ok((scenario, sources))
+        check_finite(&scenario, sources)?;
+        check_lengths(table, &scenario, sources)?;
+        Ok(scenario)
     }
 }
 
@@ -359,7 +381,7 @@ pub fn parse(
 
 /// Checks a whole-key override on its own: a scenario holding just `key = value` must be
 /// valid (the key exists, the value has its type; a vector, its length).
-fn check_alone(key: &KeyPath, value: &toml::Value) -> Result<(), String> {
+pub(super) fn check_alone(key: &KeyPath, value: &toml::Value) -> Result<(), String> {
     let alone = |value: &toml::Value| {
         let mut table = toml::Table::new();
         keys::set(&mut table, key, value.clone())?;

@@ -8,6 +8,7 @@ mod file;
 pub mod keys;
 mod load;
 mod resolve;
+mod vary;
 
 pub use control::{ControlKind, ControlSection, ControlSettings};
 pub use file::{
@@ -16,6 +17,7 @@ pub use file::{
 };
 pub use load::{plain as plain_message, Origin, Override, ScenarioError, Sources, Template};
 pub use resolve::{resolve, IntegratorSettings, Method, Resolved, StopSettings};
+pub use vary::Varied;
 
 /// A scenario that ships with the program.
 #[derive(Debug, Clone, Copy)]
@@ -84,14 +86,16 @@ impl Base {
     /// The scenario with `overrides` applied in order.
     pub fn load(&self, overrides: &[Override]) -> Result<Loaded, ScenarioError> {
         let (file, sources) = self.template.apply(overrides)?;
-        let name = file
-            .name
-            .clone()
-            .unwrap_or_else(|| self.default_name.clone());
-        Ok(Loaded {
-            name,
-            file,
-            sources,
+        Ok(Loaded::named(file, sources, &self.default_name))
+    }
+
+    /// Prepares runs of the scenario with `overrides` whose last `varied` entries change from
+    /// run to run (a study's factors; here the first run's values): checked once, patched
+    /// per run ([`Varied`]).
+    pub fn vary(&self, overrides: &[Override], varied: usize) -> Result<Runs, ScenarioError> {
+        Ok(Runs {
+            varied: self.template.vary(overrides, varied)?,
+            default_name: self.default_name.clone(),
         })
     }
 
@@ -103,6 +107,34 @@ impl Base {
     /// The file it was read from (`<built-in crater>` for a built-in).
     pub fn file(&self) -> &str {
         self.template.file()
+    }
+}
+
+/// A scenario prepared for runs that change a few keys ([`Base::vary`]).
+#[derive(Debug, Clone)]
+pub struct Runs {
+    varied: Varied,
+    default_name: String,
+}
+
+impl Runs {
+    /// The scenario of one run: the overrides given to [`Base::vary`], with this run's
+    /// values in the varied entries.
+    pub fn load(&self, overrides: &[Override]) -> Result<Loaded, ScenarioError> {
+        let (file, sources) = self.varied.apply(overrides)?;
+        Ok(Loaded::named(file, sources, &self.default_name))
+    }
+}
+
+impl Loaded {
+    /// Named by its `name` key, else `default_name`.
+    fn named(file: ScenarioFile, sources: Sources, default_name: &str) -> Loaded {
+        let name = file.name.clone().unwrap_or_else(|| default_name.to_owned());
+        Loaded {
+            name,
+            file,
+            sources,
+        }
     }
 }
 

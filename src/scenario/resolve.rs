@@ -195,6 +195,10 @@ fn surface_path(source: &str, src: &super::Sources) -> String {
     let is_file = [".surf", ".tif", ".tiff", ".asc"]
         .iter()
         .any(|e| lower.ends_with(e));
+    if !(is_file && std::path::Path::new(path).is_relative()) {
+        return source.to_owned();
+    }
+    // (The origin looks the key's line up in the file's text: only for a relative file.)
     let folder = match src.origin("surface.source") {
         super::Origin::File { file, .. } if !file.starts_with("<built-in") => {
             std::path::Path::new(&file)
@@ -204,7 +208,7 @@ fn surface_path(source: &str, src: &super::Sources) -> String {
         _ => None,
     };
     match folder {
-        Some(dir) if is_file && std::path::Path::new(path).is_relative() => {
+        Some(dir) => {
             let joined = dir.join(path).display().to_string();
             match name {
                 Some(n) => format!("{joined}:{n}"),

@@ -42,6 +42,9 @@ pub struct Study {
     /// Where it was written, for messages.
     pub file: String,
     pub base: scenario::Base,
+    /// The scenario with the fixed overrides, checked once, into which each run's factor
+    /// values are patched.
+    pub runs: scenario::Runs,
     /// Overrides every run applies before its factors: `[set]`, `duration`, the command line.
     pub fixed: Vec<Override>,
     pub factors: Vec<Factor>,
@@ -198,17 +201,7 @@ impl Study {
         let name = path
             .file_stem()
             .map_or_else(|| "study".to_owned(), |s| s.to_string_lossy().into_owned());
-        let mut study = Study {
-            name,
-            file: file.clone(),
-            base,
-            fixed,
-            factors,
-            design,
-            metrics,
-            keep: None,
-            hash: 0,
-        };
+        let mut study = Study::assemble(name, file.clone(), base, fixed, factors, design, metrics)?;
         if let Some(keep) = &spec.keep_trajectories {
             let line = top("keep_trajectories");
             study.keep = Some(
@@ -217,7 +210,6 @@ impl Study {
                     .map_err(|m| error(&file, line, Some("keep_trajectories"), m))?,
             );
         }
-        study.check()?;
         Ok(study)
     }
 
@@ -231,18 +223,40 @@ impl Study {
     ) -> Result<Study, ScenarioError> {
         let design = Design::new(design::Kind::Grid, &factors, None, 1, 0)
             .map_err(|m| error(&file, None, None, m))?;
+        Study::assemble(name, file, base, fixed, factors, design, default_metrics())
+    }
+
+    /// The study from its parts, checked before any run: no factor twice or also fixed, and
+    /// the first run's scenario resolves (every key exists and takes its value); the
+    /// scenario is prepared for patching each run's values in.
+    fn assemble(
+        name: String,
+        file: String,
+        base: scenario::Base,
+        fixed: Vec<Override>,
+        factors: Vec<Factor>,
+        design: Design,
+        metrics: Vec<usize>,
+    ) -> Result<Study, ScenarioError> {
+        check_factors(&file, &factors, &fixed)?;
+        let first = overrides(&file, &fixed, &factors, &design, 0);
+        let runs = base.vary(&first, factors.len())?;
+        if design.runs() > 0 {
+            scenario::resolve(&runs.load(&first)?)?;
+        }
         let mut study = Study {
             name,
             file,
             base,
+            runs,
             fixed,
             factors,
             design,
-            metrics: default_metrics(),
+            metrics,
             keep: None,
             hash: 0,
         };
-        study.check()?;
+        study.hash = study.compute_hash();
         Ok(study)
     }
 
@@ -265,57 +279,9 @@ impl Study {
         })
     }
 
-    /// Checks what can be checked before any run: no factor twice or also fixed, and the
-    /// first run's scenario resolves (every key exists and takes its value).
-    fn check(&mut self) -> Result<(), ScenarioError> {
-        let at = |f: &Factor| Origin::File {
-            file: self.file.clone(),
-            line: f.line,
-        };
-        for (i, f) in self.factors.iter().enumerate() {
-            if let Some(g) = self.factors[..i].iter().find(|g| g.key == f.key) {
-                return Err(ScenarioError {
-                    origin: at(f),
-                    key: Some(f.key.clone()),
-                    message: format!("varied twice (also at {})", at(g)),
-                });
-            }
-            if let Some(o) = self.fixed.iter().find(|o| o.key == f.key) {
-                return Err(ScenarioError {
-                    origin: at(f),
-                    key: Some(f.key.clone()),
-                    message: format!("both varied and set (at {})", o.origin),
-                });
-            }
-            keys::KeyPath::parse(&f.key).map_err(|m| ScenarioError {
-                origin: at(f),
-                key: Some(f.key.clone()),
-                message: m,
-            })?;
-        }
-        if self.design.runs() > 0 {
-            let loaded = self.base.load(&self.overrides(0))?;
-            scenario::resolve(&loaded)?;
-        }
-        self.hash = self.compute_hash();
-        Ok(())
-    }
-
     /// The overrides of run `run`: the fixed ones, then the factors' values.
     pub fn overrides(&self, run: u64) -> Vec<Override> {
-        let values = self.design.values(run);
-        let mut overrides = self.fixed.clone();
-        overrides.extend(self.factors.iter().zip(values).map(|(f, v)| {
-            Override::number(
-                &f.key,
-                v,
-                Origin::File {
-                    file: self.file.clone(),
-                    line: f.line,
-                },
-            )
-        }));
-        overrides
+        overrides(&self.file, &self.fixed, &self.factors, &self.design, run)
     }
 
     /// The columns written.
@@ -363,6 +329,64 @@ impl Study {
             (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
         })
     }
+}
+
+/// No factor twice or also fixed, and every factor's key a key.
+fn check_factors(file: &str, factors: &[Factor], fixed: &[Override]) -> Result<(), ScenarioError> {
+    let at = |f: &Factor| Origin::File {
+        file: file.to_owned(),
+        line: f.line,
+    };
+    for (i, f) in factors.iter().enumerate() {
+        if let Some(g) = factors[..i].iter().find(|g| g.key == f.key) {
+            return Err(ScenarioError {
+                origin: at(f),
+                key: Some(f.key.clone()),
+                message: format!("varied twice (also at {})", at(g)),
+            });
+        }
+        if let Some(o) = fixed.iter().find(|o| o.key == f.key) {
+            return Err(ScenarioError {
+                origin: at(f),
+                key: Some(f.key.clone()),
+                message: format!("both varied and set (at {})", o.origin),
+            });
+        }
+        keys::KeyPath::parse(&f.key).map_err(|m| ScenarioError {
+            origin: at(f),
+            key: Some(f.key.clone()),
+            message: m,
+        })?;
+    }
+    Ok(())
+}
+
+/// The overrides of run `run`: the fixed ones, then the factors' values (a design of no
+/// runs gives the factors' first values, for the checks).
+fn overrides(
+    file: &str,
+    fixed: &[Override],
+    factors: &[Factor],
+    design: &Design,
+    run: u64,
+) -> Vec<Override> {
+    let values = if design.runs() > 0 {
+        design.values(run)
+    } else {
+        vec![0.0; factors.len()]
+    };
+    let mut overrides = fixed.to_vec();
+    overrides.extend(factors.iter().zip(values).map(|(f, v)| {
+        Override::number(
+            &f.key,
+            v,
+            Origin::File {
+                file: file.to_owned(),
+                line: f.line,
+            },
+        )
+    }));
+    overrides
 }
 
 /// `[set]` keys: quoted dotted keys, or nested tables, flattened to dotted keys.
