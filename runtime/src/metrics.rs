@@ -31,8 +31,9 @@
 //! **Cost** (issue 7's bar: a run with every metric ≤ 1.25× the bare run): per accepted step
 //! two interpolated states (one pass over the dense output's coefficients, built in place by
 //! the integrator) and their integrands, one pass over the step end's terms for its node,
-//! `N`, `μ_req` and `E` (`C_pi = C_ps C_si` applied factor by factor), an `atan2` of our own
-//! for the swing at each node (module `atan`), and cubics only where a new extreme is possible.
+//! `N`, `μ_req` and `E` (`C_pi = C_ps C_si` applied factor by factor), a pseudo-angle for the
+//! swing at each node (one division; the angle itself only for the extremes reported, module
+//! `angle`), and cubics only where a bound on them says a new extreme is possible.
 //!
 //! **Adding a quadrature** is one name in [`integrals!`] and its integrand in [`rates`].
 
@@ -47,7 +48,7 @@ use crate::rover::RoverParams;
 use crate::state::STATE_LEN;
 use crate::surface::Surface;
 
-mod atan;
+mod angle;
 mod cubic;
 
 use cubic::{Ends, LobattoCubic};
@@ -232,11 +233,12 @@ impl<T: RealField + Copy> Attitude<T> {
         let m = &self.c_si;
         self.hinge(&Vector3::new(m[(0, 2)], m[(1, 2)], m[(2, 2)]))
     }
-    /// The swing angle `atan2(u1, u3)` (as [`crate::diagnostics::swing_angle`]).
+    /// The swing angle `atan2(u1, u3)` (as [`crate::diagnostics::swing_angle`]) as the
+    /// pseudo-angle the metrics track (module `angle`).
     #[inline(always)]
     fn swing(&self) -> T {
         let u = self.up_p();
-        atan::atan2(u.x, u.z)
+        angle::pseudo(u.x, u.z)
     }
 }
 
@@ -331,7 +333,7 @@ struct Node<T> {
     theta_dot: T,
     /// `C_si[1,2] = sin β`.
     sin_roll: T,
-    /// The swing angle, unwrapped.
+    /// The swing angle's pseudo-angle (module `angle`), unwrapped.
     swing: T,
     speed: T,
 }
@@ -402,16 +404,17 @@ impl<T: RealField + Copy> Node<T> {
     }
 }
 
-/// The branch of `wrapped` (in (−π, π]) nearest to `last`.
+/// The branch of the pseudo-angle `wrapped` (in (−4, 4], period 8: module `angle`) nearest
+/// to `last`.
 #[inline]
 fn unwrap<T: RealField + Copy>(wrapped: T, last: T) -> T {
+    let (half, period) = (lit::<T>(4.0), lit::<T>(8.0));
     // Nearly always the same branch: no rounding then.
-    if (last - wrapped).abs() < T::pi() {
+    if (last - wrapped).abs() < half {
         return wrapped;
     }
-    let two_pi = T::two_pi();
-    let turns = ((last - wrapped) / two_pi).round();
-    wrapped + turns * two_pi
+    let turns = ((last - wrapped) / period).round();
+    wrapped + turns * period
 }
 
 /// The running min and max of a quantity.
@@ -647,9 +650,21 @@ impl<T: RealField + Copy> Metrics<T> {
             min: T::min_value().unwrap_or_else(|| lit(f64::MIN)),
             max: self.max_speed,
         };
+        // The swing's cubic is the angle's, as the extremes reported are: the pseudo-angle
+        // `P` grows 1 to 2 times as fast as the angle, so values 3 spreads of `P` inside its
+        // range are 1.5 spreads of the angle inside the angle's, where no cubic is needed.
+        let swing = if well_inside(&swing, &self.swing, lit(3.0)) {
+            [None, None]
+        } else {
+            let range = Range {
+                min: angle::angle(self.swing.min),
+                max: angle::angle(self.swing.max),
+            };
+            critical_candidates(&self.cubic, &swing.map(angle::angle), &range)
+        };
         [
             critical_candidates(&self.cubic, &roll, &self.sin_roll),
-            critical_candidates(&self.cubic, &swing, &self.swing),
+            swing,
             critical_candidates(&self.cubic, &speed, &speed_range),
         ]
     }
@@ -720,6 +735,9 @@ impl<T: RealField + Copy> Metrics<T> {
         if !(h > T::zero()) {
             return;
         }
+        if !self.contact_may_peak(&ends) {
+            return;
+        }
         let inv_h = T::one() / h;
         let x = Ends::last_interval((ends[0].0 - t1) * inv_h, (ends[1].0 - t1) * inv_h);
         let g_n = [ends[0].1, ends[1].1, ends[2].1, ends[3].1];
@@ -748,6 +766,36 @@ impl<T: RealField + Copy> Metrics<T> {
                 }
             }
         }
+    }
+
+    /// Whether the cubic through the last four step ends' `N` (or `μ_req`) values can reach
+    /// below the smallest `N` (above the largest `μ_req`) seen inside the last step. On the
+    /// last interval only the Lagrange basis function of the second end is negative, and
+    /// `|L₁(x)| ≤ B = (x₃ − x₀) h² / (4 (x₁ − x₀)(x₂ − x₁)(x₃ − x₁))`, so the cubic stays
+    /// within `B` spreads of the four values; the test is made without a division, with a
+    /// margin for rounding. Most steps end here, before any cubic is formed.
+    #[inline]
+    fn contact_may_peak(&self, ends: &[(T, T, T); 4]) -> bool {
+        let [x0, x1, x2, x3] = ends.map(|e| e.0);
+        let h = x3 - x2;
+        let den = lit::<T>(4.0) * (x1 - x0) * (x2 - x1) * (x3 - x1);
+        let num = (x3 - x0) * h * h * lit(1.01);
+        let slack = T::default_epsilon() * lit(64.0);
+        let (mut lo_n, mut hi_n, mut lo_mu, mut hi_mu) =
+            (ends[0].1, ends[0].1, ends[0].2, ends[0].2);
+        for e in &ends[1..] {
+            lo_n = if e.1 < lo_n { e.1 } else { lo_n };
+            hi_n = if e.1 > hi_n { e.1 } else { hi_n };
+            lo_mu = if e.2 < lo_mu { e.2 } else { lo_mu };
+            hi_mu = if e.2 > hi_mu { e.2 } else { hi_mu };
+        }
+        // Comparisons that fail on NaN or infinity (μ_req without contact): then the cubics
+        // are formed and decide.
+        let n_clear = (lo_n - self.min_normal_force) * den
+            > ((hi_n - lo_n) * num + slack * (lo_n.abs() + hi_n.abs()) * den);
+        let mu_clear = (self.max_mu_req - hi_mu) * den
+            > ((hi_mu - lo_mu) * num + slack * (lo_mu.abs() + hi_mu.abs()) * den);
+        !(n_clear && mu_clear)
     }
 
     /// Two steps of parabolic interpolation for the minimum of `sign · N` (`sign = 1`) or
@@ -869,8 +917,8 @@ impl<T: RealField + Copy> Metrics<T> {
         Report {
             integrals: self.integrals,
             max_abs_roll: roll.asin(),
-            swing_min: self.swing.min,
-            swing_max: self.swing.max,
+            swing_min: angle::angle(self.swing.min),
+            swing_max: angle::angle(self.swing.max),
             max_speed: self.max_speed,
             min_normal_force: self.min_normal_force,
             max_mu_req: self.max_mu_req,
@@ -911,18 +959,10 @@ fn critical_candidates<T: RealField + Copy>(
     g: &[T; 4],
     range: &Range<T>,
 ) -> [Option<T>; 2] {
-    // Plain comparisons (`RealField::max` spends instructions on NaN, which only makes the
-    // spread NaN here and the test below fail, so that the cubic is formed).
-    let (mut hi, mut lo) = (g[0], g[0]);
-    for &v in &g[1..] {
-        hi = if v > hi { v } else { hi };
-        lo = if v < lo { v } else { lo };
-    }
-    let spread = hi - lo;
-    let reach = spread * lit(1.5);
-    if hi + reach <= range.max && lo - reach >= range.min {
+    if well_inside(g, range, lit(1.5)) {
         return [None, None];
     }
+    let spread = spread(g).2;
     let cubic = nodes.through(g);
     cubic.critical_points().map(|r| {
         r.filter(|&x| {
@@ -932,6 +972,26 @@ fn critical_candidates<T: RealField + Copy>(
                 || (!(k < T::zero()) && !(v - spread >= range.min))
         })
     })
+}
+
+/// Largest and smallest of `g`, and their difference. Plain comparisons (`RealField::max`
+/// spends instructions on NaN, which only makes the spread NaN here, so that tests on it fail).
+#[inline(always)]
+fn spread<T: RealField + Copy>(g: &[T; 4]) -> (T, T, T) {
+    let (mut hi, mut lo) = (g[0], g[0]);
+    for &v in &g[1..] {
+        hi = if v > hi { v } else { hi };
+        lo = if v < lo { v } else { lo };
+    }
+    (hi, lo, hi - lo)
+}
+
+/// Whether the values `g` stay `margin` spreads inside `range`.
+#[inline(always)]
+fn well_inside<T: RealField + Copy>(g: &[T; 4], range: &Range<T>, margin: T) -> bool {
+    let (hi, lo, spread) = spread(g);
+    let reach = spread * margin;
+    hi + reach <= range.max && lo - reach >= range.min
 }
 
 #[cfg(test)]
@@ -984,9 +1044,8 @@ mod tests {
 
     #[test]
     fn unwrap_picks_the_nearest_branch() {
-        let pi = core::f64::consts::PI;
-        assert!((unwrap(-3.0, 3.1) - (2.0 * pi - 3.0)).abs() < 1e-15);
-        assert!((unwrap(0.5f64, 0.4) - 0.5).abs() < 1e-15);
-        assert!((unwrap(3.0, -3.1 - 4.0 * pi) - (3.0 - 6.0 * pi)).abs() < 1e-12);
+        assert_eq!(unwrap(-3.5, 3.9), 4.5);
+        assert_eq!(unwrap(0.5f64, 0.4), 0.5);
+        assert_eq!(unwrap(3.5, -3.9 - 16.0), 3.5 - 24.0);
     }
 }
