@@ -592,8 +592,9 @@ impl<T: RealField + Copy> Metrics<T> {
         let h = t - t0;
         let (a, b) = lobatto::<T>();
         let (ta, tb) = (t0 + a * h, t0 + b * h);
-        // The step's own interpolant (not one a terminal event cut short): its fractions.
-        let (ya, yb) = if dense.t_start() == t0 && dense.h() == h {
+        // The step's own interpolant (not one a terminal event cut short): its fractions,
+        // without dividing (`t − t₀` and the interpolant's `h` may differ in the last place).
+        let (ya, yb) = if dense.t_start() == t0 && dense.t_end() == t {
             dense.eval_fractions(a, b)
         } else {
             dense.eval2(ta, tb)
