@@ -544,3 +544,62 @@ proptest! {
         }
     }
 }
+
+/// A geographic GeoTIFF of another body (Mars, the ellipsoid a sphere of 3396.19 km given by
+/// GeogSemiMajorAxis and GeogInvFlattening = 0, as GDAL writes it): its metres per degree are
+/// Mars's, not the Earth's.
+#[test]
+fn a_geographic_mars_grid_takes_the_body_s_radius() {
+    let (w, h, d) = (8u32, 6u32, 1.0 / 256.0);
+    let mut bytes = Vec::new();
+    {
+        let mut enc = TiffEncoder::new(Cursor::new(&mut bytes)).unwrap();
+        let mut image = enc.new_image::<colortype::Gray32Float>(w, h).unwrap();
+        let dir = image.encoder();
+        dir.write_tag(Tag::ModelPixelScaleTag, &[d, d, 0.0][..])
+            .unwrap();
+        dir.write_tag(
+            Tag::ModelTiepointTag,
+            &[0.0f64, 0.0, 0.0, 137.4, -4.6, 0.0][..],
+        )
+        .unwrap();
+        let keys: Vec<u16> = vec![
+            1, 1, 0, 4, 1024, 0, 1, 2, 1025, 0, 1, 1, 2057, 34736, 1, 0, 2059, 34736, 1, 1,
+        ];
+        dir.write_tag(Tag::GeoKeyDirectoryTag, &keys[..]).unwrap();
+        dir.write_tag(Tag::GeoDoubleParamsTag, &[3_396_190.0f64, 0.0][..])
+            .unwrap();
+        let data: Vec<f32> = (0..w * h).map(|k| k as f32).collect();
+        image.write_data(&data).unwrap();
+    }
+    let dem = geotiff::parse(&bytes, None).unwrap();
+    let Crs::Geographic { centre, .. } = dem.crs else {
+        panic!("geographic, not {:?}", dem.crs)
+    };
+    let per_degree = std::f64::consts::PI / 180.0 * 3_396_190.0;
+    let east = d * per_degree * centre[1].to_radians().cos();
+    assert!(
+        (dem.spacing[0] - east).abs() < 1e-9 * east,
+        "{:?}",
+        dem.spacing
+    );
+    assert!(
+        (dem.spacing[1] - d * per_degree).abs() < 1e-9,
+        "{:?}",
+        dem.spacing
+    );
+}
+
+/// A file of a format only GDAL reads (a PDS3 `.IMG`): without the `gdal` feature the error
+/// says how to read it, with it GDAL's refusal of this non-image; either names the file.
+#[test]
+fn a_gdal_format_names_the_file_and_how_to_read_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let img = dir.path().join("DTEEC_000000_0000.IMG");
+    std::fs::write(&img, "PDS_VERSION_ID = nothing useful").unwrap();
+    let err = model::read_dem(img.to_str().unwrap(), None)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("DTEEC_000000_0000.IMG"), "{err}");
+    assert!(err.contains("GDAL"), "{err}");
+}

@@ -206,3 +206,44 @@ fn height_field_surface_and_domain() {
     f.set_param_value(0, 1.0);
     assert_eq!(f.relief(), 1.0);
 }
+
+/// The `f64` kernel of the cells away from the ends (two-wide vectors) and the general path
+/// every other cell and number type takes give the same h, ∇h and Hessian, on and off the
+/// grid; most of the points land in such cells.
+#[test]
+fn the_f64_interior_kernel_matches_the_general_path() {
+    let (nx, ny, dx, dy) = (23, 17, 0.7, 1.3);
+    let s = rough_grid(nx, ny, dx, dy);
+    let factors = s.factors(-1.7);
+    let mut rng = Rng(7);
+    let mut interior = 0;
+    for _ in 0..4000 {
+        let x = rng.uniform(-2.0, (nx - 1) as f64 * dx + 2.0);
+        let y = rng.uniform(-2.0, (ny - 1) as f64 * dy + 2.0);
+        let (i, u, j, v) = s.locate(x, y);
+        let (a, b) = (
+            s.eval_scaled(x, y, &factors),
+            s.eval_cell(i, u, j, v, &factors),
+        );
+        for (got, want, what) in [
+            (a.h, b.h, "h"),
+            (a.hx, b.hx, "hx"),
+            (a.hy, b.hy, "hy"),
+            (a.hxx, b.hxx, "hxx"),
+            (a.hxy, b.hxy, "hxy"),
+            (a.hyy, b.hyy, "hyy"),
+        ] {
+            assert!(
+                (got - want).abs() <= 1e-13 * (1.0 + want.abs()),
+                "{what} at ({x}, {y}): {got} vs {want}"
+            );
+        }
+        if (1..=nx - 3).contains(&i) && (1..=ny - 3).contains(&j) {
+            interior += 1;
+        }
+    }
+    assert!(
+        interior > 2000,
+        "{interior} of 4000 points in interior cells"
+    );
+}

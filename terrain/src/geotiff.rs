@@ -19,6 +19,12 @@ const PROJECTED_CS_TYPE: u16 = 3072;
 const PROJ_LINEAR_UNITS: u16 = 3076;
 const GT_CITATION: u16 = 1026;
 const PCS_CITATION: u16 = 3073;
+/// The ellipsoid's semi-major and semi-minor axes and inverse flattening (GeoDoubleParams).
+const GEOG_SEMI_MAJOR: u16 = 2057;
+const GEOG_SEMI_MINOR: u16 = 2058;
+const GEOG_INV_FLATTENING: u16 = 2059;
+/// Semi-major axes (m) within this of WGS 84's are the Earth (see [`Placement::ellipsoid`]).
+const EARTH_TOLERANCE: f64 = 10_000.0;
 /// `ProjLinearUnits` codes: metre, foot, US survey foot.
 const LINEAR_METRE: u16 = 9001;
 
@@ -257,6 +263,11 @@ fn georeferencing(dec: &mut Decoder<impl Read + Seek>) -> Result<Option<Placemen
     }
     .filter(|&c| c != 0 && c != 32767);
     let citation = text(PCS_CITATION).or_else(|| text(GT_CITATION));
+    let ellipsoid = if geographic {
+        ellipsoid(dec, &keys)?
+    } else {
+        None
+    };
     let scale = f64_tag(dec, Tag::ModelPixelScaleTag, "ModelPixelScale")?;
     let tie = f64_tag(dec, Tag::ModelTiepointTag, "ModelTiepoint")?;
     let transform = f64_tag(dec, Tag::ModelTransformationTag, "ModelTransformation")?;
@@ -293,6 +304,36 @@ fn georeferencing(dec: &mut Decoder<impl Read + Seek>) -> Result<Option<Placemen
         geographic,
         epsg,
         citation,
-        ellipsoid: None,
+        ellipsoid,
     }))
+}
+
+/// The body's ellipsoid from the GeoKeys that give its axes (a Mars or Moon grid in degrees),
+/// `None` for the Earth's or when the file gives none (then WGS 84's).
+fn ellipsoid(
+    dec: &mut Decoder<impl Read + Seek>,
+    keys: &[(u16, u16, u16, u16)],
+) -> Result<Option<[f64; 2]>, String> {
+    let doubles = f64_tag(dec, Tag::GeoDoubleParamsTag, "GeoDoubleParams")?.unwrap_or_default();
+    let double = |id: u16| {
+        keys.iter()
+            .find(|k| k.0 == id && k.1 == Tag::GeoDoubleParamsTag.to_u16())
+            .and_then(|k| doubles.get(k.3 as usize).copied())
+    };
+    let Some(a) = double(GEOG_SEMI_MAJOR) else {
+        return Ok(None);
+    };
+    let b = match (double(GEOG_SEMI_MINOR), double(GEOG_INV_FLATTENING)) {
+        (Some(b), _) => b,
+        (None, Some(inv_f)) if inv_f != 0.0 => a * (1.0 - 1.0 / inv_f),
+        // An inverse flattening of 0 (or none) is a sphere.
+        _ => a,
+    };
+    if !(a.is_finite() && b.is_finite() && a > 0.0 && b > 0.0 && b <= a) {
+        return Err(format!(
+            "the geographic CRS's ellipsoid (semi-major axis {a} m, semi-minor {b} m) is not \
+             an ellipsoid"
+        ));
+    }
+    Ok(((a - 6_378_137.0).abs() > EARTH_TOLERANCE).then_some([a, b]))
 }

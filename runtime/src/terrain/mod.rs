@@ -26,6 +26,7 @@
 mod basis;
 #[cfg(feature = "std")]
 mod fit;
+mod interior;
 mod spline;
 
 pub use basis::{cell_basis, eval_uniform, fold_end, fold_start, Basis};

@@ -4,7 +4,10 @@
 
 use nalgebra::RealField;
 
+use core::any::Any;
+
 use super::basis::cell_basis;
+use super::interior;
 use crate::kinematics::lit;
 
 /// `h` and its first and second derivatives at one point.
@@ -144,14 +147,28 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
 
     /// The 4 × 4 coefficients whose first column is `a0` and first row `b0`, by rows.
     #[inline(always)]
-    fn rows(&self, a0: usize, b0: usize) -> [[T; 4]; 4] {
+    fn row_refs(&self, a0: usize, b0: usize) -> [&[T; 4]; 4] {
         let nx = self.nx;
         let start = b0 * nx + a0;
         let window = &self.coefficients.as_ref()[start..start + 3 * nx + 4];
         core::array::from_fn(|b| {
-            let r = &window[b * nx..][..4];
-            [r[0], r[1], r[2], r[3]]
+            window[b * nx..]
+                .first_chunk::<4>()
+                .expect("a window of 3 nx + 4 coefficients holds four rows of four")
         })
+    }
+
+    /// The rows of [`BicubicSpline::row_refs`], copied.
+    #[inline(always)]
+    fn rows(&self, a0: usize, b0: usize) -> [[T; 4]; 4] {
+        self.row_refs(a0, b0).map(|r| *r)
+    }
+
+    /// The cell `(i, j)` and local coordinates `(s, t)` at `(x, y)` (for the tests that
+    /// compare [`BicubicSpline::eval_scaled`] with [`BicubicSpline::eval_cell`]).
+    pub fn locate(&self, x: T, y: T) -> (usize, T, usize, T) {
+        let ((i, s), (j, t)) = self.cells(x, y);
+        (i, s, j, t)
     }
 
     /// `h`, `∇h` and the Hessian of `h` at `(x, y)`. Off the grid the polynomial of the
@@ -162,17 +179,50 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
         self.eval_scaled(x, y, &self.factors)
     }
 
-    /// `k·h` and its derivatives at `(x, y)`, given `factors = self.factors(k)`.
+    /// `k·h` and its derivatives at `(x, y)`, given `factors = self.factors(k)`: in `f64` on
+    /// the cells away from the ends of both axes by [`interior::eval`] (two-wide vectors),
+    /// otherwise by [`BicubicSpline::eval_cell`].
     #[inline(always)]
     pub fn eval_scaled(&self, x: T, y: T, factors: &[T; 6]) -> HeightEval<T> {
         let ((i, s), (j, t)) = self.cells(x, y);
-        self.eval_cell(i, s, j, t, factors)
+        match self.interior_f64(i, s, j, t, factors) {
+            Some(e) => e,
+            None => self.eval_cell(i, s, j, t, factors),
+        }
     }
 
-    /// [`BicubicSpline::eval_scaled`] on the cell `(i, j)` at `(s, t)`: the basis of each
-    /// axis (folded at the ends), the window combined along y, then six dot products along x.
+    /// [`interior::eval`] when `T` is `f64` and the cell `(i, j)` is away from the ends of
+    /// both axes, else `None`. The type tests are `TypeId` comparisons of the monomorphized
+    /// code, decided at compile time: for `f32` or dual numbers this is `None` and vanishes.
     #[inline(always)]
-    fn eval_cell(&self, i: usize, s: T, j: usize, t: T, factors: &[T; 6]) -> HeightEval<T> {
+    fn interior_f64(
+        &self,
+        i: usize,
+        s: T,
+        j: usize,
+        t: T,
+        factors: &[T; 6],
+    ) -> Option<HeightEval<T>> {
+        let f64_of = |v: &T| (v as &dyn Any).downcast_ref::<f64>().copied();
+        let (s, t) = (f64_of(&s)?, f64_of(&t)?);
+        // 1 ≤ i ≤ nx − 3 and 1 ≤ j ≤ ny − 3, each in one comparison.
+        if !(i.wrapping_sub(1) < self.nx - 3 && j.wrapping_sub(1) < self.ny - 3) {
+            return None;
+        }
+        let factors = (factors as &dyn Any).downcast_ref::<[f64; 6]>()?;
+        let [r0, r1, r2, r3] = self.row_refs(i - 1, j - 1);
+        fn row<T: 'static>(r: &[T; 4]) -> Option<&[f64; 4]> {
+            (r as &dyn Any).downcast_ref::<[f64; 4]>()
+        }
+        let e = interior::eval([row(r0)?, row(r1)?, row(r2)?, row(r3)?], s, t, factors);
+        (&e as &dyn Any).downcast_ref::<HeightEval<T>>().copied()
+    }
+
+    /// `k·h` and its derivatives on the cell `(i, j)` at `(s, t)`, for any number type and
+    /// cell: the basis of each axis (folded at the ends), the window combined along y, then
+    /// six dot products along x.
+    #[inline(always)]
+    pub fn eval_cell(&self, i: usize, s: T, j: usize, t: T, factors: &[T; 6]) -> HeightEval<T> {
         let (a0, bx) = cell_basis(self.nx, i, s);
         let (b0, by) = cell_basis(self.ny, j, t);
         let [r0, r1, r2, r3] = self.rows(a0, b0);
