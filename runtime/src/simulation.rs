@@ -20,7 +20,9 @@ use nalgebra::{RealField, SVector};
 use crate::control::{gauss_nodes, ControlLoop, Controller, NoController, Rate};
 use crate::diagnostics::Residuals;
 use crate::dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
-use crate::integrate::{DenseStep, Dopri5, Method, OdeSystem, Options, Sampler, Stats, StopReason};
+use crate::integrate::{
+    Aux, DenseStep, Dopri5, Method, OdeSystem, Options, Sampler, Stats, StopReason,
+};
 use crate::kinematics::lit;
 use crate::metrics::{EndTerms, Held, Metrics};
 use crate::projection::{project_from, residuals_from};
@@ -92,6 +94,10 @@ pub struct RoverSystem<T: RealField + Copy, S, C = NoController> {
     dynamics: Dynamics<T, S>,
     /// The motor's controller, if any.
     control: Option<ControlLoop<T, C>>,
+    /// The controller's memory at the next evaluation and its rate at the last
+    /// ([`OdeSystem::AUX`]: the integrator advances it).
+    aux: Aux<T>,
+    aux_rate: Aux<T>,
     projection: bool,
     projection_tolerance: T,
     max_residuals: Residuals<T>,
@@ -123,6 +129,8 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
         RoverSystem {
             dynamics,
             control,
+            aux: Aux::zeros(),
+            aux_rate: Aux::zeros(),
             projection,
             projection_tolerance: tolerance,
             max_residuals: Residuals {
@@ -185,6 +193,18 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
     for RoverSystem<T, S, C>
 {
     type Error = DynamicsError<T>;
+    /// The controller's memory states (a continuous PI's integral).
+    const AUX: usize = C::STATES;
+
+    #[inline]
+    fn set_aux(&mut self, z: &Aux<T>) {
+        self.aux = *z;
+    }
+
+    #[inline]
+    fn aux_rate(&self) -> Aux<T> {
+        self.aux_rate
+    }
 
     #[inline]
     fn rhs(
@@ -194,7 +214,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), Self::Error> {
         if let Some(control) = &self.control {
-            control.before_rhs(&mut self.dynamics, t, y)?;
+            self.aux_rate = control.before_rhs(&mut self.dynamics, t, y, &self.aux)?;
         }
         // A trial stage: the curvature is checked at the step's last stage.
         self.dynamics.rhs_trial(y, dydt)
@@ -208,7 +228,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), Self::Error> {
         if let Some(control) = &self.control {
-            control.before_rhs(&mut self.dynamics, t, y)?;
+            self.aux_rate = control.before_rhs(&mut self.dynamics, t, y, &self.aux)?;
         }
         let k = self.dynamics.rhs_contact(y, dydt)?;
         self.cache = Some((*y, k));
@@ -419,6 +439,13 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
 
     fn observe(&mut self, metrics: &mut Metrics<T>, t: T) -> Result<(), SimError<T>> {
         let y = *self.solver.y();
+        // The controller's memory over the step (continuous control with memory only).
+        let dense_z = if C::STATES > 0 {
+            self.solver.dense_output();
+            self.solver.dense_aux().copied()
+        } else {
+            None
+        };
         let Some((dense, system)) = self.solver.dense_output_with_system() else {
             return Ok(());
         };
@@ -451,8 +478,9 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
                 // Before the commit: the law with the memory the step's stages used.
                 Rate::Continuous => {
                     let law = |tn: T, yn: &SVector<T, STATE_LEN>| {
+                        let zn = dense_z.map_or_else(Aux::zeros, |d| d.eval(tn));
                         crate::control::measure(dynamics, tn, yn)
-                            .and_then(|m| c.limited(&m))
+                            .and_then(|m| c.limited(&m, &zn))
                             .unwrap_or_else(|_| T::zero() / T::zero())
                     };
                     metrics.accept_end(dynamics, dense, t, &y, terms, &law)
@@ -509,13 +537,20 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
             state: State(y),
             source,
         };
+        // The memory there (after a terminal event the integrator moved it to the event).
+        let z = *self.solver.aux();
         // The step's interpolant, evaluated before the loop borrows the system (continuous
         // control integrates its work over the step with it; three nodes).
         let mut inside = [None; 3];
         if let Some(control) = self.solver.system().control() {
             if control.rate() == Rate::Continuous {
                 for (slot, tn) in inside.iter_mut().zip(gauss_nodes(t0, t)) {
-                    *slot = self.solver.interpolate(tn).map(|yn| (tn, yn));
+                    let zn = if C::STATES > 0 {
+                        self.solver.interpolate_aux(tn).unwrap_or(z)
+                    } else {
+                        z
+                    };
+                    *slot = self.solver.interpolate(tn).map(|yn| (tn, yn, zn));
                 }
             }
         }
@@ -525,12 +560,12 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
             .as_mut()
             .expect("the control loop was found above");
         control
-            .after_step(&system.dynamics, t, &y, |tn| {
+            .after_step(&system.dynamics, t, &y, &z, |tn| {
                 inside
                     .iter()
                     .flatten()
-                    .find(|(ti, _)| *ti == tn)
-                    .map(|(_, yn)| *yn)
+                    .find(|(ti, _, _)| *ti == tn)
+                    .map(|(_, yn, zn)| (*yn, *zn))
             })
             .map_err(fail)?;
         let at_instant = matches!(reason, StopReason::ReachedEnd { .. }) && t < self.t_end;
@@ -657,8 +692,20 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
     /// controller).
     pub fn motor_torque_at(&self, t: T, y: &State<T>) -> Result<T, DynamicsError<T>> {
         match self.control() {
-            Some(c) => c.torque_at(self.dynamics(), t, &y.0),
+            Some(c) => c.torque_at(self.dynamics(), t, &y.0, &self.memory_at(t)),
             None => Ok(self.dynamics().motor_torque()),
+        }
+    }
+    /// The controller's memory (a continuous PI's integral, [`Controller::STATES`]) now.
+    pub fn control_memory(&self) -> &Aux<T> {
+        self.solver.aux()
+    }
+    /// The controller's memory at `t`: now, or inside the last accepted step from its dense
+    /// output once built (else the memory now).
+    fn memory_at(&self, t: T) -> Aux<T> {
+        match self.solver.dense_aux() {
+            Some(d) if C::STATES > 0 && t != self.solver.t() && d.contains(t) => d.eval(t),
+            _ => *self.solver.aux(),
         }
     }
     /// Integrator statistics (evaluations, accepted and rejected steps).

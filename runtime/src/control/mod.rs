@@ -3,10 +3,12 @@
 //! continuously or at a fixed rate with zero-order hold.
 //!
 //! - **Continuous** (`rate = 0`): the demand is evaluated at every right-hand side, so the
-//!   torque is a function `τ(t, y)` the integrator resolves like the rest of the model.
-//!   Controller memory (a PI integral) is advanced once per accepted step through
-//!   [`Controller::commit`]; within a step the demand extrapolates it (see [`SpeedPi`]), so
-//!   the torque stays continuous across steps.
+//!   torque is a function `τ(t, y, z)` the integrator resolves like the rest of the model.
+//!   Controller memory `z` (a PI integral, [`Controller::STATES`]) is an ODE state,
+//!   `ż = g(t, y, z)` ([`Controller::memory_rate`]), integrated with the rover's state through
+//!   the same stages as the integrator's auxiliary states ([`OdeSystem::AUX`](crate::integrate::OdeSystem::AUX)), so a
+//!   continuous controller converges at the method's order (4 with RK4, 5 with
+//!   Dormand–Prince; `runtime/tests/control_order.rs`).
 //! - **Sampled** (`rate > 0`, period `1/rate`): at each control instant `t_k = k/rate` the
 //!   demand is evaluated once and held until `t_{k+1}`, as on a real rover's controller. The
 //!   integrator stops at every instant ([`crate::Simulation`] drives it from instant to
@@ -18,7 +20,8 @@
 //! on the sphere, [`crate::dynamics`]) beside the generator's damping `b_p θ̇`, which still
 //! acts. The motor's work `∫ τ_m θ̇ dt` is accumulated by the loop: exactly `τ_k Δθ` per step
 //! when sampled (the torque is constant over each step, `θ` is integrated by the
-//! integrator), by Gauss–Legendre quadrature over each step's dense output when continuous.
+//! integrator), by Gauss–Legendre quadrature over each step's dense output (of `y` and `z`)
+//! when continuous.
 //!
 //! A demand that is not finite (NaN, ±∞) stops the run at that time with
 //! [`DynamicsError::TorqueNotFinite`]. Everything here is `no_std` and allocation-free.
@@ -31,6 +34,7 @@ pub use shipped::{Constant, Schedule, Shipped, SpeedPi, DEFAULT_KI, DEFAULT_KP, 
 use nalgebra::{RealField, SVector, Vector3};
 
 use crate::dynamics::{Dynamics, DynamicsError};
+use crate::integrate::Aux;
 use crate::kinematics::dcm;
 use crate::rover::ParamError;
 use crate::state::{State, STATE_LEN};
@@ -93,14 +97,33 @@ pub fn measure<T: RealField + Copy, S: Surface<T>>(
 
 /// A torque law for the hinge motor.
 ///
-/// [`demand`](Controller::demand) must not change the controller: in continuous mode it is
-/// called at every stage of every step, rejected ones included. Memory is advanced only by
-/// [`commit`](Controller::commit), once per accepted step (continuous) or control instant
-/// (sampled, right after the demand that is held).
+/// - **Sampled**: [`demand`](Controller::demand) at each control instant, with the memory
+///   the controller keeps itself, advanced by [`commit`](Controller::commit) right after the
+///   demand that is held.
+/// - **Continuous**: [`demand_continuous`](Controller::demand_continuous) at every stage of
+///   every step (rejected ones included), with memory `z`: [`STATES`](Controller::STATES)
+///   numbers with `ż =` [`memory_rate`](Controller::memory_rate), which the integrator
+///   advances with the rover's state. Neither may change the controller; `commit` is not
+///   called.
 pub trait Controller<T: RealField + Copy> {
-    /// The torque demand `τ_m` (N·m) at `m.t`, before [`Limits`].
+    /// How many memory states `z` the controller has in continuous mode (at most
+    /// [`MAX_AUX`](crate::integrate::MAX_AUX)); 0 by default.
+    const STATES: usize = 0;
+    /// The torque demand `τ_m` (N·m) at `m.t`, before [`Limits`] (sampled mode, and
+    /// continuous mode by default).
     fn demand(&self, m: &Measurement<T>) -> T;
-    /// Advances the controller's memory to `m.t`. The default keeps none.
+    /// The continuous demand at `m` with memory `z` (its first [`STATES`](Self::STATES)
+    /// entries). The default is [`demand`](Self::demand).
+    fn demand_continuous(&self, m: &Measurement<T>, z: &Aux<T>) -> T {
+        let _ = z;
+        self.demand(m)
+    }
+    /// `ż` at `m` with memory `z` (continuous mode). The default keeps none.
+    fn memory_rate(&self, m: &Measurement<T>, z: &Aux<T>) -> Aux<T> {
+        let _ = (m, z);
+        Aux::zeros()
+    }
+    /// Advances the controller's own memory to `m.t` (sampled mode). The default keeps none.
     fn commit(&mut self, m: &Measurement<T>) {
         let _ = m;
     }
@@ -264,10 +287,15 @@ impl<T: RealField + Copy, C: Controller<T>> ControlLoop<T, C> {
         self.last.map(|(t, _, _)| t)
     }
 
-    /// The limited demand at `m`, or [`DynamicsError::TorqueNotFinite`].
+    /// The limited demand at `m` with the memory `z` (continuous; sampled, the controller's
+    /// own memory is used and `z` ignored), or [`DynamicsError::TorqueNotFinite`].
     #[inline]
-    pub fn limited(&self, m: &Measurement<T>) -> Result<T, DynamicsError<T>> {
-        let tau = self.limits.apply(self.controller.demand(m), m.theta_dot);
+    pub fn limited(&self, m: &Measurement<T>, z: &Aux<T>) -> Result<T, DynamicsError<T>> {
+        let demand = match self.rate {
+            Rate::Continuous => self.controller.demand_continuous(m, z),
+            Rate::Sampled { .. } => self.controller.demand(m),
+        };
+        let tau = self.limits.apply(demand, m.theta_dot);
         if tau.is_finite() {
             Ok(tau)
         } else {
@@ -286,33 +314,39 @@ impl<T: RealField + Copy, C: Controller<T>> ControlLoop<T, C> {
     }
 
     /// The torque that acted at `(t, y)` inside the last accepted step: the held one
-    /// (sampled), or the law evaluated with the controller's current memory (continuous).
+    /// (sampled), or the law evaluated with the memory `z` there (continuous).
     pub fn torque_at<S: Surface<T>>(
         &self,
         dynamics: &Dynamics<T, S>,
         t: T,
         y: &SVector<T, STATE_LEN>,
+        z: &Aux<T>,
     ) -> Result<T, DynamicsError<T>> {
         match self.rate {
             Rate::Sampled { .. } => Ok(self.step_torque),
-            Rate::Continuous => self.limited(&measure(dynamics, t, y)?),
+            Rate::Continuous => self.limited(&measure(dynamics, t, y)?, z),
         }
     }
 
-    /// Before a right-hand side at `(t, y)`: in continuous mode, sets the model's torque to the
-    /// limited demand there.
+    /// Before a right-hand side at `(t, y)` with memory `z`: in continuous mode, sets the
+    /// model's torque to the limited demand there and returns `ż`; sampled, returns 0.
     #[inline]
     pub fn before_rhs<S: Surface<T>>(
         &self,
         dynamics: &mut Dynamics<T, S>,
         t: T,
         y: &SVector<T, STATE_LEN>,
-    ) -> Result<(), DynamicsError<T>> {
+        z: &Aux<T>,
+    ) -> Result<Aux<T>, DynamicsError<T>> {
         if let Rate::Continuous = self.rate {
-            let tau = self.limited(&measure(dynamics, t, y)?)?;
+            let m = measure(dynamics, t, y)?;
+            let tau = self.limited(&m, z)?;
             dynamics.set_motor_torque(tau);
+            if C::STATES > 0 {
+                return Ok(self.controller.memory_rate(&m, z));
+            }
         }
-        Ok(())
+        Ok(Aux::zeros())
     }
 
     /// At the start `(t0, y0)`: samples the first instant (sampled) or the starting torque
@@ -324,7 +358,8 @@ impl<T: RealField + Copy, C: Controller<T>> ControlLoop<T, C> {
         y0: &SVector<T, STATE_LEN>,
     ) -> Result<(), DynamicsError<T>> {
         let m = measure(dynamics, t0, y0)?;
-        let tau = self.limited(&m)?;
+        // The memory starts at 0 ([`OdeSystem::aux_start`](crate::integrate::OdeSystem::aux_start)).
+        let tau = self.limited(&m, &Aux::zeros())?;
         self.torque = tau;
         self.step_torque = tau;
         dynamics.set_motor_torque(tau);
@@ -338,16 +373,17 @@ impl<T: RealField + Copy, C: Controller<T>> ControlLoop<T, C> {
         Ok(())
     }
 
-    /// After an accepted step ending at `(t, y)` (projected): adds the step's motor work and,
-    /// continuous, commits the controller. `interpolate(t)` gives the state inside the step
-    /// (the integrator's dense output): continuous, the work is the 3-point Gauss–Legendre
-    /// rule over it (order 6, above the interpolant's 4, so its error is the integrator's).
+    /// After an accepted step ending at `(t, y)` (projected) with memory `z`: adds the step's
+    /// motor work. `interpolate(t)` gives the state and the memory inside the step (the
+    /// integrator's dense output): continuous, the work is the 3-point Gauss–Legendre rule
+    /// over it (order 6, above the interpolant's 4, so its error is the integrator's).
     pub fn after_step<S: Surface<T>>(
         &mut self,
         dynamics: &Dynamics<T, S>,
         t: T,
         y: &SVector<T, STATE_LEN>,
-        mut interpolate: impl FnMut(T) -> Option<SVector<T, STATE_LEN>>,
+        z: &Aux<T>,
+        mut interpolate: impl FnMut(T) -> Option<(SVector<T, STATE_LEN>, Aux<T>)>,
     ) -> Result<(), DynamicsError<T>> {
         let theta = hinge_angle(y);
         let (t0, theta0, _) = self.last.unwrap_or((t, theta, T::zero()));
@@ -367,18 +403,15 @@ impl<T: RealField + Copy, C: Controller<T>> ControlLoop<T, C> {
                 let nodes = gauss_nodes(t0, t).into_iter().zip(weights);
                 let mut work = T::zero();
                 for (tn, wn) in nodes {
-                    let Some(yn) = interpolate(tn) else {
+                    let Some((yn, zn)) = interpolate(tn) else {
                         continue;
                     };
                     let mn = measure(dynamics, tn, &yn)?;
-                    work += wn * self.limited(&mn)? * mn.theta_dot;
+                    work += wn * self.limited(&mn, &zn)? * mn.theta_dot;
                 }
                 self.work += work * h;
                 let m = measure(dynamics, t, y)?;
-                self.controller.commit(&m);
-                // After the commit the law is re-evaluated with the new memory (equal to the
-                // step's last stage for a controller whose demand is continuous in it).
-                let tau = self.limited(&m)?;
+                let tau = self.limited(&m, z)?;
                 self.torque = tau;
                 self.step_torque = tau;
                 self.last = Some((t, theta, tau * m.theta_dot));
@@ -396,7 +429,7 @@ impl<T: RealField + Copy, C: Controller<T>> ControlLoop<T, C> {
         y: &SVector<T, STATE_LEN>,
     ) -> Result<(), DynamicsError<T>> {
         let m = measure(dynamics, t, y)?;
-        let tau = self.limited(&m)?;
+        let tau = self.limited(&m, &Aux::zeros())?;
         self.controller.commit(&m);
         self.torque = tau;
         dynamics.set_motor_torque(tau);

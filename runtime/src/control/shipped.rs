@@ -6,6 +6,7 @@
 use nalgebra::RealField;
 
 use super::{Controller, Measurement};
+use crate::integrate::Aux;
 use crate::rover::ParamError;
 
 /// `τ_m = torque`.
@@ -95,9 +96,13 @@ pub const DEFAULT_KW: f64 = 20.0;
 /// The minus sign: rolling forward with the pendulum hanging, a negative hinge torque swings
 /// the pendulum forward and drives, a positive one brakes ([`crate::dynamics`]). The integral
 /// is clamped to `±max_torque / k_i` (anti-windup: the integral term alone never asks for
-/// more than the motor gives). Between commits the demand extrapolates the integral with the
-/// current error, `I + e (t − t_last)`, so a continuous loop's torque is continuous in time;
-/// a sampled loop commits at each instant (backward-Euler integral).
+/// more than the motor gives).
+///
+/// - Continuous, `I` is the controller's one memory state `z₀` with `İ = e`, integrated with
+///   the rover by the integrator (so to its order); at the clamp `İ = 0` while `e` pushes
+///   outwards (a kink in `İ`, which a step straddling it resolves only to first order).
+/// - Sampled, the loop commits at each instant: `I += e Δt` (a backward-Euler integral),
+///   clamped.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpeedPi<T> {
     target: T,
@@ -174,10 +179,31 @@ impl<T: RealField + Copy> SpeedPi<T> {
     }
 }
 
+impl<T: RealField + Copy> SpeedPi<T> {
+    /// `τ_m = −(k_p e + k_i I + k_w ω_p·e2)`.
+    fn law(&self, m: &Measurement<T>, e: T, i: T) -> T {
+        -(self.kp * e + self.ki * i + self.kw * m.swing_rate)
+    }
+}
+
 impl<T: RealField + Copy> Controller<T> for SpeedPi<T> {
+    const STATES: usize = 1;
     fn demand(&self, m: &Measurement<T>) -> T {
         let (e, i) = self.error_and_integral(m);
-        -(self.kp * e + self.ki * i + self.kw * m.swing_rate)
+        self.law(m, e, i)
+    }
+    fn demand_continuous(&self, m: &Measurement<T>, z: &Aux<T>) -> T {
+        let e = self.target - m.forward_speed;
+        let i = z[0].clamp(-self.integral_limit, self.integral_limit);
+        self.law(m, e, i)
+    }
+    fn memory_rate(&self, m: &Measurement<T>, z: &Aux<T>) -> Aux<T> {
+        let e = self.target - m.forward_speed;
+        let held = (z[0] >= self.integral_limit && e > T::zero())
+            || (z[0] <= -self.integral_limit && e < T::zero());
+        let mut rate = Aux::zeros();
+        rate[0] = if held { T::zero() } else { e };
+        rate
     }
     fn commit(&mut self, m: &Measurement<T>) {
         self.integral = self.error_and_integral(m).1;
@@ -200,11 +226,25 @@ pub enum Shipped<'a, T> {
 }
 
 impl<T: RealField + Copy> Controller<T> for Shipped<'_, T> {
+    /// The PI integral of `Speed` and `Brake` (unused, and constant, for the others).
+    const STATES: usize = 1;
     fn demand(&self, m: &Measurement<T>) -> T {
         match self {
             Shipped::Constant(c) => c.demand(m),
             Shipped::Schedule(c) => c.demand(m),
             Shipped::Speed(c) | Shipped::Brake(c) => c.demand(m),
+        }
+    }
+    fn demand_continuous(&self, m: &Measurement<T>, z: &Aux<T>) -> T {
+        match self {
+            Shipped::Speed(c) | Shipped::Brake(c) => c.demand_continuous(m, z),
+            _ => self.demand(m),
+        }
+    }
+    fn memory_rate(&self, m: &Measurement<T>, z: &Aux<T>) -> Aux<T> {
+        match self {
+            Shipped::Speed(c) | Shipped::Brake(c) => c.memory_rate(m, z),
+            _ => Aux::zeros(),
         }
     }
     fn commit(&mut self, m: &Measurement<T>) {

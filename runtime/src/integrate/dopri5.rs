@@ -8,7 +8,7 @@ use super::error::IntegrationError;
 use super::events::{Crossing, EventHit, EventSet, NoEvents};
 use super::options::{Method, Options, Stats};
 use super::sampling::Sampler;
-use super::system::OdeSystem;
+use super::system::{Aux, OdeSystem, MAX_AUX};
 use super::tableau::Coefficients;
 
 mod fixed;
@@ -90,6 +90,14 @@ pub struct Dopri5<T, S, const N: usize, E = NoEvents, const M: usize = 0> {
     dense: DenseStep<T, N>,
     /// Whether `dense` is the last accepted step's (built in place on first use).
     dense_built: bool,
+    /// The auxiliary states ([`OdeSystem::AUX`]; untouched when the system has none): now,
+    /// their rate now, at the last step's start and end, its stages and its interpolant.
+    z: Aux<T>,
+    fz: Aux<T>,
+    z_old: Aux<T>,
+    z_raw: Aux<T>,
+    kz: [Aux<T>; 7],
+    dense_z: DenseStep<T, MAX_AUX>,
     /// Event values at `(t, y)`, at the end of the last step before projection, and the
     /// crossings located in the last step and not yet reported.
     g: [T; M],
@@ -142,7 +150,14 @@ where
                 reason: "the system needs at least one state",
             });
         }
+        if S::AUX > MAX_AUX {
+            return Err(IntegrationError::InvalidInput {
+                field: "AUX",
+                reason: "the system has more auxiliary states than MAX_AUX",
+            });
+        }
         let zero = T::zero();
+        let z = system.aux_start();
         let mut solver = Self {
             system,
             events,
@@ -166,6 +181,12 @@ where
             k: [SVector::zeros(); 7],
             dense: DenseStep::placeholder(),
             dense_built: false,
+            z,
+            fz: Aux::zeros(),
+            z_old: z,
+            z_raw: z,
+            kz: [Aux::zeros(); 7],
+            dense_z: DenseStep::placeholder(),
             g: [zero; M],
             g_end: [zero; M],
             roots: [None; M],
@@ -208,13 +229,16 @@ where
         self.roots = [None; M];
         self.events_in_step = false;
         let mut f = SVector::zeros();
-        eval(
+        let z = self.z;
+        eval_aux(
             At::Endpoint,
             &mut self.system,
             &mut self.stats,
             t,
             &y,
             &mut f,
+            &z,
+            &mut self.fz,
         )?;
         if !is_finite(&f) {
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
@@ -417,6 +441,16 @@ where
                 &self.k,
                 &d,
             );
+            if S::AUX > 0 {
+                self.dense_z.rebuild(
+                    self.t_old,
+                    self.h_last,
+                    &self.z_old,
+                    &self.z_raw,
+                    &self.kz,
+                    &d,
+                );
+            }
             self.dense_built = true;
         }
         Some(&self.dense)
@@ -432,6 +466,25 @@ where
     /// The state at `t` inside the last accepted step, from the dense output.
     pub fn interpolate(&mut self, t: T) -> Option<SVector<T, N>> {
         let dense = self.dense_output()?;
+        dense.contains(t).then(|| dense.eval(t))
+    }
+
+    /// The auxiliary states now ([`OdeSystem::AUX`]).
+    pub fn aux(&self) -> &Aux<T> {
+        &self.z
+    }
+
+    /// The interpolant of the auxiliary states over the last accepted step, once
+    /// [`dense_output`](Self::dense_output) built it for this step (`None` before, and when
+    /// the system has none).
+    pub fn dense_aux(&self) -> Option<&DenseStep<T, MAX_AUX>> {
+        (S::AUX > 0 && self.dense_built).then_some(&self.dense_z)
+    }
+
+    /// The auxiliary states at `t` inside the last accepted step, from their dense output.
+    pub fn interpolate_aux(&mut self, t: T) -> Option<Aux<T>> {
+        self.dense_output()?;
+        let dense = self.dense_aux()?;
         dense.contains(t).then(|| dense.eval(t))
     }
 
@@ -486,6 +539,14 @@ where
                 self.y_old = self.y;
                 self.y_raw = y_new;
                 self.f = self.k[6];
+                if S::AUX > 0 {
+                    // The last stage's auxiliary states (row 7 of `a` is `b`).
+                    let z_new = trial_state::<T, MAX_AUX, 6>(&self.z, h, &self.coef.a[6], &self.kz);
+                    self.z_old = self.z;
+                    self.z_raw = z_new;
+                    self.z = z_new;
+                    self.fz = self.kz[6];
+                }
                 self.t = t_new;
                 self.y = y_new;
                 self.dense_built = false;
@@ -504,10 +565,14 @@ where
         }
     }
 
-    /// The six new stages of a step of size `h` from `(t, y)`; returns the 5th-order `y₁`.
+    /// The six new stages of a step of size `h` from `(t, y)` (and of the auxiliary states
+    /// from `z`); returns the 5th-order `y₁`.
     fn stages(&mut self, h: T, t_new: T) -> Result<SVector<T, N>, ErrorFor<T, S, N>> {
         let (t, y) = (self.t, self.y);
         self.k[0] = self.f;
+        if S::AUX > 0 {
+            self.kz[0] = self.fz;
+        }
         // Stage s (0-based) uses the first s stages; the count is a constant in each call so
         // that the sums unroll and vectorise over the components.
         macro_rules! stage {
@@ -518,18 +583,25 @@ where
                 // A trial state built from finite stages can only overflow, which the next
                 // derivative then shows; the 5th-order result is checked on its own below.
                 let yt = trial_state::<T, N, $s>(&y, h, &self.coef.a[$s], &self.k);
+                let zt = if S::AUX > 0 {
+                    trial_state::<T, MAX_AUX, $s>(&self.z, h, &self.coef.a[$s], &self.kz)
+                } else {
+                    Aux::zeros()
+                };
                 let ts = if $s >= 5 {
                     t_new
                 } else {
                     t + self.coef.c[$s] * h
                 };
-                eval(
+                eval_aux(
                     $at,
                     &mut self.system,
                     &mut self.stats,
                     ts,
                     &yt,
                     &mut self.k[$s],
+                    &zt,
+                    &mut self.kz[$s],
                 )?;
                 if !is_finite(&self.k[$s]) {
                     return Err(IntegrationError::NonFinite { t, h, y });
@@ -596,13 +668,16 @@ where
         }
         self.y = y;
         let mut f = SVector::zeros();
-        eval(
+        let z = self.z;
+        eval_aux(
             At::Endpoint,
             &mut self.system,
             &mut self.stats,
             t,
             &y,
             &mut f,
+            &z,
+            &mut self.fz,
         )?;
         self.stats.n_refresh += 1;
         if !is_finite(&f) {
@@ -683,4 +758,35 @@ where
         At::Endpoint => system.rhs_last_stage(t, y, out),
     }
     .map_err(|source| IntegrationError::System { t, y: *y, source })
+}
+
+/// [`eval`] with the auxiliary states: `z` goes to the system before, `ż` comes into `dz`
+/// after; a non-finite `ż` makes `out` non-finite, which every caller checks. Exactly
+/// [`eval`] when the system has none.
+#[inline(always)]
+pub(crate) fn eval_aux<T, S, const N: usize>(
+    at: At,
+    system: &mut S,
+    stats: &mut Stats,
+    t: T,
+    y: &SVector<T, N>,
+    out: &mut SVector<T, N>,
+    z: &Aux<T>,
+    dz: &mut Aux<T>,
+) -> Result<(), ErrorFor<T, S, N>>
+where
+    T: RealField + Copy,
+    S: OdeSystem<T, N>,
+{
+    if S::AUX > 0 {
+        system.set_aux(z);
+    }
+    eval(at, system, stats, t, y, out)?;
+    if S::AUX > 0 {
+        *dz = system.aux_rate();
+        if !is_finite(dz) {
+            out[0] = T::zero() / T::zero();
+        }
+    }
+    Ok(())
 }

@@ -90,4 +90,4 @@ pub use events::{Crossing, Direction, EventAction, EventHit, EventSet, EventSpec
 pub use options::{Method, Options, Stats};
 pub use rk4::Rk4;
 pub use sampling::Sampler;
-pub use system::{FnSystem, OdeSystem};
+pub use system::{Aux, FnSystem, OdeSystem, MAX_AUX};

@@ -35,7 +35,15 @@ where
     S: OdeSystem<T, N>,
 {
     /// An integrator from `(t0, y0)` with step `h` (negative integrates backwards).
+    /// A system with auxiliary states ([`OdeSystem::AUX`]) is refused: they need
+    /// [`Dopri5`](super::Dopri5) (with [`Method::Rk4`](super::Method::Rk4) for fixed steps).
     pub fn new(system: S, t0: T, y0: SVector<T, N>, h: T) -> Result<Self, ErrorFor<T, S, N>> {
+        if S::AUX > 0 {
+            return Err(IntegrationError::InvalidInput {
+                field: "system",
+                reason: "has auxiliary states, which Rk4 does not integrate (use Dopri5 with Method::Rk4)",
+            });
+        }
         if !(h != T::zero() && h.is_finite()) {
             return Err(IntegrationError::InvalidInput {
                 field: "h",

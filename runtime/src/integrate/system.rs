@@ -1,7 +1,15 @@
-//! The interface between a model and the integrators: a right-hand side `ẏ = f(t, y)` and a
-//! hook that may project the state back onto its constraint manifold after each step.
+//! The interface between a model and the integrators: a right-hand side `ẏ = f(t, y)`, a
+//! hook that may project the state back onto its constraint manifold after each step, and
+//! optional auxiliary states ([`OdeSystem::AUX`]) integrated beside `y`.
 
 use nalgebra::{RealField, SVector};
+
+/// The most auxiliary states a system may have ([`OdeSystem::AUX`]).
+pub const MAX_AUX: usize = 2;
+
+/// A system's auxiliary states `z` (or their rates); only the first [`OdeSystem::AUX`]
+/// entries are used, the others stay 0.
+pub type Aux<T> = SVector<T, MAX_AUX>;
 
 /// An ODE `ẏ = f(t, y)` in `N` states, for the integrators of this module.
 ///
@@ -12,6 +20,35 @@ pub trait OdeSystem<T: RealField + Copy, const N: usize> {
     /// The system's own failure (e.g. a vanishing `∇f` in the rover); the integrators wrap it in
     /// [`IntegrationError::System`](super::IntegrationError::System) with the time and state.
     type Error;
+
+    /// How many auxiliary states `z` (at most [`MAX_AUX`]) the system has: states of its own
+    /// (a controller's integral) with `ż = g(t, y, z)` that [`Dopri5`](super::Dopri5) advances
+    /// with `y` through the same stages, so they reach the method's order, and interpolates
+    /// with the same dense output. They take no part in the error norm, the projection or
+    /// the events. Before each evaluation the integrator passes `z` there to
+    /// [`set_aux`](Self::set_aux) and afterwards reads `ż` from [`aux_rate`](Self::aux_rate).
+    /// 0 (the default) compiles every auxiliary operation away.
+    const AUX: usize = 0;
+
+    /// The auxiliary states at the next evaluation of [`rhs`](Self::rhs) or
+    /// [`rhs_last_stage`](Self::rhs_last_stage).
+    #[inline]
+    fn set_aux(&mut self, z: &Aux<T>) {
+        let _ = z;
+    }
+
+    /// `ż` at the last evaluation (entries past [`AUX`](Self::AUX) are ignored).
+    #[inline]
+    fn aux_rate(&self) -> Aux<T> {
+        Aux::zeros()
+    }
+
+    /// The auxiliary states at the start (and after a [`restart`](super::Dopri5::restart)
+    /// that is given none).
+    #[inline]
+    fn aux_start(&self) -> Aux<T> {
+        Aux::zeros()
+    }
 
     /// Writes `f(t, y)` into `dydt`. Every component of `dydt` must be written.
     fn rhs(&mut self, t: T, y: &SVector<T, N>, dydt: &mut SVector<T, N>)
@@ -52,6 +89,22 @@ where
     S: OdeSystem<T, N> + ?Sized,
 {
     type Error = S::Error;
+    const AUX: usize = S::AUX;
+
+    #[inline]
+    fn set_aux(&mut self, z: &Aux<T>) {
+        (**self).set_aux(z);
+    }
+
+    #[inline]
+    fn aux_rate(&self) -> Aux<T> {
+        (**self).aux_rate()
+    }
+
+    #[inline]
+    fn aux_start(&self) -> Aux<T> {
+        (**self).aux_start()
+    }
 
     #[inline]
     fn rhs(

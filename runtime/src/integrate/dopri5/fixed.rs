@@ -8,10 +8,10 @@
 
 use nalgebra::{RealField, SVector};
 
-use super::{eval, is_finite, At, Dopri5, ErrorFor};
+use super::{eval_aux, is_finite, At, Dopri5, ErrorFor};
 use crate::integrate::error::IntegrationError;
 use crate::integrate::events::EventSet;
-use crate::integrate::system::OdeSystem;
+use crate::integrate::system::{Aux, OdeSystem};
 use crate::integrate::tableau::rk4 as tab;
 
 impl<T, S, E, const N: usize, const M: usize> Dopri5<T, S, N, E, M>
@@ -46,38 +46,51 @@ where
         let mut k3 = SVector::zeros();
         let mut k4 = SVector::zeros();
         let k1 = self.f;
+        // The auxiliary states through the same stages (all 0 when the system has none).
+        let z = self.z;
+        let (zk1, mut zk2, mut zk3, mut zk4) = (self.fz, Aux::zeros(), Aux::zeros(), Aux::zeros());
+        let aux = S::AUX > 0;
         let y2 = y + k1 * (h * half);
-        eval(
+        let z2 = if aux { z + zk1 * (h * half) } else { z };
+        eval_aux(
             At::Trial,
             &mut self.system,
             &mut self.stats,
             th,
             &y2,
             &mut k2,
+            &z2,
+            &mut zk2,
         )?;
         if !is_finite(&k2) {
             return Err(nonfinite);
         }
         let y3 = y + k2 * (h * half);
-        eval(
+        let z3 = if aux { z + zk2 * (h * half) } else { z };
+        eval_aux(
             At::Trial,
             &mut self.system,
             &mut self.stats,
             th,
             &y3,
             &mut k3,
+            &z3,
+            &mut zk3,
         )?;
         if !is_finite(&k3) {
             return Err(nonfinite);
         }
         let y4 = y + k3 * h;
-        eval(
+        let z4 = if aux { z + zk3 * h } else { z };
+        eval_aux(
             At::Trial,
             &mut self.system,
             &mut self.stats,
             t_new,
             &y4,
             &mut k4,
+            &z4,
+            &mut zk4,
         )?;
         if !is_finite(&k4) {
             return Err(nonfinite);
@@ -89,17 +102,34 @@ where
         if !is_finite(&y_new) {
             return Err(nonfinite);
         }
+        let z_new = if aux {
+            z + (zk1 * b0 + zk2 * b1 + zk3 * b1 + zk4 * b0) * h
+        } else {
+            z
+        };
         let mut f_new = SVector::zeros();
-        eval(
+        let mut fz_new = Aux::zeros();
+        eval_aux(
             At::Endpoint,
             &mut self.system,
             &mut self.stats,
             t_new,
             &y_new,
             &mut f_new,
+            &z_new,
+            &mut fz_new,
         )?;
         if !is_finite(&f_new) {
             return Err(nonfinite);
+        }
+        if aux {
+            // RK4's interpolant is the cubic Hermite one (`d = 0`): it needs only the ends.
+            self.kz[0] = zk1;
+            self.kz[6] = fz_new;
+            self.z_old = z;
+            self.z_raw = z_new;
+            self.z = z_new;
+            self.fz = fz_new;
         }
         self.k[0] = k1;
         self.k[6] = f_new;

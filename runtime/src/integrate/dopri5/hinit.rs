@@ -2,7 +2,7 @@
 
 use nalgebra::{RealField, SVector};
 
-use super::{eval, is_finite, At, Dopri5, ErrorFor};
+use super::{eval_aux, is_finite, At, Dopri5, ErrorFor};
 use crate::integrate::error::IntegrationError;
 use crate::integrate::events::EventSet;
 use crate::integrate::system::OdeSystem;
@@ -35,13 +35,17 @@ where
         let h_signed = self.dir * h;
         let y1 = y + f0 * h_signed;
         let mut f1 = SVector::zeros();
-        eval(
+        // The auxiliary states stay at z₀ in this probe (it only sizes the first step).
+        let (z, mut dz) = (self.z, self.fz);
+        eval_aux(
             At::Trial,
             &mut self.system,
             &mut self.stats,
             t + h_signed,
             &y1,
             &mut f1,
+            &z,
+            &mut dz,
         )?;
         if !is_finite(&f1) {
             return Err(IntegrationError::NonFinite { t, h: h_signed, y });

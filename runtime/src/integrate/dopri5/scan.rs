@@ -144,6 +144,11 @@ where
                 return Ok(StopReason::Event(hit));
             }
             // Stop at the event: it becomes the current state, projected like a step end.
+            if S::AUX > 0 {
+                if let Some(z) = self.interpolate_aux(t) {
+                    self.z = z;
+                }
+            }
             self.t = t;
             let mut yp = y;
             self.system
