@@ -16,11 +16,11 @@ use tumbleweed_runtime::simulation::RoverSystem;
 use tumbleweed_runtime::{Components, Dynamics, Environment, InitialState, Rover, STATE_LEN};
 use tumbleweed_surfaces::Crater;
 
-fn skip(why: &str) {
+fn skip(test: &str, why: &str) {
     if std::env::var("TUMBLEWEED_REQUIRE_SERVICES").as_deref() == Ok("1") {
-        panic!("c_program_matches_the_rust_run: {why} (TUMBLEWEED_REQUIRE_SERVICES=1)");
+        panic!("{test}: {why} (TUMBLEWEED_REQUIRE_SERVICES=1)");
     }
-    eprintln!("SKIPPED: c_program_matches_the_rust_run: {why}");
+    eprintln!("SKIPPED: {test}: {why}");
 }
 
 /// The static library cargo built beside this test (`target/<profile>/`).
@@ -46,9 +46,15 @@ fn static_library() -> Option<PathBuf> {
 
 /// Compiles the C program into `dir`; `Err` says why not.
 pub fn compile(dir: &Path) -> Result<PathBuf, String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    compile_file(&root.join("tests/c/crater.c"), &dir.join("crater"))
+}
+
+/// Compiles the C file `source` into the program `exe` with gcc against the committed
+/// header and the static library; `Err` says why not (a compile error panics).
+fn compile_file(source: &Path, exe: &Path) -> Result<PathBuf, String> {
     let lib = static_library().ok_or("the static library libtumbleweed_capi.a was not found")?;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let exe = dir.join("crater");
     let out = Command::new("gcc")
         .args([
             "-std=c99",
@@ -60,16 +66,86 @@ pub fn compile(dir: &Path) -> Result<PathBuf, String> {
             "-I",
         ])
         .arg(root.join("include"))
-        .arg(root.join("tests/c/crater.c"))
+        .arg(source)
         .arg(&lib)
         .args(["-lm", "-lpthread", "-ldl", "-o"])
-        .arg(&exe)
+        .arg(exe)
         .output()
         .map_err(|e| format!("cannot run gcc: {e}"))?;
     if !out.status.success() {
-        panic!("gcc failed:\n{}", String::from_utf8_lossy(&out.stderr));
+        panic!(
+            "gcc failed on {}:\n{}",
+            source.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
-    Ok(exe)
+    Ok(exe.to_path_buf())
+}
+
+/// The README's C example: the ```c block of its section "Hardware-in-the-loop from C".
+fn readme_snippet() -> String {
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../README.md"))
+            .expect("read README.md");
+    let section = &readme[readme
+        .find("## Hardware-in-the-loop from C")
+        .expect("the README's C section")..];
+    let start = section
+        .find("```c\n")
+        .expect("a ```c block in the C section")
+        + 5;
+    let len = section[start..]
+        .find("```")
+        .expect("the end of the ```c block");
+    section[start..start + len].to_owned()
+}
+
+/// The README's C example, compiled by gcc (`-Werror -pedantic`) as the body of `main`
+/// against the committed header and the static library, runs and prints the end state of
+/// the same 60 s crater run as `rust_run` (the example's law is the test program's).
+#[test]
+fn readme_c_example_compiles_and_runs() {
+    let test = "readme_c_example_compiles_and_runs";
+    if Command::new("gcc").arg("--version").output().is_err() {
+        return skip(test, "gcc is not installed");
+    }
+    let dir = std::env::temp_dir().join(format!("tumbleweed-capi-readme-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let source = dir.join("readme.c");
+    let program = format!(
+        "#include <stdio.h>\n#include \"tumbleweed.h\"\n\nint main(void) {{\n{}  return 0;\n}}\n",
+        readme_snippet()
+    );
+    std::fs::write(&source, &program).unwrap();
+    let exe = match compile_file(&source, &dir.join("readme")) {
+        Ok(exe) => exe,
+        Err(why) => return skip(test, &why),
+    };
+    let out = Command::new(&exe).output().unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "the README's C example failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // "t = 60.0 s: centre at (x, y, z)", to the 1e-9 m printed.
+    let numbers: Vec<f64> = stdout
+        .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    let (t, y) = rust_run::<f64>();
+    assert_eq!(numbers.len(), 4, "{stdout}");
+    assert_eq!(numbers[0], 60.0, "{stdout}");
+    assert!((t - 60.0).abs() < 1e-9, "{t}");
+    for i in 0..3 {
+        assert!(
+            (numbers[i + 1] - y[i]).abs() < 2e-9,
+            "centre[{i}]: C printed {}, Rust {}\n{stdout}",
+            numbers[i + 1],
+            y[i]
+        );
+    }
 }
 
 /// The same run in Rust, on the runtime: 6000 control periods of 10 RK4 steps of 1 ms, the
@@ -137,14 +213,15 @@ fn parse(line: &str) -> Vec<f64> {
 
 #[test]
 fn c_program_matches_the_rust_run() {
+    let test = "c_program_matches_the_rust_run";
     if Command::new("gcc").arg("--version").output().is_err() {
-        return skip("gcc is not installed");
+        return skip(test, "gcc is not installed");
     }
     let dir = std::env::temp_dir().join(format!("tumbleweed-capi-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let exe = match compile(&dir) {
         Ok(exe) => exe,
-        Err(why) => return skip(&why),
+        Err(why) => return skip(test, &why),
     };
     let out = Command::new(&exe).output().unwrap();
     let _ = std::fs::remove_dir_all(&dir);

@@ -458,7 +458,8 @@ fn rk4_stops_at_every_control_instant_and_keeps_its_grid() {
 /// loop's (`Σ τ_k Δθ` sampled, Gauss–Legendre continuous) converge to each other alike.
 ///
 /// Continuous with the power limit acting, the limited torque has kinks inside steps and
-/// the order drops (halving 10 ms gave 3.2); that case is not asserted here.
+/// the order drops (halving 10 ms gave 3.2); `tests/control_order.rs` measures and asserts
+/// the order that gives.
 #[test]
 fn rk4_closes_the_energy_balance_with_the_motor_to_its_order() {
     let limited = Limits::new(60.0, 150.0).unwrap();
