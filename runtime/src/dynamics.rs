@@ -193,7 +193,7 @@ impl<T: RealField + Copy> ContactTerms<T> {
             omega_p: k.omega_p,
             force: k.force,
             f_w: k.f_w,
-            omega_hat_dot: Vector4::new(k.dydt[12], k.dydt[13], k.dydt[14], k.dydt[15]),
+            omega_hat_dot: k.omega_hat_dot,
             margin: k.margin,
         }
     }
@@ -322,7 +322,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), DynamicsError<T>> {
-        *dydt = reduced::evaluate::<T, S, true>(self, y)?.dydt;
+        reduced::evaluate::<T, S, true>(self, y, dydt)?;
         Ok(())
     }
 
@@ -336,7 +336,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), DynamicsError<T>> {
-        *dydt = reduced::evaluate::<T, S, false>(self, y)?.dydt;
+        reduced::evaluate::<T, S, false>(self, y, dydt)?;
         Ok(())
     }
 
@@ -348,8 +348,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<ContactTerms<T>, DynamicsError<T>> {
-        let k = reduced::evaluate::<T, S, true>(self, y)?;
-        *dydt = k.dydt;
+        let k = reduced::evaluate::<T, S, true>(self, y, dydt)?;
         Ok(ContactTerms::from_reduced(&k))
     }
 
@@ -381,15 +380,15 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<Terms<T>, DynamicsError<T>> {
-        let k = reduced::evaluate::<T, S, true>(self, y)?;
-        *dydt = k.dydt;
+        let k = reduced::evaluate::<T, S, true>(self, y, dydt)?;
         Ok(Terms::from_reduced(y, &k))
     }
 
     /// Everything one right-hand side computes, from one surface evaluation.
     #[inline(always)]
     pub fn terms(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
-        reduced::evaluate::<T, S, true>(self, y).map(|k| Terms::from_reduced(y, &k))
+        let mut dydt = SVector::zeros();
+        reduced::evaluate::<T, S, true>(self, y, &mut dydt).map(|k| Terms::from_reduced(y, &k))
     }
 
     /// `M̂` alone (for tests and diagnostics), by the same formula the right-hand side uses
@@ -404,7 +403,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         let n_s = dcm(&s.q_si()) * geom.n;
         let q_ps = s.q_ps();
         let hinge = reduced::Hinge::new(q_ps.x, q_ps.y);
-        let mm = reduced::mass_matrix(p, &self.constants, &n_s, &hinge);
+        let mm = reduced::mass_matrix::<T, false>(p, &self.constants, &n_s, &hinge);
         let a = mm.m11;
         let u = mm.m12;
         Ok(Matrix4::new(

@@ -202,11 +202,20 @@ fn compare<S: Surface<f64> + Copy>(
 ) {
     let mut rng = Rng(seed);
     let mut worst: f64 = 0.0;
-    for (damped, air) in [(false, false), (true, true), (true, false), (false, true)] {
-        let rover = if damped {
-            common::paper_rover()
-        } else {
-            common::undamped_rover()
+    // The last case is a rover without the paper's symmetry (the general form of the
+    // right-hand side; the others take its axial form).
+    let cases = [
+        (false, false, false),
+        (true, true, false),
+        (true, false, false),
+        (false, true, false),
+        (true, true, true),
+    ];
+    for (damped, air, general) in cases {
+        let rover = match (general, damped) {
+            (true, _) => common::general_rover(),
+            (false, true) => common::paper_rover(),
+            (false, false) => common::undamped_rover(),
         };
         let env = common::environment(air);
         let dynamics = Dynamics::new(surface, rover, env).unwrap();
@@ -226,7 +235,7 @@ fn compare<S: Surface<f64> + Copy>(
             let rel = (reduced - reference).norm() / reference.norm();
             assert!(
                 rel < 1e-10,
-                "damped {damped} air {air} at ({x}, {y}): reduced {reduced} vs Newton–Euler {reference}, rel {rel:e}"
+                "damped {damped} air {air} general {general} at ({x}, {y}): reduced {reduced} vs Newton–Euler {reference}, rel {rel:e}"
             );
             worst = worst.max(rel);
             checked += 1;

@@ -8,6 +8,14 @@
 //! Two sums of the blockwise form are merged: `τ̂_ext[ω] − τ̂_non[ω]` crosses
 //! `r n_s × (C_si F − k₁)` once, and `k₃`'s two `c_p ×` terms become
 //! `c_p × C_ps (C_si a₁ + g C_si e3)`.
+//!
+//! **Axial rovers.** When the pendulum's first moment lies on its axis (`c_p = c e3`) and both
+//! second moments are diagonal ([`Constants::axial`]: the paper's rover and every rover built
+//! from its component table), the code is specialised to that structure (`AXIAL`): the
+//! products with the zero entries are left out. IEEE arithmetic cannot drop them on its own
+//! (`x · 0` is not `0` for an infinite `x`, `x + 0` not `x` for `x = −0`), but for finite
+//! values each left-out term is an exact `±0` added to a sum, so both forms give the same
+//! numbers up to the sign of a zero (tested). Any other rover takes the general form.
 
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
 
@@ -73,6 +81,10 @@ pub(crate) struct Constants<T> {
     pub rc_p: Vector3<T>,
     /// `m r² + J_s,ii`, with `J_p,22` added to the middle one (`J_ps,22 = J_p,22`).
     pub diag: Vector3<T>,
+    /// `1/J_p,22`, the reciprocal of `M̂`'s constant `θ θ` pivot.
+    pub inv_jp22: T,
+    /// `c_p = c e3` and `J_s`, `J_p` diagonal, exactly (module documentation).
+    pub axial: bool,
 }
 
 impl<T: RealField + Copy> Constants<T> {
@@ -81,6 +93,11 @@ impl<T: RealField + Copy> Constants<T> {
         let m = p.m_s + p.m_p;
         let mr2 = m * p.r * p.r;
         let (jp, js) = (&p.j_p, &p.j_s);
+        let zero = T::zero();
+        let off_diagonal_zero =
+            |j: &Matrix3<T>| (0..3).all(|a| (0..3).all(|b| a == b || j[(a, b)] == zero));
+        let axial =
+            p.c_p.x == zero && p.c_p.y == zero && off_diagonal_zero(js) && off_diagonal_zero(jp);
         Constants {
             m,
             mg: m * env.g,
@@ -93,6 +110,8 @@ impl<T: RealField + Copy> Constants<T> {
                 mr2 + js[(1, 1)] + jp[(1, 1)],
                 mr2 + js[(2, 2)],
             ),
+            inv_jp22: T::one() / jp[(1, 1)],
+            axial,
         }
     }
 }
@@ -101,7 +120,7 @@ impl<T: RealField + Copy> Constants<T> {
 /// contact force need (frames as in [`super::Terms`]).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Reduced<T: RealField + Copy> {
-    pub dydt: SVector<T, STATE_LEN>,
+    pub omega_hat_dot: Vector4<T>,
     pub f: T,
     pub n: Vector3<T>,
     pub n_s: Vector3<T>,
@@ -134,7 +153,7 @@ pub(crate) struct MassMatrix<T> {
 /// `J_s,ij + J_ps,ij − (n_j (u_i + v_i) + n_i v_j)`; the `ω θ` column
 /// `J_ps e2 − r n_s × (c_s × e2)` is `J_ps e2 − n_2 v + d e2`.
 #[inline(always)]
-pub(crate) fn mass_matrix<T: RealField + Copy>(
+pub(crate) fn mass_matrix<T: RealField + Copy, const AXIAL: bool>(
     p: &RoverParams<T>,
     k: &Constants<T>,
     n_s: &Vector3<T>,
@@ -143,9 +162,33 @@ pub(crate) fn mass_matrix<T: RealField + Copy>(
     let (c, s) = (hinge.c, hinge.s);
     let jp = &p.j_p;
     let js = &p.j_s;
-    let (jxx, jxy, jxz, jyz, jzz) = (jp[(0, 0)], jp[(0, 1)], jp[(0, 2)], jp[(1, 2)], jp[(2, 2)]);
+    let (jxx, jzz) = (jp[(0, 0)], jp[(2, 2)]);
+    let (nx, ny, nz) = (n_s.x, n_s.y, n_s.z);
     // J_ps = C_psᵀ J_p C_ps, columns of C_ps: (c, 0, s), e2, (−s, 0, c).
     let (cc, ss, cs) = (c * c, s * s, c * s);
+    if AXIAL {
+        // J_p = diag, J_s = diag, r c_p = (0, 0, ρ): v = C_psᵀ r c_p = (s ρ, 0, c ρ).
+        let jps00 = cc * jxx + ss * jzz;
+        let jps22 = ss * jxx + cc * jzz;
+        let jps02 = cs * (jzz - jxx);
+        let rc = k.rc_p.z;
+        let (vx, vz) = (s * rc, c * rc);
+        let d = nx * vx + nz * vz;
+        let d2 = d + d;
+        let (ux, uy, uz) = (nx * k.mr2, ny * k.mr2, nz * k.mr2);
+        let (uvx, uvz) = (ux + vx, uz + vz);
+        let w00 = k.diag.x + jps00 + d2 - nx * (uvx + vx);
+        let w11 = k.diag.y + d2 - ny * uy;
+        let w22 = k.diag.z + jps22 + d2 - nz * (uvz + vz);
+        let w01 = -(ny * uvx);
+        let w02 = jps02 - (nz * uvx + nx * vz);
+        let w12 = -(nz * uy + ny * vz);
+        return MassMatrix {
+            m11: [w00, w01, w02, w11, w12, w22],
+            m12: Vector3::new(-(ny * vx), jp[(1, 1)] + d, -(ny * vz)),
+        };
+    }
+    let (jxy, jxz, jyz) = (jp[(0, 1)], jp[(0, 2)], jp[(1, 2)]);
     let cs_xz = (cs + cs) * jxz;
     let jps00 = cc * jxx + cs_xz + ss * jzz;
     let jps22 = ss * jxx - cs_xz + cc * jzz;
@@ -158,7 +201,6 @@ pub(crate) fn mass_matrix<T: RealField + Copy>(
     let u = n_s * k.mr2;
     let uv = u + v;
     let t = uv + v;
-    let (nx, ny, nz) = (n_s.x, n_s.y, n_s.z);
     let w00 = k.diag.x + jps00 + d2 - nx * t.x;
     let w11 = k.diag.y + d2 - ny * t.y;
     let w22 = k.diag.z + jps22 + d2 - nz * t.z;
@@ -176,19 +218,16 @@ pub(crate) fn mass_matrix<T: RealField + Copy>(
     }
 }
 
-/// Solves `M̂ x = b` by `L D Lᵀ` in the order (θ, ω1, ω2, ω3); `None` if a pivot is not
-/// positive (or NaN), i.e. `M̂` is not positive definite.
+/// Solves `M̂ x = b` by `L D Lᵀ` in the order (θ, ω1, ω2, ω3), the `θ θ` pivot's reciprocal
+/// `d0i = 1/J_p,22` given (positive: `J_p` is positive definite); `None` if another pivot is
+/// not positive (or NaN), i.e. `M̂` is not positive definite.
 #[inline(always)]
 pub(crate) fn solve<T: RealField + Copy>(
     mm: &MassMatrix<T>,
-    m_tt: T,
+    d0i: T,
     b: &Vector4<T>,
 ) -> Option<Vector4<T>> {
-    // Pivot 0 (θ): D0 = m_tt, L_i0 = m12_i / D0; the Schur complement S = m11 − m12 m12ᵀ/D0.
-    if !(m_tt > T::zero()) {
-        return None;
-    }
-    let d0i = T::one() / m_tt;
+    // Pivot 0 (θ): D0 = J_p,22, L_i0 = m12_i / D0; the Schur complement S = m11 − m12 m12ᵀ/D0.
     let u = mm.m12;
     let l = u * d0i; // L_10, L_20, L_30
     let a = &mm.m11;
@@ -239,14 +278,56 @@ fn mul_xz<T: RealField + Copy>(j: &Matrix3<T>, x: T, z: T) -> Vector3<T> {
     )
 }
 
-/// Eq. 28 at `y`, with the terms of [`Reduced`]. With `CHECK_CURVATURE`, the conditioning
-/// `1 + r κ_min` of `1 + Q` is computed and checked against the threshold (and kept in
-/// [`Reduced::margin`]); without, only the sign of `det(1 + Q)` is (a trial stage, whose
-/// step end is checked; `margin` is then NaN).
+/// `J v`; `J` diagonal when `AXIAL`.
+#[inline(always)]
+fn j_mul<T: RealField + Copy, const AXIAL: bool>(j: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    if AXIAL {
+        Vector3::new(j[(0, 0)] * v.x, j[(1, 1)] * v.y, j[(2, 2)] * v.z)
+    } else {
+        j * v
+    }
+}
+
+/// Eq. 28 at `y` into `dydt`, with the terms of [`Reduced`], for the rover's structure
+/// ([`Constants::axial`] picks the specialised form, inlined; the general form is a call).
+/// With `CHECK_CURVATURE`, the conditioning `1 + r κ_min` of `1 + Q` is computed and
+/// checked against the threshold (and kept in [`Reduced::margin`]); without, only the sign
+/// of `det(1 + Q)` is (a trial stage, whose step end is checked; `margin` is then NaN).
+/// `dydt` is written only on success.
 #[inline(always)]
 pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE: bool>(
     dynamics: &Dynamics<T, S>,
     y: &SVector<T, STATE_LEN>,
+    dydt: &mut SVector<T, STATE_LEN>,
+) -> Result<Reduced<T>, DynamicsError<T>> {
+    if dynamics.constants.axial {
+        evaluate_as::<T, S, CHECK_CURVATURE, true>(dynamics, y, dydt)
+    } else {
+        evaluate_general::<T, S, CHECK_CURVATURE>(dynamics, y, dydt)
+    }
+}
+
+/// [`evaluate`] for a rover that is not axial (out of line: it is not the common case).
+#[inline(never)]
+fn evaluate_general<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE: bool>(
+    dynamics: &Dynamics<T, S>,
+    y: &SVector<T, STATE_LEN>,
+    dydt: &mut SVector<T, STATE_LEN>,
+) -> Result<Reduced<T>, DynamicsError<T>> {
+    evaluate_as::<T, S, CHECK_CURVATURE, false>(dynamics, y, dydt)
+}
+
+/// [`evaluate`] in the general (`AXIAL = false`) or the axial form.
+#[inline(always)]
+pub(crate) fn evaluate_as<
+    T: RealField + Copy,
+    S: Surface<T>,
+    const CHECK_CURVATURE: bool,
+    const AXIAL: bool,
+>(
+    dynamics: &Dynamics<T, S>,
+    y: &SVector<T, STATE_LEN>,
+    dydt: &mut SVector<T, STATE_LEN>,
 ) -> Result<Reduced<T>, DynamicsError<T>> {
     let p = dynamics.rover.params();
     let k = &dynamics.constants;
@@ -320,13 +401,35 @@ pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE
 
     // k = M Π̇ ω̂ + h (blocks k₁ in F_s, k₂, k₃), with z = C_si (a₁ + g e3) shared by both.
     let c_p = &p.c_p;
+    let jp = &p.j_p;
     let up_s = Vector3::new(c_si[(0, 2)], c_si[(1, 2)], c_si[(2, 2)]); // C_si e3
     let z = c_si * a1 + up_s * g;
-    let cp_x_a3 = Vector3::new(c_p.y * a3z, c_p.z * a3x - c_p.x * a3z, -c_p.y * a3x);
-    let k1_s = z * m + hinge.rotate_back(&(omega_p.cross(&omega_p.cross(c_p)) - cp_x_a3));
-    let k2 = omega.cross(&(p.j_s * omega));
-    let k3 =
-        c_p.cross(&hinge.rotate(&z)) + mul_xz(&p.j_p, a3x, a3z) + omega_p.cross(&(p.j_p * omega_p));
+    let zp = hinge.rotate(&z);
+    let wjw = omega_p.cross(&j_mul::<T, AXIAL>(jp, &omega_p));
+    let (inner, k3) = if AXIAL {
+        // c_p = (0, 0, c): ω_p × c_p = c (ω_p2, −ω_p1, 0), c_p × a₃ = (0, c a₃1, 0).
+        let cz = c_p.z;
+        let (ux, uy) = (omega_p.y * cz, -(omega_p.x * cz));
+        let inner = Vector3::new(
+            -(omega_p.z * uy),
+            omega_p.z * ux - cz * a3x,
+            omega_p.x * uy - omega_p.y * ux,
+        );
+        // c_p × (C_ps z) = c (−zp2, zp1, 0); J_p a₃ = (J_p,11 a₃1, 0, J_p,33 a₃3).
+        let k3 = Vector3::new(
+            jp[(0, 0)] * a3x - cz * zp.y + wjw.x,
+            cz * zp.x + wjw.y,
+            jp[(2, 2)] * a3z + wjw.z,
+        );
+        (inner, k3)
+    } else {
+        let cp_x_a3 = Vector3::new(c_p.y * a3z, c_p.z * a3x - c_p.x * a3z, -c_p.y * a3x);
+        let inner = omega_p.cross(&omega_p.cross(c_p)) - cp_x_a3;
+        let k3 = c_p.cross(&zp) + mul_xz(jp, a3x, a3z) + wjw;
+        (inner, k3)
+    };
+    let k1_s = z * m + hinge.rotate_back(&inner);
+    let k2 = omega.cross(&j_mul::<T, AXIAL>(&p.j_s, &omega));
 
     // F = −b_r ṙ_s + f_w (f_w = ½ ρ A C_d ‖v_rel‖ v_rel); b = τ̂_ext − τ̂_non.
     let v_rel = env.wind - r_s_dot;
@@ -345,8 +448,8 @@ pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE
         dynamics.motor_torque - p.b_p * theta_dot - k3.y,
     );
 
-    let mm = mass_matrix(p, k, &n_s, &hinge);
-    let omega_hat_dot = solve(&mm, p.j_p[(1, 1)], &b).ok_or(DynamicsError::MassMatrix {
+    let mm = mass_matrix::<T, AXIAL>(p, k, &n_s, &hinge);
+    let omega_hat_dot = solve(&mm, k.inv_jp22, &b).ok_or(DynamicsError::MassMatrix {
         x: r_w.x,
         y: r_w.y,
         z: r_w.z,
@@ -355,7 +458,6 @@ pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE
     // dydt = [ṙ_s; ṙ_w; Γ(q_si) ω_s; ½[η; −ε2] θ̇; ω̂̇].
     let eps = q.xyz();
     let q_dot = (omega * q.w + eps.cross(&omega)) * half;
-    let mut dydt = SVector::<T, STATE_LEN>::zeros();
     dydt[0] = r_s_dot.x;
     dydt[1] = r_s_dot.y;
     dydt[2] = r_s_dot.z;
@@ -374,7 +476,7 @@ pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE
     dydt[15] = omega_hat_dot.w;
 
     Ok(Reduced {
-        dydt,
+        omega_hat_dot,
         f: eval.f,
         n,
         n_s,
@@ -389,4 +491,90 @@ pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE
         margin,
         hinge,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::environment::Environment;
+    use crate::rover::{Components, Rover};
+    use crate::surface::SurfaceEval;
+
+    /// `f = z − (x² + x y − y²)/8`: a saddle with all of `H`'s `x`–`y` entries non-zero.
+    #[derive(Clone, Copy, Debug)]
+    struct Saddle;
+
+    impl Surface<f64> for Saddle {
+        fn eval(&self, p: &Vector3<f64>) -> SurfaceEval<f64> {
+            let (x, y) = (p.x, p.y);
+            SurfaceEval {
+                f: self.value(p),
+                grad: Vector3::new(-(2.0 * x + y) / 8.0, -(x - 2.0 * y) / 8.0, 1.0),
+                hessian: Matrix3::new(-0.25, -0.125, 0.0, -0.125, 0.25, 0.0, 0.0, 0.0, 0.0),
+            }
+        }
+        fn value(&self, p: &Vector3<f64>) -> f64 {
+            p.z - (p.x * p.x + p.x * p.y - p.y * p.y) / 8.0
+        }
+    }
+
+    /// A deterministic state generator (xorshift64*), uniform in [lo, hi).
+    fn uniform(seed: &mut u64, lo: f64, hi: f64) -> f64 {
+        *seed ^= *seed >> 12;
+        *seed ^= *seed << 25;
+        *seed ^= *seed >> 27;
+        let v = seed.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
+        lo + (hi - lo) * (v as f64 / (1u64 << 53) as f64)
+    }
+
+    /// The paper's rover is axial, a tilted pendulum is not; at random states the axial
+    /// form gives the general form's numbers exactly (only the sign of a zero may differ,
+    /// which `==` does not see).
+    #[test]
+    fn axial_form_equals_the_general_form() {
+        let rover = Rover::from_components(&Components::paper()).expect("Table 2 is valid");
+        let d = Dynamics::new(Saddle, rover, Environment::paper(1.0)).expect("valid");
+        assert!(d.constants.axial);
+        let mut tilted = *rover.params();
+        tilted.c_p.x = 0.01;
+        let t = Dynamics::new(Saddle, Rover::new(tilted).unwrap(), Environment::paper(1.0));
+        assert!(!t.unwrap().constants.axial);
+        let mut inertia = *rover.params();
+        inertia.j_p[(0, 2)] = 0.01;
+        inertia.j_p[(2, 0)] = 0.01;
+        let i = Dynamics::new(
+            Saddle,
+            Rover::new(inertia).unwrap(),
+            Environment::paper(1.0),
+        );
+        assert!(!i.unwrap().constants.axial);
+
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        for _ in 0..500 {
+            let mut y = SVector::<f64, STATE_LEN>::zeros();
+            let (x, yy) = (uniform(&mut seed, -2.0, 2.0), uniform(&mut seed, -2.0, 2.0));
+            let r_w = Vector3::new(x, yy, (x * x + x * yy - yy * yy) / 8.0);
+            let e = Saddle.eval(&r_w);
+            let r_s = r_w + e.grad.normalize() * rover.params().r;
+            let q = Vector4::from_fn(|_, _| uniform(&mut seed, -1.0, 1.0)).normalize();
+            let th: f64 = uniform(&mut seed, -3.0, 3.0);
+            for i in 0..3 {
+                y[i] = r_s[i];
+                y[3 + i] = r_w[i];
+                y[12 + i] = uniform(&mut seed, -8.0, 8.0);
+            }
+            for i in 0..4 {
+                y[6 + i] = q[i];
+            }
+            y[10] = (th / 2.0).sin();
+            y[11] = (th / 2.0).cos();
+            y[15] = uniform(&mut seed, -5.0, 5.0);
+            let (mut axial, mut general) = (SVector::zeros(), SVector::zeros());
+            let ka = evaluate_as::<f64, Saddle, true, true>(&d, &y, &mut axial).unwrap();
+            let kg = evaluate_as::<f64, Saddle, true, false>(&d, &y, &mut general).unwrap();
+            assert_eq!(axial, general, "at {y}");
+            assert_eq!(ka.force, kg.force);
+            assert_eq!(ka.a1, kg.a1);
+        }
+    }
 }

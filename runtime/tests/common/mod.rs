@@ -155,6 +155,23 @@ pub fn undamped_rover<T: RealField + Copy>() -> Rover<T> {
     Rover::new(p).expect("valid")
 }
 
+/// A rover without the paper's symmetry: the pendulum's first moment off its axis and both
+/// second moments with off-diagonal entries (the right-hand side's general form; the paper's
+/// rover takes the axial one).
+pub fn general_rover<T: RealField + Copy>() -> Rover<T> {
+    let mut p = *paper_rover::<T>().params();
+    p.c_p = Vector3::new(c(0.4), c(-0.3), p.c_p.z);
+    p.j_s[(0, 1)] = c(0.3);
+    p.j_s[(1, 0)] = c(0.3);
+    p.j_s[(1, 2)] = c(-0.2);
+    p.j_s[(2, 1)] = c(-0.2);
+    p.j_p[(0, 2)] = c(0.05);
+    p.j_p[(2, 0)] = c(0.05);
+    p.j_p[(0, 1)] = c(-0.25);
+    p.j_p[(1, 0)] = c(-0.25);
+    Rover::new(p).expect("still positive definite")
+}
+
 /// The paper's environment, or vacuum (no drag at all) when `air` is false.
 pub fn environment<T: RealField + Copy>(air: bool) -> Environment<T> {
     if air {
