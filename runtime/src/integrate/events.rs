@@ -132,6 +132,16 @@ pub trait EventSet<T: RealField + Copy, S: OdeSystem<T, N>, const N: usize, cons
     /// `g_index(t, y)`; must be continuous in `t` along the solution.
     fn value(&mut self, system: &S, index: usize, t: T, y: &SVector<T, N>) -> Result<T, S::Error>;
 
+    /// Whether event `index` is watched now. `false` promises that `g_index` is a constant
+    /// until [`on_event`](Self::on_event) changes the set (an event that is switched off), so
+    /// it cannot cross zero and the integrator skips its evaluation at the step ends; after
+    /// an event every function is evaluated again. The default watches every function.
+    #[inline]
+    fn watched(&self, index: usize) -> bool {
+        let _ = index;
+        true
+    }
+
     /// Called once for every located event, in time order, before it is reported.
     fn on_event(&mut self, hit: &EventHit<T, N>) {
         let _ = hit;

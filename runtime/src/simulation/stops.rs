@@ -198,6 +198,21 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>>
         }
     }
 
+    /// Off: lost contact when not asked for, the speed and the region when not set, the
+    /// terrain without a domain, and the hold while it is not armed (its value is then the
+    /// constant `−hold − 1`; arming happens in [`on_event`](Self::on_event)).
+    #[inline]
+    fn watched(&self, index: usize) -> bool {
+        match index {
+            LOST_CONTACT => self.lost_contact,
+            SPEED => self.rest.is_some(),
+            HOLD => self.rest.is_some() && self.below_since.is_some(),
+            REGION => self.region.is_some(),
+            TERRAIN => self.terrain.is_some(),
+            _ => false,
+        }
+    }
+
     fn on_event(&mut self, hit: &EventHit<T, STATE_LEN>) {
         if hit.index == SPEED {
             self.below_since = match hit.crossing {

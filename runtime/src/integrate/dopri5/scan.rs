@@ -39,6 +39,12 @@ where
         }
         let mut any = false;
         for i in 0..M {
+            self.roots[i] = None;
+            if !self.events.watched(i) {
+                // A constant: its value at the step's start holds at its end.
+                self.g_end[i] = self.g[i];
+                continue;
+            }
             self.g_end[i] = event_value(
                 &mut self.events,
                 &self.system,
@@ -47,7 +53,6 @@ where
                 self.t,
                 &self.y_raw,
             )?;
-            self.roots[i] = None;
             any |= crossing(self.events.spec(i).direction, self.g[i], self.g_end[i]).is_some();
         }
         if any {
