@@ -142,6 +142,18 @@ cat "$OUT/ours.txt" "$OUT/anchor.txt" "$OUT/ir.txt" | awk '
     o_i = (io["run"] - ev * oi) / st; a_i = (ia["run"] - aev * ia["rhs_crater"]) / ast
     printf fmt, "integrator overhead per step", sprintf("%.0f ns", o_t), sprintf("%.0f ns", a_t),
       sprintf("%.2f", o_t / a_t), sprintf("%.0f", o_i), sprintf("%.0f", a_i), sprintf("%.2f", o_i / a_i)
+    # Issue 9 goals, each in time and in instructions.
+    print ""
+    print "== issue 9 goals (ratio to the anchor, gcc -O3; time and instructions)"
+    gfmt = "%-44s %-8s time %5.2f %-4s  Ir %5.2f %-4s\n"
+    for (i = 1; i <= n; i++) {
+      s = S[i]; rt = tr[s] / ar[s]; ri = io["rhs_" s] / ia["rhs_" s]
+      printf gfmt, "right-hand side, " s, "<= 0.70", rt, (rt <= 0.7 ? "met" : "not"), ri, (ri <= 0.7 ? "met" : "not")
+    }
+    rt = trun / arun; ri = io["run"] / ia["run"]
+    printf gfmt, "60 s crater run at 1e-6", "<= 0.70", rt, (rt <= 0.7 ? "met" : "not"), ri, (ri <= 0.7 ? "met" : "not")
+    rt = o_t / a_t; ri = o_i / a_i
+    printf gfmt, "integrator overhead per step", "<= 1.00", rt, (rt <= 1 ? "met" : "not"), ri, (ri <= 1 ? "met" : "not")
   }'
 echo "(run = 60 s crater, rtol = atol = 1e-6; ours with projection and the lost-contact event on,"
 echo " the driver with neither; overhead per step = (run - evaluations x crater rhs) / steps, our rhs"

@@ -506,7 +506,7 @@ where
 
     /// The six new stages of a step of size `h` from `(t, y)`; returns the 5th-order `y₁`.
     fn stages(&mut self, h: T, t_new: T) -> Result<SVector<T, N>, ErrorFor<T, S, N>> {
-        let (t, y) = (self.t, self.y);
+        let t = self.t;
         self.k[0] = self.f;
         // Stage s (0-based) uses the first s stages; the count is a constant in each call so
         // that the sums unroll and vectorise over the components.
@@ -517,7 +517,7 @@ where
             ($s:literal, $at:expr) => {{
                 // A trial state built from finite stages can only overflow, which the next
                 // derivative then shows; the 5th-order result is checked on its own below.
-                let yt = trial_state::<T, N, $s>(&y, h, &self.coef.a[$s], &self.k);
+                let yt = trial_state::<T, N, $s>(&self.y, h, &self.coef.a[$s], &self.k);
                 let ts = if $s >= 5 {
                     t_new
                 } else {
@@ -532,7 +532,7 @@ where
                     &mut self.k[$s],
                 )?;
                 if !is_finite(&self.k[$s]) {
-                    return Err(IntegrationError::NonFinite { t, h, y });
+                    return Err(IntegrationError::NonFinite { t, h, y: self.y });
                 }
                 yt
             }};
@@ -545,16 +545,20 @@ where
         // Row 7 of `a` is `b`, so the last trial state is the 5th-order solution.
         let y_new = stage!(6, At::Endpoint);
         if !is_finite(&y_new) {
-            return Err(IntegrationError::NonFinite { t, h, y });
+            return Err(IntegrationError::NonFinite { t, h, y: self.y });
         }
         Ok(y_new)
     }
 
     /// `sqrt(1/N Σ (h Σ e_j k_j,i / sk_i)²)`, `sk_i = atol_i + rtol_i max(|y_i|, |y₁_i|)`.
+    ///
+    /// The quotients are formed component-wise first (independent, so they vectorise), then
+    /// summed in index order. `y` and `y₁` are finite here, so a plain comparison is the
+    /// maximum (`max`'s NaN handling would cost five instructions a component).
     fn error_norm(&self, h: T, y_new: &SVector<T, N>) -> T {
         let e = &self.coef.e;
         let k = &self.k;
-        let mut sum = T::zero();
+        let mut q = [T::zero(); N];
         for i in 0..N {
             let est = h
                 * (e[0] * k[0][i]
@@ -563,10 +567,13 @@ where
                     + e[4] * k[4][i]
                     + e[5] * k[5][i]
                     + e[6] * k[6][i]);
-            let sk =
-                self.options.atol[i] + self.options.rtol[i] * self.y[i].abs().max(y_new[i].abs());
-            let q = est / sk;
-            sum += q * q;
+            let (a, b) = (self.y[i].abs(), y_new[i].abs());
+            let sk = self.options.atol[i] + self.options.rtol[i] * if a >= b { a } else { b };
+            q[i] = est / sk;
+        }
+        let mut sum = T::zero();
+        for qi in q {
+            sum += qi * qi;
         }
         (sum / nalgebra::convert(N as f64)).sqrt()
     }
@@ -639,15 +646,17 @@ pub(crate) fn is_nan<T: PartialEq>(x: T) -> bool {
     x != x
 }
 
-/// Whether every component is finite. Branch-free (an `&` of the per-component tests, which
-/// vectorises; an early-exit `iter().all` took a sixth of a step's instructions).
+/// Whether every component is finite: `Σ (v_i − v_i)` is `0` exactly when every `v_i` is
+/// finite (`∞ − ∞` and `NaN − NaN` are NaN, which the sum keeps). Branch-free and in
+/// floating-point arithmetic, which vectorises into half as many instructions as the
+/// per-component bit tests (an early-exit `iter().all` took a sixth of a step's instructions).
 #[inline]
 pub(crate) fn is_finite<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> bool {
-    let mut ok = true;
+    let mut sum = T::zero();
     for i in 0..N {
-        ok &= v[i].is_finite();
+        sum += v[i] - v[i];
     }
-    ok
+    sum == T::zero()
 }
 
 /// Which right-hand side of the system an evaluation calls.
