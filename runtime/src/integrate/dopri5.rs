@@ -651,6 +651,7 @@ pub(crate) fn is_nan<T: PartialEq>(x: T) -> bool {
 /// floating-point arithmetic, which vectorises into half as many instructions as the
 /// per-component bit tests (an early-exit `iter().all` took a sixth of a step's instructions).
 #[inline]
+#[allow(clippy::eq_op)] // reason: `v − v` is 0 for a finite `v` and NaN otherwise
 pub(crate) fn is_finite<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> bool {
     let mut sum = T::zero();
     for i in 0..N {
