@@ -157,10 +157,26 @@ pub fn curvature_margin<T: RealField + Copy>(
     hn: &Vector3<T>,
     rho: T,
 ) -> T {
-    let nhn = n.dot(hn);
-    let s = rho * (hessian.trace() - nhn);
-    let tr_k2 =
-        rho * rho * (hessian.norm_squared() - lit::<T>(2.0) * hn.norm_squared() + nhn * nhn);
+    curvature_margin_of(
+        hessian.trace(),
+        hessian.norm_squared(),
+        n.dot(hn),
+        hn.norm_squared(),
+        rho,
+    )
+}
+
+/// [`curvature_margin`] from `tr H`, `‖H‖²` (Frobenius), `n·Hn`, `‖Hn‖²` and `ρ`.
+#[inline(always)]
+pub(crate) fn curvature_margin_of<T: RealField + Copy>(
+    trace: T,
+    h_norm2: T,
+    nhn: T,
+    hn_norm2: T,
+    rho: T,
+) -> T {
+    let s = rho * (trace - nhn);
+    let tr_k2 = rho * rho * (h_norm2 - lit::<T>(2.0) * hn_norm2 + nhn * nhn);
     let half = lit::<T>(0.5);
     // s² − 4p = 2 tr K² − s² = (rκ1 − rκ2)² ≥ 0 up to rounding.
     let disc = (lit::<T>(2.0) * tr_k2 - s * s).max(T::zero());

@@ -359,7 +359,12 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         }
         loop {
             let reason = self.solver.step().map_err(SimError::from_integration)?;
-            let reason = self.control_step(reason)?;
+            // Without a controller there is nothing to do (and no 160-byte reason to move).
+            let reason = if self.solver.system().control.is_some() {
+                self.control_step(reason)?
+            } else {
+                reason
+            };
             match self.interpret(reason)? {
                 Some(p) => return Ok(p),
                 None => continue,
@@ -400,7 +405,12 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
             if let Some(t) = t {
                 self.observe(metrics, t)?;
             }
-            let reason = self.control_step(reason)?;
+            // Without a controller there is nothing to do (and no 160-byte reason to move).
+            let reason = if self.solver.system().control.is_some() {
+                self.control_step(reason)?
+            } else {
+                reason
+            };
             match self.interpret(reason)? {
                 Some(p) => return Ok(p),
                 None => continue,

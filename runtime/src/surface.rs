@@ -16,6 +16,12 @@ pub struct SurfaceEval<T: RealField + Copy> {
 
 /// An implicit terrain `f(x, y, z) = 0`, twice continuously differentiable.
 pub trait Surface<T: RealField + Copy> {
+    /// Whether `f = z − h(x, y)` (SPEC section 2's height-field form): `∂f/∂z = 1` and the
+    /// Hessian's third row and column are zero everywhere. The right-hand side then leaves
+    /// those entries out (they are not read from [`eval`](Self::eval)); the terrain compiler
+    /// sets it when the symbolic derivatives are these constants. `false` is always right.
+    const HEIGHT_FIELD: bool = false;
+
     /// `f`, `∇f` and `H` at `p`, in one call (the dynamics evaluates the surface once per
     /// right-hand side).
     fn eval(&self, p: &Vector3<T>) -> SurfaceEval<T>;
@@ -72,6 +78,7 @@ impl<T: RealField + Copy> Domain<T> {
 }
 
 impl<T: RealField + Copy, S: Surface<T> + ?Sized> Surface<T> for &S {
+    const HEIGHT_FIELD: bool = S::HEIGHT_FIELD;
     #[inline]
     fn eval(&self, p: &Vector3<T>) -> SurfaceEval<T> {
         (**self).eval(p)

@@ -88,6 +88,11 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
     let eval_outputs = [
         d.f, gx, gy, gz, h_xx, h_xy, h_xz, h_xy, h_yy, h_yz, h_xz, h_yz, h_zz,
     ];
+    // `f = z − h(x, y)` (Surface::HEIGHT_FIELD): the derivatives in z simplified to constants.
+    let height_field = graph.is_const(gz, 1.0)
+        && graph.is_const(h_xz, 0.0)
+        && graph.is_const(h_yz, 0.0)
+        && graph.is_const(h_zz, 0.0);
     let ek = kernel::lower(&graph, &eval_outputs, rt, &fields, &grid_fields);
     let vk = kernel::lower(&graph, &[d.f], rt, &fields, &grid_fields);
     let domain_outputs: Vec<_> = calls.iter().flat_map(|c| c.nodes()).collect();
@@ -108,7 +113,7 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
             calls: &calls,
             domain: &dk,
         };
-        let tokens = with_grids(&parts, &doc, &ek, &vk);
+        let tokens = with_grids(&parts, &doc, &ek, &vk, height_field);
         return (tokens, counts);
     }
     let struct_def = if fields.is_empty() {
@@ -143,7 +148,7 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
 
     let generics = quote!(<T: #rt::nalgebra::RealField + Copy>);
     let ty = quote!(#name<T>);
-    let surface_impl = surface_impl(rt, &generics, &ty, &ek, &vk, None);
+    let surface_impl = surface_impl(rt, &generics, &ty, &ek, &vk, None, height_field);
     let params_impl = params_impl(ir, rt, &generics, &ty, &fields);
     let tokens = quote! {
         #struct_def
@@ -181,6 +186,7 @@ fn with_grids(
     doc: &[String],
     ek: &kernel::Kernel,
     vk: &kernel::Kernel,
+    height_field: bool,
 ) -> TokenStream {
     let GridParts {
         ir,
@@ -231,7 +237,7 @@ fn with_grids(
                 }
             }
         });
-    let surface_impl = surface_impl(rt, &generics, &ty, ek, vk, domain_fn);
+    let surface_impl = surface_impl(rt, &generics, &ty, ek, vk, domain_fn, height_field);
     let params_impl = params_impl(ir, rt, &generics, &ty, fields);
     let new_doc = format!(
         " `{}` with its parameters' defaults and the splines of its grids ({}).",
@@ -274,7 +280,8 @@ fn with_grids(
     }
 }
 
-/// `impl Surface<T>`: `eval` and `value` from their kernels, and `domain` if given.
+/// `impl Surface<T>`: `eval` and `value` from their kernels, `domain` if given, and
+/// `HEIGHT_FIELD` when `f = z − h(x, y)`.
 fn surface_impl(
     rt: &TokenStream,
     generics: &TokenStream,
@@ -282,7 +289,14 @@ fn surface_impl(
     ek: &kernel::Kernel,
     vk: &kernel::Kernel,
     domain: Option<TokenStream>,
+    height_field: bool,
 ) -> TokenStream {
+    let height_field = height_field.then(|| {
+        quote! {
+            /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+            const HEIGHT_FIELD: bool = true;
+        }
+    });
     let (e_stmts, e_out) = (&ek.stmts, &ek.outputs);
     let [ef, egx, egy, egz, m00, m01, m02, m10, m11, m12, m20, m21, m22] = &e_out[..] else {
         unreachable!("eval has 13 outputs by construction")
@@ -292,6 +306,8 @@ fn surface_impl(
     let vp = point_ident(vk.uses_point);
     quote! {
         impl #generics #rt::Surface<T> for #ty {
+            #height_field
+
             #[inline]
             fn eval(&self, #ep: &#rt::nalgebra::Vector3<T>) -> #rt::SurfaceEval<T> {
                 #(#e_stmts)*

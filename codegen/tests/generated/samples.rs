@@ -30,6 +30,8 @@ for Crater<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for Crater<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,
@@ -152,6 +154,8 @@ for WaveField<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for WaveField<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,
@@ -324,6 +328,8 @@ for Plane<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for Plane<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,
@@ -404,6 +410,8 @@ for Sampler<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for Sampler<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,

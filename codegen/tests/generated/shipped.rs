@@ -30,6 +30,8 @@ for Bowl<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for Bowl<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,
@@ -144,6 +146,8 @@ for Crater<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for Crater<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,
@@ -269,6 +273,8 @@ for CraterField<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for CraterField<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,
@@ -569,6 +575,8 @@ for Dunes<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for Dunes<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,
@@ -714,6 +722,8 @@ for Incline<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for Incline<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,
@@ -819,6 +829,8 @@ for Mesa<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for Mesa<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,
@@ -967,6 +979,8 @@ for Plane<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for Plane<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,
@@ -1060,6 +1074,8 @@ for WaveField<T> {
 impl<
     T: ::tumbleweed_runtime::nalgebra::RealField + Copy,
 > ::tumbleweed_runtime::Surface<T> for WaveField<T> {
+    /// `∂f/∂z = 1` and `H`'s third row and column are zero (symbolically).
+    const HEIGHT_FIELD: bool = true;
     #[inline]
     fn eval(
         &self,

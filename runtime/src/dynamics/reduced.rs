@@ -23,7 +23,7 @@ use nalgebra::{Matrix3, RealField, SVector, Vector3, Vector4};
 
 use super::{Dynamics, DynamicsError};
 use crate::environment::Environment;
-use crate::kinematics::{curvature_margin, dcm, lit};
+use crate::kinematics::{curvature_margin, curvature_margin_of, dcm, lit};
 use crate::rover::RoverParams;
 use crate::state::STATE_LEN;
 use crate::surface::Surface;
@@ -335,22 +335,38 @@ pub(crate) fn evaluate_as<
     let (r, m, g) = (p.r, k.m, env.g);
     let half = lit::<T>(0.5);
     let r_w = Vector3::new(y[3], y[4], y[5]);
+
+    // Surface and contact geometry (SPEC 2 and 3); for a height field `∂f/∂z = 1` and `H`'s
+    // third row and column are zero (`Surface::HEIGHT_FIELD`: those entries are not read).
+    let hf = S::HEIGHT_FIELD;
+    let eval = dynamics.surface.eval(&r_w);
+    // The state's other components are read after the surface's call (fewer values live
+    // across a libm call in the kernel).
     let q = Vector4::new(y[6], y[7], y[8], y[9]);
     let (eps2, eta) = (y[10], y[11]);
     let omega = Vector3::new(y[12], y[13], y[14]);
     let theta_dot = y[15];
-
-    // Surface and contact geometry (SPEC 2 and 3).
-    let eval = dynamics.surface.eval(&r_w);
-    let grad_norm = eval.grad.norm();
+    let (gx, gy) = (eval.grad.x, eval.grad.y);
+    let grad_norm = if hf {
+        (gx * gx + gy * gy + T::one()).sqrt()
+    } else {
+        eval.grad.norm()
+    };
     // `!(x > tiny)` also catches NaN.
     if !(grad_norm > T::default_epsilon() * T::default_epsilon()) || !grad_norm.is_finite() {
         return Err(DynamicsError::bad_gradient(grad_norm, &r_w));
     }
     let inv = T::one() / grad_norm;
-    let n = eval.grad * inv;
     let h = &eval.hessian;
-    let hn = h * n;
+    let (n, hn) = if hf {
+        let n = Vector3::new(gx * inv, gy * inv, inv);
+        let (hxx, hxy, hyy) = (h[(0, 0)], h[(0, 1)], h[(1, 1)]);
+        let hn = Vector3::new(hxx * n.x + hxy * n.y, hxy * n.x + hyy * n.y, T::zero());
+        (n, hn)
+    } else {
+        let n = eval.grad * inv;
+        (n, h * n)
+    };
     let rho = r * inv;
     let too_curved = || DynamicsError::TooCurved {
         r,
@@ -361,7 +377,18 @@ pub(crate) fn evaluate_as<
         threshold: dynamics.curvature_threshold,
     };
     let margin = if CHECK_CURVATURE {
-        let margin = curvature_margin(h, &n, &hn, rho);
+        let margin = if hf {
+            let (hxx, hxy, hyy) = (h[(0, 0)], h[(0, 1)], h[(1, 1)]);
+            curvature_margin_of(
+                hxx + hyy,
+                hxx * hxx + hxy * hxy + hxy * hxy + hyy * hyy,
+                n.x * hn.x + n.y * hn.y,
+                hn.x * hn.x + hn.y * hn.y,
+                rho,
+            )
+        } else {
+            curvature_margin(h, &n, &hn, rho)
+        };
         // `!(a >= b)` also stops on NaN.
         if !(margin >= dynamics.curvature_threshold) {
             return Err(too_curved());
@@ -370,23 +397,42 @@ pub(crate) fn evaluate_as<
     } else {
         T::zero() / T::zero()
     };
-    // 1 + Q = 1 + r (1/‖∇f‖)(1 − n nᵀ) H = 1 + ρ (H − n (H n)ᵀ).
-    let a = Matrix3::identity() + (h - n * hn.transpose()) * rho;
-
-    // ṙ_s = r (C_siᵀ ω_s) × n; ṙ_w = (1 + Q)⁻¹ ṙ_s by Cramer's rule on the rows of 1 + Q.
+    // ṙ_s = r (C_siᵀ ω_s) × n.
     let c_si = dcm(&q);
     let omega_i = c_si.tr_mul(&omega);
     let r_s_dot = omega_i.cross(&n) * r;
-    let a1r = a.row(0).transpose();
-    let a2r = a.row(1).transpose();
-    let a3r = a.row(2).transpose();
-    let c23 = a2r.cross(&a3r);
-    let det = a1r.dot(&c23);
-    if !(det > T::zero()) {
-        return Err(too_curved());
-    }
-    let r_w_dot = (c23 * r_s_dot.x + a3r.cross(&a1r) * r_s_dot.y + a1r.cross(&a2r) * r_s_dot.z)
-        * (T::one() / det);
+    // ṙ_w = (1 + Q)⁻¹ ṙ_s, 1 + Q = 1 + r (1/‖∇f‖)(1 − n nᵀ) H = 1 + ρ (H − n (H n)ᵀ).
+    let r_w_dot = if hf {
+        // The third column of 1 + Q is e3: a 2×2 solve for x, y, then z by substitution.
+        let (hxx, hxy, hyy) = (h[(0, 0)], h[(0, 1)], h[(1, 1)]);
+        let a00 = T::one() + rho * (hxx - n.x * hn.x);
+        let a01 = rho * (hxy - n.x * hn.y);
+        let a10 = rho * (hxy - n.y * hn.x);
+        let a11 = T::one() + rho * (hyy - n.y * hn.y);
+        let rnz = rho * n.z;
+        let det = a00 * a11 - a01 * a10;
+        if !(det > T::zero()) {
+            return Err(too_curved());
+        }
+        let d_inv = T::one() / det;
+        let wx = (a11 * r_s_dot.x - a01 * r_s_dot.y) * d_inv;
+        let wy = (a00 * r_s_dot.y - a10 * r_s_dot.x) * d_inv;
+        // Row 3: −ρ n_z (hn_x w_x + hn_y w_y) + w_z = ṙ_s,z.
+        Vector3::new(wx, wy, r_s_dot.z + rnz * (hn.x * wx + hn.y * wy))
+    } else {
+        // Cramer's rule on the rows of 1 + Q.
+        let a = Matrix3::identity() + (h - n * hn.transpose()) * rho;
+        let a1r = a.row(0).transpose();
+        let a2r = a.row(1).transpose();
+        let a3r = a.row(2).transpose();
+        let c23 = a2r.cross(&a3r);
+        let det = a1r.dot(&c23);
+        if !(det > T::zero()) {
+            return Err(too_curved());
+        }
+        (c23 * r_s_dot.x + a3r.cross(&a1r) * r_s_dot.y + a1r.cross(&a2r) * r_s_dot.z)
+            * (T::one() / det)
+    };
     // r_s = r_w + r n, so ṅ = (ṙ_s − ṙ_w)/r (= (1/‖∇f‖)(1 − n nᵀ) H ṙ_w, SPEC 3).
     let n_dot = (r_s_dot - r_w_dot) * k.inv_r;
 
@@ -518,6 +564,20 @@ mod tests {
         }
     }
 
+    /// [`Saddle`] declared as the height field it is.
+    #[derive(Clone, Copy, Debug)]
+    struct HeightSaddle;
+
+    impl Surface<f64> for HeightSaddle {
+        const HEIGHT_FIELD: bool = true;
+        fn eval(&self, p: &Vector3<f64>) -> SurfaceEval<f64> {
+            Saddle.eval(p)
+        }
+        fn value(&self, p: &Vector3<f64>) -> f64 {
+            Saddle.value(p)
+        }
+    }
+
     /// A deterministic state generator (xorshift64*), uniform in [lo, hi).
     fn uniform(seed: &mut u64, lo: f64, hi: f64) -> f64 {
         *seed ^= *seed >> 12;
@@ -575,6 +635,14 @@ mod tests {
             assert_eq!(axial, general, "at {y}");
             assert_eq!(ka.force, kg.force);
             assert_eq!(ka.a1, kg.a1);
+            // The height-field form of the contact geometry: the same to rounding.
+            let hd = Dynamics::new(HeightSaddle, rover, Environment::paper(1.0)).unwrap();
+            let mut height = SVector::zeros();
+            let kh = evaluate_as::<f64, HeightSaddle, true, true>(&hd, &y, &mut height).unwrap();
+            let rel = (height - general).norm() / general.norm();
+            assert!(rel < 1e-14, "height field {height} vs {general}: {rel:e}");
+            assert!((kh.margin - kg.margin).abs() < 1e-14 * kg.margin.abs());
+            assert!((kh.r_w_dot - kg.r_w_dot).norm() < 1e-14 * kg.r_w_dot.norm());
         }
     }
 }

@@ -24,6 +24,10 @@ impl Crater {
 }
 
 impl<T: RealField + Copy> Surface<T> for Crater {
+    // The crater takes the right-hand side's height-field form (as the generated one does);
+    // the wavefield here keeps the general form, so the tests on both surfaces cover both.
+    const HEIGHT_FIELD: bool = true;
+
     fn eval(&self, p: &Vector3<T>) -> SurfaceEval<T> {
         let (x, y) = (p.x, p.y);
         let k = c::<T>(1.0 / 900.0);
