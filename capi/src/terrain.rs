@@ -27,6 +27,10 @@ macro_rules! terrains {
         }
 
         impl<T: RealField + Copy> Surface<T> for Terrain<T> {
+            // A height field when every terrain is one (all shipped terrains are): the
+            // right-hand side then takes the same form as for the terrain's own type.
+            const HEIGHT_FIELD: bool = $(<$variant<T> as Surface<T>>::HEIGHT_FIELD &&)* true;
+
             #[inline]
             fn eval(&self, p: &Vector3<T>) -> SurfaceEval<T> {
                 match self {
