@@ -140,8 +140,12 @@ cat "$OUT/ours.txt" "$OUT/anchor.txt" "$OUT/ir.txt" | awk '
     ot = (5 * tt["crater"] + tr["crater"]) / 6; oi = (5 * io["trial_crater"] + io["rhs_crater"]) / 6
     o_t = (trun * 1e6 - ev * ot) / st; a_t = (arun * 1e6 - aev * ar["crater"]) / ast
     o_i = (io["run"] - ev * oi) / st; a_i = (ia["run"] - aev * ia["rhs_crater"]) / ast
+    # The anchor run minus its evaluations timed alone can come out negative on a noisy
+    # machine (its right-hand side bench slower than the same evaluations inside its driver):
+    # then there is no time figure for the overhead, and no verdict.
+    ot_ratio = (a_t > 0 ? sprintf("%.2f", o_t / a_t) : "n/a")
     printf fmt, "integrator overhead per step", sprintf("%.0f ns", o_t), sprintf("%.0f ns", a_t),
-      sprintf("%.2f", o_t / a_t), sprintf("%.0f", o_i), sprintf("%.0f", a_i), sprintf("%.2f", o_i / a_i)
+      ot_ratio, sprintf("%.0f", o_i), sprintf("%.0f", a_i), sprintf("%.2f", o_i / a_i)
     # Issue 9 goals, each in time and in instructions.
     print ""
     print "== issue 9 goals (ratio to the anchor, gcc -O3; time and instructions)"
@@ -152,8 +156,13 @@ cat "$OUT/ours.txt" "$OUT/anchor.txt" "$OUT/ir.txt" | awk '
     }
     rt = trun / arun; ri = io["run"] / ia["run"]
     printf gfmt, "60 s crater run at 1e-6", "<= 0.70", rt, (rt <= 0.7 ? "met" : "not"), ri, (ri <= 0.7 ? "met" : "not")
-    rt = o_t / a_t; ri = o_i / a_i
-    printf gfmt, "integrator overhead per step", "<= 1.00", rt, (rt <= 1 ? "met" : "not"), ri, (ri <= 1 ? "met" : "not")
+    ri = o_i / a_i
+    if (a_t > 0) {
+      rt = o_t / a_t
+      printf gfmt, "integrator overhead per step", "<= 1.00", rt, (rt <= 1 ? "met" : "not"), ri, (ri <= 1 ? "met" : "not")
+    } else {
+      printf "%-44s %-8s time   n/a (anchor overhead %.0f ns: not measurable)  Ir %5.2f %-4s\n", "integrator overhead per step", "<= 1.00", a_t, ri, (ri <= 1 ? "met" : "not")
+    }
   }'
 echo "(run = 60 s crater, rtol = atol = 1e-6; ours with projection and the lost-contact event on,"
 echo " the driver with neither; overhead per step = (run - evaluations x crater rhs) / steps, our rhs"

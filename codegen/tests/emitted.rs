@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::Rng;
+
 #[path = "common/samples.rs"]
 mod samples;
 
@@ -20,19 +22,6 @@ use tumbleweed_runtime::{Surface, SurfaceEval, SurfaceParams};
 use samples::samples;
 use tumbleweed_codegen::interp::InterpretedSurface;
 use tumbleweed_codegen::ir::SurfaceIr;
-
-/// A deterministic generator of points (splitmix64), so failures reproduce.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^= z >> 31;
-        lo + (hi - lo) * (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 fn sample(name: &str) -> SurfaceIr {
     samples()

@@ -7,7 +7,7 @@ use nalgebra::{SVector, Vector3};
 use num_dual::{hessian, Dual2SVec64};
 mod common;
 
-use common::eval_dual;
+use common::{eval_dual, Rng};
 use tumbleweed_codegen::interp::InterpretedSurface;
 use tumbleweed_codegen::ir::SurfaceIr;
 use tumbleweed_runtime::{Surface, SurfaceParams};
@@ -20,18 +20,6 @@ fn shipped() -> Vec<(String, SurfaceIr)> {
         "the shipped terrains: crater, wavefield, plane, incline, bowl, 2 more"
     );
     out
-}
-
-/// A deterministic uniform generator (splitmix64).
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        lo + (hi - lo) * ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
 }
 
 #[test]
