@@ -58,7 +58,7 @@ fn every_error_of_every_file_is_reported() {
             ("good.surf", "surface Good { f = z; }\n"),
         ],
     );
-    let err = generate(&root, &mut |_| {}).err().expect("the build fails");
+    let err = generate(&root, &mut |_| {}).expect_err("the build fails");
     for expected in [
         "error: unknown name `radus`",
         " --> surfaces/crater.surf:3:23",
@@ -86,7 +86,7 @@ fn one_surface_per_file_named_like_it() {
             ),
         ],
     );
-    let err = generate(&root, &mut |_| {}).err().expect("the build fails");
+    let err = generate(&root, &mut |_| {}).expect_err("the build fails");
     assert!(err.contains("surfaces/hills.surf defines surface `Hill`, so the file must be named surfaces/hill.surf"), "{err}");
     assert!(
         err.contains("surfaces/two.surf defines 2 surfaces"),

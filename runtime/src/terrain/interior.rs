@@ -8,9 +8,9 @@
 //! The order of work:
 //! 1. the uniform basis of both axes at once, lanes (x, y): `v`, `v′`, `v″` at `(s, t)`,
 //!    the closed form of [`super::basis::eval_uniform`];
-//! 2. each of the four rows of the 4 × 4 window dotted with each x basis, lanes (columns 0,
-//!    1) and (2, 3), and the rows summed pairwise into lanes (rows 0, 1) and (2, 3), giving
-//!    `p_b = Σ_a c_ab B_a(s)` and likewise with `B′` and `B″`;
+//! 2. each of the four rows of the 4 × 4 window dotted with each x basis, lanes
+//!    (columns 0, 1) and (2, 3), and the rows summed pairwise into lanes (rows 0, 1) and
+//!    (2, 3), giving `p_b = Σ_a c_ab B_a(s)` and likewise with `B′` and `B″`;
 //! 3. the six outputs as dots of those with the y basis.
 
 use wide::f64x2;
