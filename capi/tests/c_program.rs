@@ -23,15 +23,13 @@ fn skip(test: &str, why: &str) {
     eprintln!("SKIPPED: {test}: {why}");
 }
 
-/// The static library cargo built beside this test (`target/<profile>/`).
+/// The static library cargo built beside this test (`target/<profile>/`): the newest of the
+/// one in `deps/` and its uplifted copy — `cargo test` refreshes only the first, so preferring
+/// the copy could test a stale library.
 fn static_library() -> Option<PathBuf> {
     let exe = std::env::current_exe().ok()?;
     let deps = exe.parent()?;
-    let profile = deps.parent()?;
-    let uplifted = profile.join("libtumbleweed_capi.a");
-    if uplifted.exists() {
-        return Some(uplifted);
-    }
+    let uplifted = deps.parent()?.join("libtumbleweed_capi.a");
     std::fs::read_dir(deps)
         .ok()?
         .flatten()
@@ -41,13 +39,33 @@ fn static_library() -> Option<PathBuf> {
                 .and_then(|n| n.to_str())
                 .is_some_and(|n| n.starts_with("libtumbleweed_capi") && n.ends_with(".a"))
         })
+        .chain(uplifted.exists().then_some(uplifted))
         .max_by_key(|p| p.metadata().and_then(|m| m.modified()).ok())
 }
 
-/// Compiles the C program into `dir`; `Err` says why not.
-pub fn compile(dir: &Path) -> Result<PathBuf, String> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    compile_file(&root.join("tests/c/crater.c"), &dir.join("crater"))
+/// Compiles the C file `source` (see [`compile_file`]) into `dir`, runs it and returns its
+/// stdout after checking it succeeded; `None` after saying why the test skips.
+fn compile_and_run(test: &str, source: &Path, dir: &Path) -> Option<String> {
+    if Command::new("gcc").arg("--version").output().is_err() {
+        skip(test, "gcc is not installed");
+        return None;
+    }
+    let exe = match compile_file(source, &dir.join("program")) {
+        Ok(exe) => exe,
+        Err(why) => {
+            skip(test, &why);
+            return None;
+        }
+    };
+    let out = Command::new(&exe).output().unwrap();
+    let _ = std::fs::remove_dir_all(dir);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{test}: the C program failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some(stdout)
 }
 
 /// Compiles the C file `source` into the program `exe` with gcc against the committed
@@ -105,10 +123,6 @@ fn readme_snippet() -> String {
 /// the same 60 s crater run as `rust_run` (the example's law is the test program's).
 #[test]
 fn readme_c_example_compiles_and_runs() {
-    let test = "readme_c_example_compiles_and_runs";
-    if Command::new("gcc").arg("--version").output().is_err() {
-        return skip(test, "gcc is not installed");
-    }
     let dir = std::env::temp_dir().join(format!("tumbleweed-capi-readme-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let source = dir.join("readme.c");
@@ -117,18 +131,9 @@ fn readme_c_example_compiles_and_runs() {
         readme_snippet()
     );
     std::fs::write(&source, &program).unwrap();
-    let exe = match compile_file(&source, &dir.join("readme")) {
-        Ok(exe) => exe,
-        Err(why) => return skip(test, &why),
+    let Some(stdout) = compile_and_run("readme_c_example_compiles_and_runs", &source, &dir) else {
+        return;
     };
-    let out = Command::new(&exe).output().unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "the README's C example failed:\n{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     // "t = 60.0 s: centre at (x, y, z)", to the 1e-9 m printed.
     let numbers: Vec<f64> = stdout
         .split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-'))
@@ -213,24 +218,12 @@ fn parse(line: &str) -> Vec<f64> {
 
 #[test]
 fn c_program_matches_the_rust_run() {
-    let test = "c_program_matches_the_rust_run";
-    if Command::new("gcc").arg("--version").output().is_err() {
-        return skip(test, "gcc is not installed");
-    }
     let dir = std::env::temp_dir().join(format!("tumbleweed-capi-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let exe = match compile(&dir) {
-        Ok(exe) => exe,
-        Err(why) => return skip(test, &why),
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/c/crater.c");
+    let Some(stdout) = compile_and_run("c_program_matches_the_rust_run", &source, &dir) else {
+        return;
     };
-    let out = Command::new(&exe).output().unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "the C program failed:\n{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let line = |tag: &str| {
         stdout
             .lines()
