@@ -6,7 +6,7 @@
 mod common;
 
 use common::{Crater, Rng};
-use tumbleweed_runtime::terrain::{fit_in_place, BicubicSpline, HeightField};
+use tumbleweed_runtime::terrain::{fit_in_place, BicubicSpline, HeightEval, HeightField};
 use tumbleweed_runtime::{Finish, InitialState, Progress, Simulation, SimulationOptions, Surface};
 
 /// A terrain model sampled from `height` on an `nx × ny` grid at spacing `d`, node `(i, j)`
@@ -114,6 +114,18 @@ fn rough_grid(nx: usize, ny: usize, dx: f64, dy: f64) -> BicubicSpline<f64, Vec<
     BicubicSpline::new(nx, ny, dx, dy, c).unwrap()
 }
 
+/// The six outputs of two evaluations side by side, named: `(a.h, b.h, "h")`, ….
+fn pairs(a: &HeightEval<f64>, b: &HeightEval<f64>) -> [(f64, f64, &'static str); 6] {
+    [
+        (a.h, b.h, "h"),
+        (a.hx, b.hx, "hx"),
+        (a.hy, b.hy, "hy"),
+        (a.hxx, b.hxx, "hxx"),
+        (a.hxy, b.hxy, "hxy"),
+        (a.hyy, b.hyy, "hyy"),
+    ]
+}
+
 /// Across every cell edge (in x and in y, ends included), h, ∇h and the Hessian are the same
 /// on both sides to 1e-9: the spline is C² (random heights, so nothing is smooth by luck).
 #[test]
@@ -123,15 +135,7 @@ fn second_derivatives_are_continuous_across_cell_edges() {
     let eps = 1e-11;
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * (1.0 + a.abs());
     let check = |p: (f64, f64), q: (f64, f64), at: &str| {
-        let (a, b) = (s.eval(p.0, p.1), s.eval(q.0, q.1));
-        for (u, v, what) in [
-            (a.h, b.h, "h"),
-            (a.hx, b.hx, "hx"),
-            (a.hy, b.hy, "hy"),
-            (a.hxx, b.hxx, "hxx"),
-            (a.hxy, b.hxy, "hxy"),
-            (a.hyy, b.hyy, "hyy"),
-        ] {
+        for (u, v, what) in pairs(&s.eval(p.0, p.1), &s.eval(q.0, q.1)) {
             assert!(close(u, v), "{what} jumps at {at}: {u} vs {v}");
         }
     };
@@ -198,7 +202,14 @@ fn height_field_surface_and_domain() {
         e.grad
     );
     assert!(close(e.hessian[(0, 1)], -2.5 * h.hxy));
-    assert_eq!(e.hessian[(2, 2)], 0.0);
+    // A height field (`Surface::HEIGHT_FIELD`, which lets the right-hand side skip these
+    // entries): ∂f/∂z = 1 and the Hessian's third row and column are zero, on and off the grid.
+    assert!(<HeightField<f64, Vec<f64>> as Surface<f64>>::HEIGHT_FIELD);
+    for p in [p, p.map(|v| v * 3.0 - 8.0)] {
+        let e = f.eval(&p);
+        assert_eq!(e.grad.z, 1.0);
+        assert!((0..3).all(|k| e.hessian[(2, k)] == 0.0 && e.hessian[(k, 2)] == 0.0));
+    }
     let d = f.domain().unwrap();
     assert_eq!((d.x_min, d.x_max, d.y_min, d.y_max), (0.0, 10.0, 0.0, 18.0));
     use tumbleweed_runtime::SurfaceParams;
@@ -208,8 +219,8 @@ fn height_field_surface_and_domain() {
 }
 
 /// The `f64` kernel of the cells away from the ends (two-wide vectors) and the general path
-/// every other cell and number type takes give the same h, ∇h and Hessian, on and off the
-/// grid; most of the points land in such cells.
+/// every other cell and number type takes give the same h, ∇h and Hessian, bit for bit, on
+/// and off the grid; most of the points land in such cells.
 #[test]
 fn the_f64_interior_kernel_matches_the_general_path() {
     let (nx, ny, dx, dy) = (23, 17, 0.7, 1.3);
@@ -225,18 +236,8 @@ fn the_f64_interior_kernel_matches_the_general_path() {
             s.eval_scaled(x, y, &factors),
             s.eval_cell(i, u, j, v, &factors),
         );
-        for (got, want, what) in [
-            (a.h, b.h, "h"),
-            (a.hx, b.hx, "hx"),
-            (a.hy, b.hy, "hy"),
-            (a.hxx, b.hxx, "hxx"),
-            (a.hxy, b.hxy, "hxy"),
-            (a.hyy, b.hyy, "hyy"),
-        ] {
-            assert!(
-                (got - want).abs() <= 1e-13 * (1.0 + want.abs()),
-                "{what} at ({x}, {y}): {got} vs {want}"
-            );
+        for (got, want, what) in pairs(&a, &b) {
+            assert_eq!(got, want, "{what} at ({x}, {y})");
         }
         if (1..=nx - 3).contains(&i) && (1..=ny - 3).contains(&j) {
             interior += 1;

@@ -40,27 +40,38 @@ impl<T: RealField + Copy> Basis<T> {
     }
 }
 
-/// The uniform cubic B-splines `U_{i−1} … U_{i+2}` on a cell at `s ∈ [0, 1]`, with few
-/// operations: the outer two in closed form, `U_i` from its polynomial and `U_{i+1}` from the
-/// sums (`Σ U = 1`, `Σ U′ = Σ U″ = 0`).
+/// The uniform cubic B-splines `U_{i−1} … U_{i+2}` on a cell at `s ∈ [0, 1]`, `m = 1 − s`:
+///
+/// ```text
+/// v  = [m³/6,  (s/2 − 1) s² + 2/3,  (m/2 − 1) m² + 2/3,  s³/6]
+/// v′ = [−m²/2, (3s/2 − 2) s,        (2 − 3m/2) m,        s²/2]
+/// v″ = [m,     3s − 2,              3m − 2,              s]
+/// ```
+///
+/// (the middle two are one polynomial at `s` and at `m`: `U_{i+1}(s) = U_i(1 − s)`). Each
+/// entry is computed in the order the two-wide kernel ([`super::interior`]) computes it, so
+/// the two give the same numbers bit for bit.
 #[inline(always)]
 pub fn eval_uniform<T: RealField + Copy>(s: T) -> Basis<T> {
     let one = T::one();
-    let half: T = lit(0.5);
-    let two: T = lit(2.0);
-    let three: T = lit(3.0);
+    let (half, sixth): (T, T) = (lit(0.5), lit(1.0 / 6.0));
+    let (two, three, two_thirds): (T, T, T) = (lit(2.0), lit(3.0), lit(2.0 / 3.0));
     let m = one - s;
     let (s2, m2) = (s * s, m * m);
-    let (hs2, hm2) = (half * s2, half * m2);
-    let (v0, v3) = (hm2 * m * lit(1.0 / 3.0), hs2 * s * lit(1.0 / 3.0));
-    // U_i = s³/2 − s² + 2/3, U_i′ = 3s²/2 − 2s, U_i″ = 3s − 2.
-    let v1 = (half * s - one) * s2 + lit(2.0 / 3.0);
-    let d1 = (three * hs2) - two * s;
-    let dd1 = three * s - two;
     Basis {
-        v: [v0, v1, one - (v0 + v1 + v3), v3],
-        d1: [-hm2, d1, hm2 - d1 - hs2, hs2],
-        d2: [m, dd1, -(m + dd1 + s), s],
+        v: [
+            m * sixth * m2,
+            (s * half - one) * s2 + two_thirds,
+            (m * half - one) * m2 + two_thirds,
+            s * sixth * s2,
+        ],
+        d1: [
+            m * lit(-0.5) * m,
+            (s * lit(1.5) - two) * s,
+            (m * lit(-1.5) + two) * m,
+            s * half * s,
+        ],
+        d2: [m, s * three - two, m * three - two, s],
     }
 }
 

@@ -32,7 +32,7 @@ mod spline;
 pub use basis::{cell_basis, eval_uniform, fold_end, fold_start, Basis};
 #[cfg(feature = "std")]
 pub use fit::{fit_in_place, Collocation};
-pub use spline::{BicubicSpline, GridError, HeightEval};
+pub use spline::{BicubicSpline, GridError, HeightEval, MAX_NODES};
 
 /// Spline coefficients shared between copies of a surface (a run, its plots, the grids of a
 /// terrain expression): cloning is a reference count, not a copy of the grid.
@@ -111,6 +111,10 @@ impl<T: RealField + Copy, C: AsRef<[T]>> HeightField<T, C> {
 }
 
 impl<T: RealField + Copy, C: AsRef<[T]>> Surface<T> for HeightField<T, C> {
+    /// `f = z − s·h(x, y)`: `∂f/∂z = 1` and the Hessian's third row and column are zero
+    /// (`eval` writes them so), so the right-hand side takes its height-field form.
+    const HEIGHT_FIELD: bool = true;
+
     // Always: LLVM does not inline this ~300-instruction kernel on its own, and a call returns
     // the outputs through memory; the small generated kernels are inlined anyway.
     #[inline(always)]

@@ -48,10 +48,22 @@ pub enum GridError {
         /// Numbers given.
         len: usize,
     },
+    /// More than [`MAX_NODES`] nodes along an axis (the cell lookup's integers are 32-bit).
+    #[error("the grid is {nx} × {ny}: at most 2³¹ − 1 nodes along an axis")]
+    TooLarge {
+        /// Nodes along x.
+        nx: usize,
+        /// Nodes along y.
+        ny: usize,
+    },
     /// A spacing is not a positive finite number.
     #[error("the grid spacing must be positive and finite")]
     BadSpacing,
 }
+
+/// The most nodes a spline has along an axis, `2³¹ − 1` (far beyond any elevation model:
+/// 4 such rows of `f64` are 64 GB).
+pub const MAX_NODES: usize = (1 << 31) - 1;
 
 /// The interpolating bicubic spline with not-a-knot ends on an `nx × ny` grid with spacings
 /// `dx`, `dy`: node `(i, j)` at `(i·dx, j·dy)`. The coefficients `c[j·nx + i]` (row `j` from
@@ -59,8 +71,10 @@ pub enum GridError {
 /// embedded build can put them in flash), a `Vec<T>` or an `Arc<[T]>`.
 #[derive(Clone, Copy, Debug)]
 pub struct BicubicSpline<T, C> {
-    nx: usize,
-    ny: usize,
+    /// Nodes along x and y, at most [`MAX_NODES`]: as 32-bit numbers, so that the compiler
+    /// sees that the window's indices cannot overflow (and drops their checks).
+    nx: u32,
+    ny: u32,
     dx: T,
     dy: T,
     /// `1/dx`, `1/dy`: metres to node units.
@@ -78,6 +92,9 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
         if nx < 4 || ny < 4 {
             return Err(GridError::TooSmall { nx, ny });
         }
+        if nx.max(ny) > MAX_NODES {
+            return Err(GridError::TooLarge { nx, ny });
+        }
         let len = coefficients.as_ref().len();
         if Some(len) != nx.checked_mul(ny) {
             return Err(GridError::WrongLength { nx, ny, len });
@@ -87,8 +104,8 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
             return Err(GridError::BadSpacing);
         }
         Ok(BicubicSpline {
-            nx,
-            ny,
+            nx: nx as u32,
+            ny: ny as u32,
             dx,
             dy,
             inv: [T::one() / dx, T::one() / dy],
@@ -100,7 +117,7 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
 
     /// Nodes along x and y.
     pub fn size(&self) -> (usize, usize) {
-        (self.nx, self.ny)
+        (self.nx as usize, self.ny as usize)
     }
     /// Spacings `dx`, `dy`.
     pub fn spacing(&self) -> (T, T) {
@@ -109,8 +126,8 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
     /// The largest x and y of the grid, `((nx − 1) dx, (ny − 1) dy)`; the smallest are 0.
     pub fn extent(&self) -> (T, T) {
         (
-            self.dx * lit((self.nx - 1) as f64),
-            self.dy * lit((self.ny - 1) as f64),
+            self.dx * lit(f64::from(self.nx - 1)),
+            self.dy * lit(f64::from(self.ny - 1)),
         )
     }
     /// Whether `(x, y)` is on the grid (boundary included).
@@ -123,17 +140,25 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
         self.coefficients.as_ref()
     }
 
-    /// The cell along an axis at `u` (node units) and the local coordinate in it: `⌊u⌋`
-    /// clamped to the grid's cells `0 … n − 2` (`last_cell`; NaN gives cell 0), so off the
-    /// grid the boundary cell's polynomial continues.
+    /// The cell along an axis at `u` (node units) and the local coordinate in it: `u`
+    /// clamped to the grid's cells `[0, n − 2]` (`last_cell`; NaN gives 0), and of that
+    /// `c` the cell `k = round(c − 1/2)` — `⌊c⌋`, or `c − 1` when `c` is a whole number,
+    /// where the two cells meet and give the same spline (C²) — so off the grid the
+    /// boundary cell's polynomial continues; the local coordinate is `u − k`.
+    ///
+    /// The rounding is the sum `(c − 1/2) + 1.5·2⁵²`, whose low 32 bits are `k` (its ulp is
+    /// 1; `n < 2³¹` by [`BicubicSpline::new`]), and `k` as a number is that sum minus
+    /// `1.5·2⁵²`: a few instructions, where a conversion to an integer and back checks for
+    /// overflow and NaN. (In `f64`: `core` has no `floor`, and number types that carry
+    /// derivatives, such as dual numbers, need not have one.)
     #[inline(always)]
     fn cell(last_cell: T, u: T) -> (usize, T) {
-        // `max`/`min` of a NaN give the other operand; the clamped u is in [0, n − 2], where
-        // `as` truncates to ⌊u⌋. (Through f64: `core` has no `floor`, and number types that
-        // carry derivatives, such as dual numbers, need not have one.)
-        let clamped: f64 = nalgebra::try_convert(u.max(T::zero()).min(last_cell)).unwrap_or(0.0);
-        let i = clamped as i64;
-        (i as usize, u - lit::<T>(i as f64))
+        const ROUND: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
+                                                    // `max`/`min` of a NaN give the other operand.
+        let c: f64 = nalgebra::try_convert(u.max(T::zero()).min(last_cell)).unwrap_or(0.0);
+        let sum = (c - 0.5) + ROUND;
+        let k = sum.to_bits() as u32;
+        (k as usize, u - lit::<T>(sum - ROUND))
     }
 
     /// The cells and local coordinates at `(x, y)`.
@@ -145,23 +170,25 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
         )
     }
 
-    /// The 4 × 4 coefficients whose first column is `a0` and first row `b0`, by rows.
+    /// The 4 × 4 coefficients whose first column is `a0` and first row `b0`, by rows, or
+    /// `None` if they are not all there (never, for a cell of the grid: [`BicubicSpline::new`]
+    /// checked the length). One bounds check, on the window of `3 nx + 4` coefficients from
+    /// the first: `nx` is a 32-bit number, so the compiler sees that the rows lie in it.
     #[inline(always)]
-    fn row_refs(&self, a0: usize, b0: usize) -> [&[T; 4]; 4] {
-        let nx = self.nx;
+    fn row_refs(&self, a0: usize, b0: usize) -> Option<[&[T; 4]; 4]> {
+        let nx = self.nx as usize;
         let start = b0 * nx + a0;
-        let window = &self.coefficients.as_ref()[start..start + 3 * nx + 4];
-        core::array::from_fn(|b| {
-            window[b * nx..]
-                .first_chunk::<4>()
-                .expect("a window of 3 nx + 4 coefficients holds four rows of four")
-        })
+        let w = self.coefficients.as_ref().get(start..start + 3 * nx + 4)?;
+        let row = |b: usize| w[b * nx..].first_chunk::<4>();
+        Some([row(0)?, row(1)?, row(2)?, row(3)?])
     }
 
     /// The rows of [`BicubicSpline::row_refs`], copied.
     #[inline(always)]
     fn rows(&self, a0: usize, b0: usize) -> [[T; 4]; 4] {
-        self.row_refs(a0, b0).map(|r| *r)
+        self.row_refs(a0, b0)
+            .expect("the cell's window is on the grid, whose length new() checked")
+            .map(|r| *r)
     }
 
     /// The cell `(i, j)` and local coordinates `(s, t)` at `(x, y)` (for the tests that
@@ -206,11 +233,12 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
         let f64_of = |v: &T| (v as &dyn Any).downcast_ref::<f64>().copied();
         let (s, t) = (f64_of(&s)?, f64_of(&t)?);
         // 1 ≤ i ≤ nx − 3 and 1 ≤ j ≤ ny − 3, each in one comparison.
-        if !(i.wrapping_sub(1) < self.nx - 3 && j.wrapping_sub(1) < self.ny - 3) {
+        let (nx, ny) = (self.nx as usize, self.ny as usize);
+        if !(i.wrapping_sub(1) < nx - 3 && j.wrapping_sub(1) < ny - 3) {
             return None;
         }
         let factors = (factors as &dyn Any).downcast_ref::<[f64; 6]>()?;
-        let [r0, r1, r2, r3] = self.row_refs(i - 1, j - 1);
+        let [r0, r1, r2, r3] = self.row_refs(i - 1, j - 1)?;
         fn row<T: 'static>(r: &[T; 4]) -> Option<&[f64; 4]> {
             (r as &dyn Any).downcast_ref::<[f64; 4]>()
         }
@@ -219,17 +247,13 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
     }
 
     /// `k·h` and its derivatives on the cell `(i, j)` at `(s, t)`, for any number type and
-    /// cell: the basis of each axis (folded at the ends), the window combined along y, then
-    /// six dot products along x.
+    /// cell: the basis of each axis (folded at the ends), the window combined along y
+    /// ([`along_y`]), then six dot products along x.
     #[inline(always)]
     pub fn eval_cell(&self, i: usize, s: T, j: usize, t: T, factors: &[T; 6]) -> HeightEval<T> {
-        let (a0, bx) = cell_basis(self.nx, i, s);
-        let (b0, by) = cell_basis(self.ny, j, t);
-        let [r0, r1, r2, r3] = self.rows(a0, b0);
-        let combine = |b: &[T; 4]| -> [T; 4] {
-            core::array::from_fn(|a| (r0[a] * b[0] + r1[a] * b[1]) + (r2[a] * b[2] + r3[a] * b[3]))
-        };
-        let w = [combine(&by.v), combine(&by.d1), combine(&by.d2)];
+        let (a0, bx) = cell_basis(self.nx as usize, i, s);
+        let (b0, by) = cell_basis(self.ny as usize, j, t);
+        let w = along_y(&self.rows(a0, b0), &by);
         HeightEval {
             h: dot(&w[0], &bx.v) * factors[0],
             hx: dot(&w[0], &bx.d1) * factors[1],
@@ -244,14 +268,34 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
     #[inline]
     pub fn value(&self, x: T, y: T) -> T {
         let ((i, s), (j, t)) = self.cells(x, y);
-        let (a0, bx) = cell_basis(self.nx, i, s);
-        let (b0, by) = cell_basis(self.ny, j, t);
+        let (a0, bx) = cell_basis(self.nx as usize, i, s);
+        let (b0, by) = cell_basis(self.ny as usize, j, t);
         let [r0, r1, r2, r3] = self.rows(a0, b0);
-        let w = core::array::from_fn(|a| {
-            (r0[a] * by.v[0] + r1[a] * by.v[1]) + (r2[a] * by.v[2] + r3[a] * by.v[3])
+        let v = &by.v;
+        let w: [T; 4] = core::array::from_fn(|a| {
+            let d = [r0[a] - r1[a], r2[a] - r1[a], r3[a] - r1[a]];
+            (d[0] * v[0] + d[1] * v[2]) + (d[2] * v[3] + r1[a])
         });
         dot(&w, &bx.v)
     }
+}
+
+/// The window `r` (rows `b = 0 … 3`, columns `a`) combined along y with the weights `by`:
+/// `w_a = Σ_b r_ba V_b`, `w′_a = Σ_b r_ba V′_b`, `w″_a = Σ_b r_ba V″_b`. The weights sum to 1,
+/// 0 and 0 (constants are reproduced), so row 1 enters through the other rows' differences
+/// `δ_b = r_b − r_1`: `w = (δ_0 V_0 + δ_2 V_2) + (δ_3 V_3 + r_1)`, `w′ = (δ_0 V′_0 + δ_2 V′_2) +
+/// δ_3 V′_3`, likewise `w″` — nine products per column instead of twelve.
+/// [`interior`]'s kernel sums in the same order.
+#[inline(always)]
+fn along_y<T: RealField + Copy>(r: &[[T; 4]; 4], by: &super::basis::Basis<T>) -> [[T; 4]; 3] {
+    let diff = |b: usize| -> [T; 4] { core::array::from_fn(|a| r[b][a] - r[1][a]) };
+    let d = [diff(0), diff(2), diff(3)];
+    let (v, d1, d2) = (&by.v, &by.d1, &by.d2);
+    [
+        core::array::from_fn(|a| (d[0][a] * v[0] + d[1][a] * v[2]) + (d[2][a] * v[3] + r[1][a])),
+        core::array::from_fn(|a| (d[0][a] * d1[0] + d[1][a] * d1[2]) + d[2][a] * d1[3]),
+        core::array::from_fn(|a| (d[0][a] * d2[0] + d[1][a] * d2[2]) + d[2][a] * d2[3]),
+    ]
 }
 
 impl<T: RealField + Copy, C> BicubicSpline<T, C> {
