@@ -19,7 +19,25 @@
 
 use wide::f64x2;
 
-use super::spline::HeightEval;
+use super::spline::{HeightEval, ROUND};
+
+/// The cells `(i, j)` and local coordinates `(s, t)` at `(x, y)`, both axes at once: the
+/// arithmetic of the general path's cell lookup (`BicubicSpline::cell`), lane by lane — node
+/// units `u = x / dx`, clamped to `[0, last]`, rounded as `(c − 1/2) + 1.5·2⁵²` (its low 32
+/// bits are the cell), and `u` minus the cell. `fast_max` is SSE2's `maxpd`, which gives
+/// its second operand (0) for a NaN, as the scalar `max` does.
+#[inline(always)]
+pub(crate) fn cells(p: [f64; 2], inv: &[f64; 2], last: &[f64; 2]) -> ([usize; 2], f64x2) {
+    let u = f64x2::new(p) * f64x2::new(*inv);
+    let c = u.fast_max(f64x2::ZERO).fast_min(f64x2::new(*last));
+    let sum = (c - f64x2::HALF) + f64x2::splat(ROUND);
+    let st = u - (sum - f64x2::splat(ROUND));
+    let [a, b] = sum.to_array();
+    (
+        [a.to_bits() as u32 as usize, b.to_bits() as u32 as usize],
+        st,
+    )
+}
 
 /// `(a, b)`.
 #[inline(always)]
@@ -112,7 +130,8 @@ fn minus(a: &Four, b: &Four) -> Four {
 /// [`super::BicubicSpline::factors`]), at `(s, t)` in a uniform cell whose 4 × 4 window of
 /// coefficients is `rows` (`rows[b][a]`: column `a`, row `b`).
 #[inline(always)]
-pub(crate) fn eval(rows: [&[f64; 4]; 4], s: f64, t: f64, factors: &[f64; 6]) -> HeightEval<f64> {
+pub(crate) fn eval(rows: [&[f64; 4]; 4], st: f64x2, factors: &[f64; 6]) -> HeightEval<f64> {
+    let [s, t] = st.to_array();
     let c = f64x2::splat;
     // The y basis of rows 0, 2 and 3, as eval_uniform computes it (row 1's is implied).
     let m = 1.0 - t;

@@ -61,6 +61,10 @@ pub enum GridError {
     BadSpacing,
 }
 
+/// `1.5 · 2⁵²`: a sum with it rounds to a whole number, held in its low bits (the cell
+/// lookup).
+pub(super) const ROUND: f64 = 6_755_399_441_055_744.0;
+
 /// The most nodes a spline has along an axis, `2³¹ − 1` (far beyond any elevation model:
 /// 4 such rows of `f64` are 64 GB).
 pub const MAX_NODES: usize = (1 << 31) - 1;
@@ -153,8 +157,7 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
     /// derivatives, such as dual numbers, need not have one.)
     #[inline(always)]
     fn cell(last_cell: T, u: T) -> (usize, T) {
-        const ROUND: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
-                                                    // `max`/`min` of a NaN give the other operand.
+        // `max`/`min` of a NaN give the other operand.
         let c: f64 = nalgebra::try_convert(u.max(T::zero()).min(last_cell)).unwrap_or(0.0);
         let sum = (c - 0.5) + ROUND;
         let k = sum.to_bits() as u32;
@@ -207,42 +210,36 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
     }
 
     /// `k·h` and its derivatives at `(x, y)`, given `factors = self.factors(k)`: in `f64` on
-    /// the cells away from the ends of both axes by [`interior::eval`] (two-wide vectors),
-    /// otherwise by [`BicubicSpline::eval_cell`].
+    /// the cells away from the ends of both axes by [`interior`]'s two-wide vectors, otherwise
+    /// by [`BicubicSpline::eval_cell`].
     #[inline(always)]
     pub fn eval_scaled(&self, x: T, y: T, factors: &[T; 6]) -> HeightEval<T> {
-        let ((i, s), (j, t)) = self.cells(x, y);
-        match self.interior_f64(i, s, j, t, factors) {
-            Some(e) => e,
-            None => self.eval_cell(i, s, j, t, factors),
+        if let Some(e) = self.interior_f64(x, y, factors) {
+            return e;
         }
+        let ((i, s), (j, t)) = self.cells(x, y);
+        self.eval_cell(i, s, j, t, factors)
     }
 
-    /// [`interior::eval`] when `T` is `f64` and the cell `(i, j)` is away from the ends of
-    /// both axes, else `None`. The type tests are `TypeId` comparisons of the monomorphized
-    /// code, decided at compile time: for `f32` or dual numbers this is `None` and vanishes.
+    /// [`interior`]'s cell lookup and kernel when `T` is `f64` and `(x, y)` is in a cell away
+    /// from the ends of both axes, else `None`. The type tests are `TypeId` comparisons of the
+    /// monomorphized code, decided at compile time: for `f32` or dual numbers this is `None`
+    /// and vanishes.
     #[inline(always)]
-    fn interior_f64(
-        &self,
-        i: usize,
-        s: T,
-        j: usize,
-        t: T,
-        factors: &[T; 6],
-    ) -> Option<HeightEval<T>> {
-        let f64_of = |v: &T| (v as &dyn Any).downcast_ref::<f64>().copied();
-        let (s, t) = (f64_of(&s)?, f64_of(&t)?);
+    fn interior_f64(&self, x: T, y: T, factors: &[T; 6]) -> Option<HeightEval<T>> {
+        fn f64s<T: 'static, const N: usize>(v: &[T; N]) -> Option<&[f64; N]> {
+            (v as &dyn Any).downcast_ref::<[f64; N]>()
+        }
+        let (&[x, y], inv, last) = (f64s(&[x, y])?, f64s(&self.inv)?, f64s(&self.last_cell)?);
+        let ([i, j], st) = interior::cells([x, y], inv, last);
         // 1 ≤ i ≤ nx − 3 and 1 ≤ j ≤ ny − 3, each in one comparison.
         let (nx, ny) = (self.nx as usize, self.ny as usize);
         if !(i.wrapping_sub(1) < nx - 3 && j.wrapping_sub(1) < ny - 3) {
             return None;
         }
-        let factors = (factors as &dyn Any).downcast_ref::<[f64; 6]>()?;
         let [r0, r1, r2, r3] = self.row_refs(i - 1, j - 1)?;
-        fn row<T: 'static>(r: &[T; 4]) -> Option<&[f64; 4]> {
-            (r as &dyn Any).downcast_ref::<[f64; 4]>()
-        }
-        let e = interior::eval([row(r0)?, row(r1)?, row(r2)?, row(r3)?], s, t, factors);
+        let rows = [f64s(r0)?, f64s(r1)?, f64s(r2)?, f64s(r3)?];
+        let e = interior::eval(rows, st, f64s(factors)?);
         (&e as &dyn Any).downcast_ref::<HeightEval<T>>().copied()
     }
 
