@@ -68,23 +68,26 @@ const fn lanes(a: f64, b: f64) -> f64x2 {
 }
 
 /// The x basis at `s` as pairs: `[v, v′, v″]`, each `[(B_0, B_1), (B_2, B_3)]`
-/// ([`super::basis::eval_uniform`]'s numbers, lane by lane).
+/// ([`super::basis::eval_uniform`]'s numbers, lane by lane). The outer B-splines' lanes add
+/// −0 where the inner ones add a constant: exact (`x + (−0) = x` for every `x`, ±0
+/// included), and a constant with no all-zero lane is one operand in memory, where one
+/// with a `+0` lane is built from scalars (three instructions).
 #[inline(always)]
 fn x_basis(s: f64) -> [Four; 3] {
     const V01: [f64x2; 3] = [
         lanes(1.0 / 6.0, 0.5),
-        lanes(0.0, -1.0),
-        lanes(0.0, 2.0 / 3.0),
+        lanes(-0.0, -1.0),
+        lanes(-0.0, 2.0 / 3.0),
     ];
     const V23: [f64x2; 3] = [
         lanes(0.5, 1.0 / 6.0),
-        lanes(-1.0, 0.0),
-        lanes(2.0 / 3.0, 0.0),
+        lanes(-1.0, -0.0),
+        lanes(2.0 / 3.0, -0.0),
     ];
-    const D01: [f64x2; 2] = [lanes(-0.5, 1.5), lanes(0.0, -2.0)];
-    const D23: [f64x2; 2] = [lanes(-1.5, 0.5), lanes(2.0, 0.0)];
-    const E01: [f64x2; 2] = [lanes(1.0, 3.0), lanes(0.0, -2.0)];
-    const E23: [f64x2; 2] = [lanes(3.0, 1.0), lanes(-2.0, 0.0)];
+    const D01: [f64x2; 2] = [lanes(-0.5, 1.5), lanes(-0.0, -2.0)];
+    const D23: [f64x2; 2] = [lanes(-1.5, 0.5), lanes(2.0, -0.0)];
+    const E01: [f64x2; 2] = [lanes(1.0, 3.0), lanes(-0.0, -2.0)];
+    const E23: [f64x2; 2] = [lanes(3.0, 1.0), lanes(-2.0, -0.0)];
     let a = pair(1.0 - s, s);
     let a2 = a * a;
     let v = [
