@@ -7,6 +7,8 @@
 //! Run: `cargo bench --bench surfaces -- --warm-up-time 1 --measurement-time 3`
 //! (figures in BENCHMARKS.md, section "Terrain kernels").
 
+mod common;
+
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -16,6 +18,8 @@ use tumbleweed_codegen::emit::op_counts;
 use tumbleweed_codegen::interp::InterpretedSurface;
 use tumbleweed_runtime::Surface;
 
+use common::{best_of_batches, points};
+
 /// The emitter's output for SPEC section 7's crater and wavefield (the committed snapshot of
 /// `tumbleweed-codegen`'s tests, built from the same expressions as `surfaces/*.surf`).
 #[allow(dead_code)] // reason: the snapshot holds more samples than are timed
@@ -24,21 +28,6 @@ mod generated {
 }
 
 const N: usize = 64;
-
-/// `N` points in `[lo, hi]` per coordinate, from a fixed seed (splitmix64).
-fn points(lo: [f64; 3], hi: [f64; 3]) -> Vec<Vector3<f64>> {
-    let mut s = 0x5eed_u64;
-    let mut next = || {
-        s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..N)
-        .map(|_| Vector3::from_fn(|i, _| lo[i] + (hi[i] - lo[i]) * next()))
-        .collect()
-}
 
 fn crater_dual(v: SVector<Dual2SVec64<3>, 3>) -> Dual2SVec64<3> {
     let (x, y, z) = (v[0], v[1], v[2]);
@@ -86,30 +75,11 @@ fn bench_surface<S: Surface<f64>>(
         interp.eval_tape_len(),
         interp.eval_registers()
     );
-    // Criterion reports means, which on a shared machine include time stolen by other
-    // processes; the best of many short batches is the figure closest to an idle core.
-    let best = |f: &dyn Fn(&Vector3<f64>)| {
-        let mut best = f64::INFINITY;
-        for _ in 0..2000 {
-            let t = std::time::Instant::now();
-            for p in pts {
-                f(black_box(p));
-            }
-            best = best.min(t.elapsed().as_secs_f64() * 1e9 / N as f64);
-        }
-        best
-    };
     println!(
         "{name}: best-of-2000 batches, ns per call: generated {:.1}, interpreter {:.1}, num-dual {:.1}",
-        best(&|p| {
-            black_box(generated.eval(p));
-        }),
-        best(&|p| {
-            black_box(interp.eval(p));
-        }),
-        best(&|p| {
-            black_box(hessian(dual, p));
-        }),
+        best_of_batches(|p| generated.eval(p), pts),
+        best_of_batches(|p| interp.eval(p), pts),
+        best_of_batches(|p| hessian(dual, p), pts),
     );
     let mut group = c.benchmark_group(name);
     group.throughput(Throughput::Elements(N as u64));
@@ -155,7 +125,7 @@ fn surfaces(c: &mut Criterion) {
         "crater.surf",
         include_str!("../surfaces/crater.surf"),
         crater_dual,
-        &points([-60.0, -60.0, -5.0], [60.0, 60.0, 0.0]),
+        &points(N, [-60.0, -60.0, -5.0], [60.0, 60.0, 0.0]),
     );
     bench_surface(
         c,
@@ -164,7 +134,7 @@ fn surfaces(c: &mut Criterion) {
         "wavefield.surf",
         include_str!("../surfaces/wavefield.surf"),
         wavefield_dual,
-        &points([0.0, -10.0, -1.0], [120.0, 10.0, 1.0]),
+        &points(N, [0.0, -10.0, -1.0], [120.0, 10.0, 1.0]),
     );
 }
 

@@ -14,6 +14,8 @@
 //! Without arguments other than criterion's (as `cargo test --benches` runs it) the criterion
 //! part runs.
 
+mod common;
+
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput};
@@ -22,20 +24,7 @@ use tumbleweed::terrain::model::TerrainSurface;
 use tumbleweed_runtime::nalgebra::Vector3;
 use tumbleweed_runtime::Surface;
 
-/// `n` points in `[lo, hi]` per coordinate, from a fixed seed (splitmix64).
-fn points(n: usize, lo: [f64; 3], hi: [f64; 3]) -> Vec<Vector3<f64>> {
-    let mut s = 0x5eed_u64;
-    let mut next = || {
-        s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| Vector3::from_fn(|i, _| lo[i] + (hi[i] - lo[i]) * next()))
-        .collect()
-}
+use common::{best_of_batches, points};
 
 /// A terrain model of `nx × ny` nodes at 1 m of rough synthetic heights (no structure a cache
 /// could exploit beyond the grid's own layout).
@@ -129,21 +118,6 @@ fn probe(kernel: &str, calls: usize) {
     println!("{kernel}: {calls} calls (sum {acc:.6e})");
 }
 
-/// Best of 2000 batches over the points, ns per call: what an idle core does.
-fn best(f: &dyn Fn(&Vector3<f64>) -> f64, pts: &[Vector3<f64>]) -> f64 {
-    let mut best = f64::INFINITY;
-    let mut acc = 0.0;
-    for _ in 0..2000 {
-        let t = std::time::Instant::now();
-        for p in pts {
-            acc += f(black_box(p));
-        }
-        best = best.min(t.elapsed().as_secs_f64() * 1e9 / pts.len() as f64);
-    }
-    black_box(acc);
-    best
-}
-
 fn bench(c: &mut Criterion) {
     let k = kernels(4000);
     // The spline agrees with itself through both paths before it is timed.
@@ -175,13 +149,13 @@ fn bench(c: &mut Criterion) {
         })
     });
     group.finish();
-    let tc = best(&|p| tw_probe_terrain_crater(&k.crater, p), &k.crater_pts);
-    let tj = best(
-        &|p| tw_probe_terrain_spline(&k.jacksboro, p),
+    let tc = best_of_batches(|p| tw_probe_terrain_crater(&k.crater, p), &k.crater_pts);
+    let tj = best_of_batches(
+        |p| tw_probe_terrain_spline(&k.jacksboro, p),
         &k.jacksboro_pts,
     );
-    let ts = best(
-        &|p| tw_probe_terrain_spline(&k.synthetic, p),
+    let ts = best_of_batches(
+        |p| tw_probe_terrain_spline(&k.synthetic, p),
         &k.synthetic_pts,
     );
     println!(

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{assert_exit, temp, text, tumbleweed, write_tif};
+use common::{assert_exit, bin, temp, text, tumbleweed, write_tif};
 use tumbleweed::output::summary::{Finish, Summary};
 
 /// `surface eval` on a GeoTIFF answers like on a `.surf` file; on a plane h = 0.2 x + 0.1 y
@@ -75,6 +75,33 @@ fn terrain_info_check_and_preview() {
         0,
     );
     assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    // Without --png the map goes into the output directory: `--out DIR`, by default
+    // out/<stem> under the current one (as `simulate` writes to out/<scenario>).
+    let given = dir.join("maps");
+    let out = tumbleweed(&[
+        "terrain",
+        "preview",
+        "jacksboro",
+        "--out",
+        &given.display().to_string(),
+    ]);
+    assert_exit(&out, 0);
+    assert!(std::fs::read(given.join("relief.png"))
+        .unwrap()
+        .starts_with(b"\x89PNG"));
+    let out = bin()
+        .current_dir(&dir)
+        .args(["terrain", "check", "jacksboro"])
+        .output()
+        .expect("the binary runs");
+    assert_exit(&out, 0);
+    let default = dir.join("out/jacksboro/curvature.png");
+    assert!(std::fs::read(&default).unwrap().starts_with(b"\x89PNG"));
+    assert!(
+        text(&out.stdout).contains("wrote out/jacksboro/curvature.png"),
+        "{}",
+        text(&out.stdout)
+    );
     // A bumpy grid at 0.5 m: hollows tighter than a 1 m sphere; check says so, exit 1.
     let tif = dir.join("bumpy.tif");
     write_tif(&tif, 40, 40, 0.5, |x, y| {

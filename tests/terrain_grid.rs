@@ -209,6 +209,21 @@ fn the_shipped_blend_runs_and_the_mound_stops_the_rover() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// The map coordinates (longitude, latitude) of the Jacksboro model's point `(x, y)` m, from
+/// what `terrain info --json` says of its placement.
+fn jacksboro_map_point(x: f64, y: f64) -> [f64; 2] {
+    let info = tumbleweed(&["terrain", "info", "jacksboro", "--json"]);
+    assert_exit(&info, 0);
+    let v: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    let origin = numbers(&v["origin_map"]);
+    let spacing = numbers(&v["spacing"]);
+    let per_node = numbers(&v["crs"]["degrees_per_node"]);
+    [
+        origin[0] + x / spacing[0] * per_node[0],
+        origin[1] + y / spacing[1] * per_node[1],
+    ]
+}
+
 /// `[initial] contact_map`: the start in the terrain model's own map coordinates (here
 /// longitude and latitude) gives the same run as the equivalent `contact_xy`; off the model,
 /// with `contact_xy` too, or on a surface that is no terrain model, it is an error naming the
@@ -216,15 +231,8 @@ fn the_shipped_blend_runs_and_the_mound_stops_the_rover() {
 #[test]
 fn a_start_in_map_coordinates() {
     let dir = temp("map");
-    let info = tumbleweed(&["terrain", "info", "jacksboro", "--json"]);
-    assert_exit(&info, 0);
-    let v: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
-    let origin = numbers(&v["origin_map"]);
-    let spacing = numbers(&v["spacing"]);
-    let per_node = numbers(&v["crs"]["degrees_per_node"]);
     // The scenario's own start, (16500, 9000) m, in degrees.
-    let lon = origin[0] + 16500.0 / spacing[0] * per_node[0];
-    let lat = origin[1] + 9000.0 / spacing[1] * per_node[1];
+    let [lon, lat] = jacksboro_map_point(16500.0, 9000.0);
     let out_dir = dir.join("out").display().to_string();
     let run = |set: &[String]| {
         let mut args: Vec<String> = ["simulate", "jacksboro", "--duration", "5", "--out"]
@@ -320,12 +328,6 @@ fn a_start_in_map_coordinates() {
 #[test]
 fn a_start_in_map_coordinates_on_a_grid_expression() {
     let dir = temp("map-surf");
-    let info = tumbleweed(&["terrain", "info", "jacksboro", "--json"]);
-    assert_exit(&info, 0);
-    let v: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
-    let origin = numbers(&v["origin_map"]);
-    let spacing = numbers(&v["spacing"]);
-    let per_node = numbers(&v["crs"]["degrees_per_node"]);
     std::fs::write(
         dir.join("site.surf"),
         "surface Site {\n  grid dem = \"jacksboro\";\n  param relief = 0.1;\n  param x0 = 0;\n  \
@@ -346,8 +348,7 @@ fn a_start_in_map_coordinates_on_a_grid_expression() {
         )
     };
     // Grid point (16500, 9000) m is x = 16500 − x0 = 16000, y = 9000 + 40 = 9040.
-    let lon = origin[0] + 16500.0 / spacing[0] * per_node[0];
-    let lat = origin[1] + 9000.0 / spacing[1] * per_node[1];
+    let [lon, lat] = jacksboro_map_point(16500.0, 9000.0);
     let run = |name: &str, text: String| {
         let path = dir.join(name);
         std::fs::write(&path, text).unwrap();

@@ -200,7 +200,8 @@ fn graph_level_agreement() {
     assert!(v[third.index()].is_nan());
 }
 
-/// The emitted Rust parses, holds the grid as a field, and calls the spline once per call.
+/// The emitted Rust parses, holds the grid as a field, calls the spline once per call, and
+/// says the surface is a height field.
 #[test]
 fn the_emitted_code_owns_its_grid() {
     let text = emit_to_string(&[site()], &EmitOptions::default());
@@ -214,4 +215,7 @@ fn the_emitted_code_owns_its_grid() {
     assert_eq!(text.matches("self.dem.eval(").count(), 1, "{text}");
     assert_eq!(text.matches("self.dem.value(").count(), 1, "{text}");
     assert!(text.contains("fn domain("), "{text}");
+    // f = z − relief·dem(…) − mound: a height field (∂f/∂z = 1, no z in H), so the dynamics
+    // takes its 2 × 2 path (`Surface::HEIGHT_FIELD`).
+    assert!(text.contains("const HEIGHT_FIELD: bool = true;"), "{text}");
 }

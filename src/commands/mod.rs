@@ -195,18 +195,28 @@ pub enum TerrainCommand {
         /// The sphere's radius r (m).
         #[arg(long, default_value_t = 1.0)]
         radius: f64,
-        /// Where to write the map [default: <stem>-curvature.png].
-        #[arg(long)]
-        png: Option<PathBuf>,
+        #[command(flatten)]
+        map: MapArgs,
     },
     /// A shaded-relief PNG.
     Preview {
         #[command(flatten)]
         model: ModelArgs,
-        /// Where to write it [default: <stem>-relief.png].
-        #[arg(long)]
-        png: Option<PathBuf>,
+        #[command(flatten)]
+        map: MapArgs,
     },
+}
+
+/// Where `terrain check` and `terrain preview` write their PNG map.
+#[derive(Debug, clap::Args)]
+pub struct MapArgs {
+    /// Output directory [default: out/<stem>, the model's file name without extension]; the
+    /// map is `curvature.png` (check) or `relief.png` (preview) in it.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// The map's file, instead of one in the output directory.
+    #[arg(long, conflicts_with = "out")]
+    pub png: Option<PathBuf>,
 }
 
 /// An error a command reports (exit code 1).

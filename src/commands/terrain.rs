@@ -3,7 +3,7 @@
 //! follow it (the largest curvature against 1/r, where, and a PNG map of the curvature
 //! margin), and a shaded-relief PNG.
 
-use super::{Error, ModelArgs, TerrainCommand};
+use super::{Error, MapArgs, ModelArgs, TerrainCommand};
 use crate::plot::map::{ramp, write_map, MapImage, MAX_CELLS};
 use crate::terrain::dem::Crs;
 use crate::terrain::{self, TerrainModel};
@@ -35,7 +35,7 @@ pub fn run(command: TerrainCommand) -> Result<(), Error> {
             }
             Ok(())
         }
-        TerrainCommand::Check { model, radius, png } => {
+        TerrainCommand::Check { model, radius, map } => {
             let m = load(&model)?;
             let report = check(&m, radius);
             writeln!(
@@ -57,7 +57,7 @@ pub fn run(command: TerrainCommand) -> Result<(), Error> {
                 "curvature margin 1 + r κ_min: smallest {:.4} (≤ 0: the sphere cannot follow)",
                 report.worst_margin
             )?;
-            let path = png.unwrap_or_else(|| default_png(&m.info.source, "curvature"));
+            let path = map_path(&map, &m.info.source, "curvature")?;
             write_map(&path, &margin_map(&m, radius, &report))?;
             writeln!(out, "wrote {}", path.display())?;
             if report.worst_margin > 0.0 {
@@ -75,9 +75,9 @@ pub fn run(command: TerrainCommand) -> Result<(), Error> {
                 .into())
             }
         }
-        TerrainCommand::Preview { model, png } => {
+        TerrainCommand::Preview { model, map } => {
             let m = load(&model)?;
-            let path = png.unwrap_or_else(|| default_png(&m.info.source, "relief"));
+            let path = map_path(&map, &m.info.source, "relief")?;
             write_map(&path, &relief_map(&m))?;
             writeln!(out, "wrote {}", path.display())?;
             Ok(())
@@ -105,12 +105,25 @@ fn load(args: &ModelArgs) -> Result<TerrainModel, Error> {
     Ok(m)
 }
 
-fn default_png(source: &str, what: &str) -> PathBuf {
-    let stem = Path::new(source)
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "terrain".into());
-    PathBuf::from(format!("{stem}-{what}.png"))
+/// The PNG `--png` names, or `WHAT.png` in `--out` (default `out/<stem>`, as `simulate`
+/// writes to `out/<scenario>`), that folder made if missing.
+fn map_path(args: &MapArgs, source: &str, what: &str) -> Result<PathBuf, Error> {
+    if let Some(png) = &args.png {
+        return Ok(png.clone());
+    }
+    let dir = match &args.out {
+        Some(dir) => dir.clone(),
+        None => {
+            let stem = Path::new(source)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "terrain".into());
+            Path::new("out").join(stem)
+        }
+    };
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| format!("cannot create the output directory {}: {e}", dir.display()))?;
+    Ok(dir.join(format!("{what}.png")))
 }
 
 fn bad(option: &str, text: &str, message: &str) -> Error {
