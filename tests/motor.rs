@@ -2,54 +2,33 @@
 //! are the README's, and their claims are checked), the motor columns and summary figures, a
 //! bad `[control]` value, and controller gains as study factors.
 
+mod common;
+
+use common::{assert_exit, read_csv, read_summary, stderr, tumbleweed, TempDir};
+use std::collections::HashMap;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn tumbleweed(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tumbleweed"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn text(out: &Output) -> String {
-    format!(
-        "stdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
+use tumbleweed::output::summary::{Finish, Summary};
+use tumbleweed::scenario::ControlKind;
 
 /// Runs a README command line (`tumbleweed simulate …`) with `--out dir -q --no-plots` added,
 /// after checking the README shows it.
-fn readme_command(line: &str, dir: &Path) -> serde_json::Value {
+fn readme_command(line: &str, dir: &Path) -> Summary {
     let readme = std::fs::read_to_string("README.md").unwrap();
     assert!(readme.contains(line), "the README no longer shows `{line}`");
     let mut args: Vec<&str> = line.split_whitespace().skip(1).collect();
     args.extend(["--out", dir.to_str().unwrap(), "-q", "--no-plots"]);
-    let o = tumbleweed(&args);
-    assert_eq!(o.status.code(), Some(0), "{line}: {}", text(&o));
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+    assert_exit(&tumbleweed(&args), 0);
+    read_summary(dir)
 }
 
 /// trajectory.csv as columns by name.
-fn columns(dir: &Path) -> std::collections::HashMap<String, Vec<f64>> {
-    let mut r = csv::Reader::from_path(dir.join("trajectory.csv")).unwrap();
-    let names: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
-    let mut cols: std::collections::HashMap<String, Vec<f64>> =
-        names.iter().map(|n| (n.clone(), Vec::new())).collect();
-    for rec in r.records() {
-        for (n, v) in names.iter().zip(rec.unwrap().iter()) {
-            cols.get_mut(n).unwrap().push(v.parse().unwrap());
-        }
-    }
-    cols
-}
-
-fn num(v: &serde_json::Value, key: &str) -> f64 {
-    v[key]
-        .as_f64()
-        .unwrap_or_else(|| panic!("{key} is not a number: {}", v[key]))
+fn columns(dir: &Path) -> HashMap<String, Vec<f64>> {
+    let (header, rows) = read_csv(&dir.join("trajectory.csv"));
+    header
+        .into_iter()
+        .enumerate()
+        .map(|(i, name)| (name, rows.iter().map(|row| row[i]).collect()))
+        .collect()
 }
 
 /// README: the speed controller holds 2 m/s on the plane from rest, within its limits; the
@@ -57,9 +36,9 @@ fn num(v: &serde_json::Value, key: &str) -> f64 {
 /// the last sample's.
 #[test]
 fn readme_speed_controller_holds_two_metres_per_second() {
-    let tmp = tempfile::tempdir().unwrap();
-    let s = readme_command("tumbleweed simulate scenarios/speed-plane.toml", tmp.path());
-    let c = columns(tmp.path());
+    let tmp = TempDir::new("speed");
+    let s = readme_command("tumbleweed simulate scenarios/speed-plane.toml", &tmp.0);
+    let c = columns(&tmp.0);
     let (t, v, tau, w) = (&c["t"], &c["speed"], &c["motor_torque"], &c["motor_work"]);
     let late = (0..t.len())
         .filter(|&i| t[i] >= 20.0)
@@ -86,30 +65,36 @@ fn readme_speed_controller_holds_two_metres_per_second() {
         .fold(0.0, f64::max);
     println!("max |E + dissipated − wind − motor − E0| over the samples: {worst:.2e} J");
     assert!(worst < 1e-5, "{worst}");
-    assert_eq!(*w.last().unwrap(), num(&s, "motor_work"));
-    assert!(num(&s, "motor_work") > 500.0);
-    assert!(num(&s, "motor_energy_spent") >= num(&s, "motor_work") - 1e-9);
-    assert!(num(&s, "energy_balance_residual") < 1e-6);
-    assert_eq!(s["parameters"]["control"]["kind"], "speed");
+    assert_eq!(*w.last().unwrap(), s.metrics.motor_work);
+    assert!(s.metrics.motor_work > 500.0);
+    assert!(s.metrics.motor_energy_spent >= s.metrics.motor_work - 1e-9);
+    assert!(s.metrics.energy_balance_residual < 1e-6);
+    let control = s.parameters.control.expect("the scenario has [control]");
+    assert!(
+        matches!(control.kind, ControlKind::Speed { .. }),
+        "{control:?}"
+    );
 }
 
 /// README: with 60 N·m the speed controller drives the rover out of the crater against the
 /// wind; with 30 N·m it cannot (the flank needs ≈ 40 N·m to hold).
 #[test]
 fn readme_crater_escape_needs_the_torque() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("60");
+    let tmp = TempDir::new("escape");
+    let out = tmp.0.join("60");
     let s = readme_command("tumbleweed simulate scenarios/crater-escape.toml", &out);
     println!(
         "60 N·m: {} at {} s, motor work {} J",
-        s["finish"], s["t_end"], s["motor_work"]
+        s.metrics.finish.as_str(),
+        s.metrics.t_end,
+        s.metrics.motor_work
     );
-    assert_eq!(s["finish"], "left_region");
-    assert!(num(&s, "t_end") < 30.0);
-    assert!(num(&s, "final_x") <= -30.0 + 1e-6);
-    assert!(num(&s, "energy_balance_residual") < 1e-6);
+    assert_eq!(s.metrics.finish, Finish::LeftRegion);
+    assert!(s.metrics.t_end < 30.0);
+    assert!(s.metrics.final_x <= -30.0 + 1e-6);
+    assert!(s.metrics.energy_balance_residual < 1e-6);
 
-    let out = tmp.path().join("30");
+    let out = tmp.0.join("30");
     let s = readme_command(
         "tumbleweed simulate scenarios/crater-escape.toml --set control.max_torque=30",
         &out,
@@ -118,9 +103,10 @@ fn readme_crater_escape_needs_the_torque() {
     let farthest = c["rs_x"].iter().fold(0.0f64, |m, x| m.max(x.abs()));
     println!(
         "30 N·m: {} at {} s, farthest |x| {farthest:.2} m",
-        s["finish"], s["t_end"]
+        s.metrics.finish.as_str(),
+        s.metrics.t_end
     );
-    assert_eq!(s["finish"], "reached_end");
+    assert_eq!(s.metrics.finish, Finish::ReachedEnd);
     assert!(farthest < 20.0, "{farthest}");
     assert!(c["motor_torque"].iter().all(|x| x.abs() <= 30.0 + 1e-9));
 }
@@ -128,7 +114,7 @@ fn readme_crater_escape_needs_the_torque() {
 /// A bad `[control]` value stops before simulating, naming the key.
 #[test]
 fn a_bad_control_value_names_its_key() {
-    let tmp = tempfile::tempdir().unwrap();
+    let tmp = TempDir::new("bad-control");
     for (set, key) in [
         ("control.kind=warp", "control.kind"),
         ("control.max_torque=-1", "control.max_torque"),
@@ -141,13 +127,13 @@ fn a_bad_control_value_names_its_key() {
             "--set",
             set,
             "--out",
-            tmp.path().join("x").to_str().unwrap(),
+            tmp.0.join("x").to_str().unwrap(),
             "-q",
         ]);
-        assert_eq!(o.status.code(), Some(1), "{set}: {}", text(&o));
-        let err = String::from_utf8_lossy(&o.stderr);
+        assert_exit(&o, 1);
+        let err = stderr(&o);
         assert!(err.contains(&format!("`{key}`")), "{set}: {err}");
-        assert!(!tmp.path().join("x").exists(), "{set}: wrote outputs");
+        assert!(!tmp.0.join("x").exists(), "{set}: wrote outputs");
     }
 }
 
@@ -155,8 +141,8 @@ fn a_bad_control_value_names_its_key() {
 /// motor work is in the results.
 #[test]
 fn controller_gains_are_study_factors() {
-    let tmp = tempfile::tempdir().unwrap();
-    let study = tmp.path().join("gains.toml");
+    let tmp = TempDir::new("gains");
+    let study = tmp.0.join("gains.toml");
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/speed-plane.toml");
     std::fs::write(
         &study,
@@ -168,7 +154,7 @@ fn controller_gains_are_study_factors() {
         ),
     )
     .unwrap();
-    let out = tmp.path().join("out");
+    let out = tmp.0.join("out");
     let o = tumbleweed(&[
         "study",
         "run",
@@ -176,7 +162,7 @@ fn controller_gains_are_study_factors() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert_exit(&o, 0);
     let mut r = csv::Reader::from_path(out.join("results.csv")).unwrap();
     let header: Vec<String> = r.headers().unwrap().iter().map(str::to_owned).collect();
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
@@ -218,8 +204,8 @@ fn controller_gains_are_study_factors() {
 /// to the method's accuracy; a rate above the step rate is refused naming `control.rate`.
 #[test]
 fn rk4_drives_the_motor_from_a_scenario() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("rk4");
+    let tmp = TempDir::new("rk4");
+    let dir = tmp.0.join("rk4");
     let o = tumbleweed(&[
         "simulate",
         "scenarios/speed-plane.toml",
@@ -232,9 +218,8 @@ fn rk4_drives_the_motor_from_a_scenario() {
         "-q",
         "--no-plots",
     ]);
-    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_exit(&o, 0);
+    let s = read_summary(&dir);
     let c = columns(&dir);
     let (t, v, w) = (&c["t"], &c["speed"], &c["motor_work"]);
     let late = (0..t.len())
@@ -247,13 +232,13 @@ fn rk4_drives_the_motor_from_a_scenario() {
         .fold(0.0, f64::max);
     println!(
         "rk4, 5 ms: |v − 2| ≤ {late:.2e} m/s after 20 s, motor work {} J, balance over the samples {worst:.2e} J, summary residual {}",
-        s["motor_work"], s["energy_balance_residual"]
+        s.metrics.motor_work, s.metrics.energy_balance_residual
     );
-    assert_eq!(s["finish"], "reached_end");
+    assert_eq!(s.metrics.finish, Finish::ReachedEnd);
     assert!(late < 0.01, "{late}");
-    assert!(num(&s, "motor_work") > 500.0);
+    assert!(s.metrics.motor_work > 500.0);
     assert!(worst < 1e-6, "{worst}");
-    assert!(num(&s, "energy_balance_residual") < 1e-6);
+    assert!(s.metrics.energy_balance_residual < 1e-6);
 
     let o = tumbleweed(&[
         "simulate",
@@ -263,11 +248,11 @@ fn rk4_drives_the_motor_from_a_scenario() {
         "--set",
         "integrator.step=0.05",
         "--out",
-        tmp.path().join("x").to_str().unwrap(),
+        tmp.0.join("x").to_str().unwrap(),
         "-q",
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
-    let err = String::from_utf8_lossy(&o.stderr);
+    assert_exit(&o, 1);
+    let err = stderr(&o);
     assert!(
         err.contains("`control.rate`") && err.contains("20 Hz"),
         "{err}"
