@@ -10,19 +10,13 @@ use std::path::Path;
 use std::process::Command;
 
 use tumbleweed::terrain::model::read_dem;
+use tumbleweed_testkit::skip;
 
 fn have_gdal() -> bool {
     Command::new("gdal_translate")
         .arg("--version")
         .output()
         .is_ok_and(|o| o.status.success())
-}
-
-fn skip(why: &str) {
-    if std::env::var_os("TUMBLEWEED_REQUIRE_SERVICES").is_some_and(|v| v == "1") {
-        panic!("gdal_written_files_read_as_the_original: {why} (TUMBLEWEED_REQUIRE_SERVICES=1)");
-    }
-    eprintln!("SKIPPED: gdal_written_files_read_as_the_original: {why}");
 }
 
 fn translate(args: &[&str], from: &Path, to: &Path) {
@@ -43,7 +37,9 @@ fn translate(args: &[&str], from: &Path, to: &Path) {
 #[test]
 fn gdal_written_files_read_as_the_original() {
     if !have_gdal() {
-        skip("gdal_translate not found (install Debian's gdal-bin, or run .ci/services-gdal.sh start)");
+        skip(
+            "gdal_written_files_read_as_the_original",
+            "gdal_translate not found (install Debian's gdal-bin, or run .ci/services-gdal.sh start)");
         return;
     }
     let original = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/jacksboro.tif");

@@ -246,11 +246,11 @@ fn video_as_gif_and_mp4() {
     all.extend_from_slice(&args);
     let out = tumbleweed(&all);
     let have_ffmpeg = Command::new("ffmpeg").arg("-version").output().is_ok();
-    if !have_ffmpeg && std::env::var("TUMBLEWEED_REQUIRE_SERVICES").as_deref() == Ok("1") {
-        panic!("video_as_gif_and_mp4: ffmpeg is not installed and TUMBLEWEED_REQUIRE_SERVICES=1");
-    }
     if !have_ffmpeg {
-        eprintln!("SKIPPED: video_as_gif_and_mp4 (MP4 half): ffmpeg is not installed; checking its error instead");
+        common::skip(
+            "video_as_gif_and_mp4 (MP4 half)",
+            "ffmpeg is not installed; checking its error instead",
+        );
     }
     if have_ffmpeg {
         ok(out);

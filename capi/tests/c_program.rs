@@ -15,13 +15,7 @@ use tumbleweed_runtime::nalgebra::{self, RealField, SVector, Vector3};
 use tumbleweed_runtime::simulation::RoverSystem;
 use tumbleweed_runtime::{Components, Dynamics, Environment, InitialState, Rover, STATE_LEN};
 use tumbleweed_surfaces::Crater;
-
-fn skip(test: &str, why: &str) {
-    if std::env::var("TUMBLEWEED_REQUIRE_SERVICES").as_deref() == Ok("1") {
-        panic!("{test}: {why} (TUMBLEWEED_REQUIRE_SERVICES=1)");
-    }
-    eprintln!("SKIPPED: {test}: {why}");
-}
+use tumbleweed_testkit::skip;
 
 /// The static library cargo built beside this test (`target/<profile>/`): the newest of the
 /// one in `deps/` and its uplifted copy — `cargo test` refreshes only the first, so preferring

@@ -121,8 +121,7 @@ pub(super) mod tests {
     #[test]
     fn temporaries_of_dead_writers_are_cleared() {
         if process_alive(1).is_none() {
-            eprintln!("SKIPPED: temporaries_of_dead_writers_are_cleared: no /proc");
-            return;
+            return tumbleweed_testkit::skip("temporaries_of_dead_writers_are_cleared", "no /proc");
         }
         let dir = tempfile::tempdir().unwrap();
         // A PID far above any pid_max is never running; PID 1 always is.

@@ -19,7 +19,7 @@
 #[cfg(not(feature = "gdal"))]
 #[test]
 fn gdal_reader() {
-    if std::env::var_os("TUMBLEWEED_REQUIRE_SERVICES").is_some_and(|v| v == "1") {
+    if tumbleweed_testkit::services_required() {
         let found = std::process::Command::new("pkg-config")
             .args(["--exists", "gdal"])
             .status()
@@ -30,9 +30,10 @@ fn gdal_reader() {
              .ci/check-terrain cannot test the `gdal` feature (TUMBLEWEED_REQUIRE_SERVICES=1)"
         );
     }
-    eprintln!(
-        "SKIPPED: gdal_reader: built without the `gdal` feature; the GDAL tests run with \
-         `cargo test --release -p tumbleweed-terrain --features gdal` (.ci/check-terrain)"
+    tumbleweed_testkit::say_skipped(
+        "gdal_reader",
+        "built without the `gdal` feature; the GDAL tests run with \
+         `cargo test --release -p tumbleweed-terrain --features gdal` (.ci/check-terrain)",
     );
 }
 

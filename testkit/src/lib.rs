@@ -1,4 +1,5 @@
-//! Test support shared by the workspace's crates.
+//! Test support shared by the workspace's crates: a counting allocator, and the skip rule
+//! ([`skip`]) for tests that need an outside program or service.
 //!
 //! [`Counting`] is a global allocator that counts per thread, and only inside [`counted`] /
 //! [`allocations`], so tests running in parallel and the harness's own threads (output
@@ -7,6 +8,10 @@
 //! and asserts `allocations(|| hot_path()) == 0`. A test should also check that the counter
 //! sees an allocation it makes on purpose, so that a zero cannot come from a counter that is
 //! not installed.
+
+mod skip;
+
+pub use skip::{say_skipped, services_required, skip, REQUIRE_SERVICES};
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

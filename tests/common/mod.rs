@@ -1,6 +1,7 @@
 //! Helpers shared by the program's integration tests: the program's runner, its output as
 //! text, exit checks, temporary folders, `summary.json` read into the program's type, the
-//! skip rule for tests that need an outside service, and a GeoTIFF writer.
+//! skip rule for tests that need an outside service (the workspace's, from `tumbleweed-testkit`),
+//! and a GeoTIFF writer.
 //!
 //! Each test binary compiles this module and uses a part of it.
 #![allow(dead_code)] // reason: each test binary uses a different subset of the helpers
@@ -80,15 +81,8 @@ pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (header, rows)
 }
 
-/// Says that `test` skipped and why on stderr (`SKIPPED: test: why`) — or fails it, when
-/// `TUMBLEWEED_REQUIRE_SERVICES=1` (CI, where every service is installed) makes a skip a failure.
-#[track_caller]
-pub fn skip(test: &str, why: &str) {
-    if std::env::var("TUMBLEWEED_REQUIRE_SERVICES").as_deref() == Ok("1") {
-        panic!("{test}: {why} (TUMBLEWEED_REQUIRE_SERVICES=1)");
-    }
-    eprintln!("SKIPPED: {test}: {why}");
-}
+#[allow(unused_imports)] // reason: only the tests that need an outside service skip
+pub use tumbleweed_testkit::skip;
 
 /// A fresh, empty folder under the system's temp dir, named after the test binary and `name`.
 fn fresh(name: &str) -> PathBuf {
