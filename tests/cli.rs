@@ -92,6 +92,39 @@ fn scenarios_lists_the_builtins() {
     }
 }
 
+/// The summary the README shows for `tumbleweed simulate crater` is what the program prints,
+/// line for line, up to the wall time and the files written (which depend on the machine and
+/// on `--out`).
+#[test]
+fn the_readmes_crater_summary_is_what_the_program_prints() {
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    let shown: Vec<&str> = readme
+        .split("```")
+        .find(|block| block.trim_start().starts_with("scenario        crater"))
+        .expect("the README shows the crater run's summary")
+        .lines()
+        .map(str::trim_end)
+        .filter(|l| !l.is_empty())
+        .take_while(|l| !l.starts_with("wall time"))
+        .collect();
+    let tmp = TempDir::new("readme-summary");
+    let out = tumbleweed(&[
+        "simulate",
+        "crater",
+        "--no-plots",
+        "--out",
+        tmp.path("out").to_str().unwrap(),
+    ]);
+    assert_exit(&out, 0);
+    let printed = stdout(&out);
+    let printed: Vec<&str> = printed
+        .lines()
+        .take_while(|l| !l.starts_with("wall time"))
+        .collect();
+    assert!(shown.len() >= 10, "{shown:?}");
+    assert_eq!(shown, printed, "README.md's crater summary is stale");
+}
+
 #[test]
 fn every_builtin_scenario_runs_shortened_and_writes_complete_outputs() {
     let tmp = TempDir::new("builtins");
