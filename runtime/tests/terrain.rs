@@ -204,7 +204,7 @@ fn height_field_surface_and_domain() {
     assert!(close(e.hessian[(0, 1)], -2.5 * h.hxy));
     // A height field (`Surface::HEIGHT_FIELD`, which lets the right-hand side skip these
     // entries): ∂f/∂z = 1 and the Hessian's third row and column are zero, on and off the grid.
-    assert!(<HeightField<f64, Vec<f64>> as Surface<f64>>::HEIGHT_FIELD);
+    const { assert!(<HeightField<f64, Vec<f64>> as Surface<f64>>::HEIGHT_FIELD) };
     for p in [p, p.map(|v| v * 3.0 - 8.0)] {
         let e = f.eval(&p);
         assert_eq!(e.grad.z, 1.0);
