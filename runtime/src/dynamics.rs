@@ -177,6 +177,27 @@ pub struct ContactTerms<T: RealField + Copy> {
 }
 
 impl<T: RealField + Copy> ContactTerms<T> {
+    /// All zeros: a placeholder for storage that is filled before it is read.
+    pub(crate) fn zeros() -> Self {
+        let z = Vector3::zeros();
+        ContactTerms {
+            f: T::zero(),
+            n: z,
+            n_s: z,
+            n_dot: z,
+            r_s_dot: z,
+            r_w_dot: z,
+            hinge: (T::zero(), T::zero()),
+            a1: z,
+            a3: z,
+            omega_p: z,
+            force: z,
+            f_w: z,
+            omega_hat_dot: Vector4::zeros(),
+            margin: T::zero(),
+        }
+    }
+
     /// What the caller keeps of one evaluation.
     #[inline(always)]
     fn from_reduced(k: &reduced::Reduced<T>) -> Self {

@@ -21,7 +21,7 @@ use crate::control::{gauss_nodes, ControlLoop, Controller, NoController, Rate};
 use crate::diagnostics::Residuals;
 use crate::dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
 use crate::integrate::{
-    Aux, DenseStep, Dopri5, Method, OdeSystem, Options, Sampler, Stats, StopReason,
+    same, Aux, DenseStep, Dopri5, Method, OdeSystem, Options, Sampler, Stats, StopReason,
 };
 use crate::kinematics::lit;
 use crate::metrics::{EndTerms, Held, Metrics};
@@ -103,10 +103,14 @@ pub struct RoverSystem<T: RealField + Copy, S, C = NoController> {
     max_residuals: Residuals<T>,
     projections: usize,
     /// The state of the last stage of the last step (or of the integrator's last refresh)
-    /// and its [`ContactTerms`]: the end-of-step checks (residuals, the lost-contact event,
-    /// the metrics) see that state next, so the normal force, the residuals and the metrics'
-    /// terms cost no second right-hand side or surface evaluation.
-    cache: Option<(SVector<T, STATE_LEN>, ContactTerms<T>)>,
+    /// and its [`ContactTerms`], once there was one (`cached`): the end-of-step checks
+    /// (residuals, the lost-contact event, the metrics) see that state next, so the normal
+    /// force, the residuals and the metrics' terms cost no second right-hand side or surface
+    /// evaluation. Plain fields rather than an `Option` of the pair, so that the last stage
+    /// writes its terms straight into them.
+    cached: bool,
+    cache_y: SVector<T, STATE_LEN>,
+    cache_terms: ContactTerms<T>,
 }
 
 impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
@@ -139,33 +143,38 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
                 offset: T::zero(),
             },
             projections: 0,
-            cache: None,
+            cached: false,
+            cache_y: SVector::zeros(),
+            cache_terms: ContactTerms::zeros(),
         }
+    }
+
+    /// The terms of the last endpoint evaluation, if it was at `y`.
+    #[inline]
+    fn cache_at(&self, y: &SVector<T, STATE_LEN>) -> Option<&ContactTerms<T>> {
+        (self.cached && same(&self.cache_y, y)).then_some(&self.cache_terms)
     }
 
     /// The normal force at `y`, from the last right-hand side if it was evaluated at `y`.
     pub fn normal_force(&self, y: &SVector<T, STATE_LEN>) -> Result<T, DynamicsError<T>> {
-        match &self.cache {
-            Some((cy, k)) if same_state(cy, y) => Ok(self.dynamics.normal_force_of(k)),
-            _ => self.dynamics.normal_force(y),
+        match self.cache_at(y) {
+            Some(k) => Ok(self.dynamics.normal_force_of(k)),
+            None => self.dynamics.normal_force(y),
         }
     }
     /// The full terms of the right-hand side at `y` (for the metrics at a step end): from
     /// the last evaluation when it was at `y` (the FSAL stage of the step, or the refresh
     /// after a projection), else one evaluation of the terms. The same numbers either way.
     pub fn terms_at(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
-        match &self.cache {
-            Some((cy, k)) if same_state(cy, y) => Ok(Terms::from_contact(y, k)),
-            _ => self.dynamics.terms(y),
+        match self.cache_at(y) {
+            Some(k) => Ok(Terms::from_contact(y, k)),
+            None => self.dynamics.terms(y),
         }
     }
     /// The terms the last evaluation kept, if it was at `y` (the FSAL stage of the step, or
     /// the refresh after a projection).
     pub fn cached_terms(&self, y: &SVector<T, STATE_LEN>) -> Option<&ContactTerms<T>> {
-        match &self.cache {
-            Some((cy, k)) if same_state(cy, y) => Some(k),
-            _ => None,
-        }
+        self.cache_at(y)
     }
     /// The model.
     pub fn dynamics(&self) -> &Dynamics<T, S> {
@@ -230,8 +239,9 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
         if let Some(control) = &self.control {
             self.aux_rate = control.before_rhs(&mut self.dynamics, t, y, &self.aux)?;
         }
-        let k = self.dynamics.rhs_contact(y, dydt)?;
-        self.cache = Some((*y, k));
+        self.cache_terms = self.dynamics.rhs_contact(y, dydt)?;
+        self.cache_y = *y;
+        self.cached = true;
         Ok(())
     }
 
@@ -243,9 +253,9 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
             // Only measure: an infinite tolerance never projects.
             T::max_value().unwrap_or_else(|| lit(f64::MAX))
         };
-        let res = match &self.cache {
-            Some((cy, k)) if same_state(cy, y) => residuals_from(y, r, k.f, &k.n),
-            _ => crate::diagnostics::residuals(self.dynamics.surface(), r, y),
+        let res = match self.cache_at(y) {
+            Some(k) => residuals_from(y, r, k.f, &k.n),
+            None => crate::diagnostics::residuals(self.dynamics.surface(), r, y),
         };
         self.max_residuals = self.max_residuals.max(&res);
         if project_from(self.dynamics.surface(), r, y, tol, &res)? {
@@ -253,18 +263,6 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
         }
         Ok(())
     }
-}
-
-/// `a == b` component by component, without early exit (the sixteen comparisons are
-/// combined with `&`, which vectorises; the cache is asked about the same state it holds on
-/// nearly every call, so an early exit would only add branches).
-#[inline]
-fn same_state<T: RealField + Copy>(a: &SVector<T, STATE_LEN>, b: &SVector<T, STATE_LEN>) -> bool {
-    let mut same = true;
-    for i in 0..STATE_LEN {
-        same &= a[i] == b[i];
-    }
-    same
 }
 
 /// A run of a rover on a surface: Dormand–Prince 5(4) or RK4 ([`SimulationOptions::method`])

@@ -104,6 +104,8 @@ pub struct Dopri5<T, S, const N: usize, E = NoEvents, const M: usize = 0> {
     g_end: [T; M],
     roots: [Option<(T, Crossing)>; M],
     events_in_step: bool,
+    /// Whether `after_step` changed the last step's end state (`y ≠ y_raw`).
+    projected: bool,
     phase: Phase<T, N>,
 }
 
@@ -191,6 +193,7 @@ where
             g_end: [zero; M],
             roots: [None; M],
             events_in_step: false,
+            projected: false,
             phase: Phase::Stepping,
         };
         solver.restart(t0, y0)?;
@@ -228,6 +231,7 @@ where
         self.h_last = T::zero();
         self.roots = [None; M];
         self.events_in_step = false;
+        self.projected = false;
         let mut f = SVector::zeros();
         let z = self.z;
         eval_aux(
@@ -626,7 +630,9 @@ where
     ///
     /// The quotients are formed component-wise first (independent, so they vectorise), then
     /// summed in index order. `y` and `y₁` are finite here, so a plain comparison is the
-    /// maximum (`max`'s NaN handling would cost five instructions a component).
+    /// maximum (`max`'s NaN handling would cost five instructions a component); written
+    /// `a > b ? a : b`, it is the processor's `max` instruction (for `a = b` both are the
+    /// same number: absolute values have no `−0`).
     fn error_norm(&self, h: T, y_new: &SVector<T, N>) -> T {
         let e = &self.coef.e;
         let k = &self.k;
@@ -640,7 +646,7 @@ where
                     + e[5] * k[5][i]
                     + e[6] * k[6][i]);
             let (a, b) = (self.y[i].abs(), y_new[i].abs());
-            let sk = self.options.atol[i] + self.options.rtol[i] * if a >= b { a } else { b };
+            let sk = self.options.atol[i] + self.options.rtol[i] * if a > b { a } else { b };
             q[i] = est / sk;
         }
         let mut sum = T::zero();
@@ -661,7 +667,8 @@ where
                 y: self.y_raw,
                 source,
             })?;
-        if y != self.y_raw {
+        self.projected = !same(&y, &self.y_raw);
+        if self.projected {
             self.set_state(y)?;
         }
         Ok(())
@@ -722,17 +729,38 @@ pub(crate) fn is_nan<T: PartialEq>(x: T) -> bool {
 }
 
 /// Whether every component is finite: `Σ (v_i − v_i)` is `0` exactly when every `v_i` is
-/// finite (`∞ − ∞` and `NaN − NaN` are NaN, which the sum keeps). Branch-free and in
-/// floating-point arithmetic, which vectorises into half as many instructions as the
-/// per-component bit tests (an early-exit `iter().all` took a sixth of a step's instructions).
+/// finite (`∞ − ∞` and `NaN − NaN` are NaN, which the sum keeps, in any order). Branch-free
+/// and in floating-point arithmetic; the sum runs in two lanes (even and odd components,
+/// joined at the end), which is one two-wide subtraction and addition per pair of
+/// components (an early-exit `iter().all` took a sixth of a step's instructions; the
+/// one-lane sum about 40 per call, its shuffles included).
 #[inline]
 #[allow(clippy::eq_op)] // reason: `v − v` is 0 for a finite `v` and NaN otherwise
 pub(crate) fn is_finite<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> bool {
-    let mut sum = T::zero();
-    for i in 0..N {
-        sum += v[i] - v[i];
+    let (mut even, mut odd) = (T::zero(), T::zero());
+    for i in 0..N / 2 {
+        even += v[2 * i] - v[2 * i];
+        odd += v[2 * i + 1] - v[2 * i + 1];
     }
-    sum == T::zero()
+    if N % 2 == 1 {
+        even += v[N - 1] - v[N - 1];
+    }
+    even + odd == T::zero()
+}
+
+/// `a == b` component by component, without early exit: the comparisons are combined with
+/// `&`, which vectorises (the answer is nearly always "equal", so an early exit would only
+/// add a branch per component).
+#[inline]
+pub(crate) fn same<T: RealField + Copy, const N: usize>(
+    a: &SVector<T, N>,
+    b: &SVector<T, N>,
+) -> bool {
+    let mut same = true;
+    for i in 0..N {
+        same &= a[i] == b[i];
+    }
+    same
 }
 
 /// Which right-hand side of the system an evaluation calls.

@@ -168,7 +168,7 @@ where
             return Ok(reason);
         }
         if M > 0 {
-            if self.y == self.y_raw && !self.events_in_step {
+            if !self.projected && !self.events_in_step {
                 self.g = self.g_end;
             } else {
                 self.refresh_g()?;
