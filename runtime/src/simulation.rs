@@ -1,4 +1,4 @@
-//! Running a rover: the rover as an [`OdeSystem`] (right-hand side of Eq. 28 and projection
+//! Running a rover: the rover as an [`OdeSystem`](crate::integrate::OdeSystem) (right-hand side of Eq. 28 and projection
 //! after every accepted step), the stop rules ([`stops`]: lost contact, at rest, left the
 //! region, left the terrain — watched as events and checked at the start), and
 //! [`Simulation`], which drives the integrator — adaptive Dormand–Prince or fixed-step RK4
@@ -12,27 +12,30 @@
 //! ([`Dopri5::refresh`]) without restarting the integrator.
 //!
 //! Nothing allocates after [`Simulation::new`].
+//!
+//! The parts: `system` (the rover as an [`OdeSystem`](crate::integrate::OdeSystem) and its
+//! step-end cache), [`stops`] (the stop rules), `control` (a controller's part of a step),
+//! `outcome` (what a run returns); this file drives them.
 
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
 
 use nalgebra::{RealField, SVector};
 
-use crate::control::{gauss_nodes, ControlLoop, Controller, NoController, Rate};
+use crate::control::{ControlLoop, Controller, NoController, Rate};
 use crate::diagnostics::Residuals;
-use crate::dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
-use crate::integrate::{
-    same, Aux, DenseStep, Dopri5, Method, OdeSystem, Options, Sampler, Stats, StopReason,
-};
-use crate::kinematics::lit;
+use crate::dynamics::{Dynamics, DynamicsError};
+use crate::integrate::{Aux, DenseStep, Dopri5, Method, Options, Stats, StopReason};
 use crate::metrics::{EndTerms, Held, Metrics};
-use crate::projection::{project_from, residuals_from};
 use crate::state::{State, STATE_LEN};
 use crate::surface::Surface;
 
+mod control;
 mod outcome;
 pub mod stops;
+mod system;
 pub use outcome::{Compact, ContactLoss, Finish, Progress, SimError};
 pub use stops::{Region, RestCriterion, RoverEvents, EVENT_COUNT};
+pub use system::RoverSystem;
 
 /// How a run is integrated and when it stops.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,184 +87,6 @@ impl<T: RealField + Copy> SimulationOptions<T> {
             region: None,
             lost_contact: true,
         }
-    }
-}
-
-/// The rover as an ODE system: Eq. 28 and, after each accepted step, the projection of
-/// [`crate::projection`]; records the largest residuals seen before projection.
-#[derive(Clone, Copy, Debug)]
-pub struct RoverSystem<T: RealField + Copy, S, C = NoController> {
-    dynamics: Dynamics<T, S>,
-    /// The motor's controller, if any.
-    control: Option<ControlLoop<T, C>>,
-    /// The controller's memory at the next evaluation and its rate at the last
-    /// ([`OdeSystem::AUX`]: the integrator advances it).
-    aux: Aux<T>,
-    aux_rate: Aux<T>,
-    projection: bool,
-    projection_tolerance: T,
-    max_residuals: Residuals<T>,
-    projections: usize,
-    /// The state of the last stage of the last step (or of the integrator's last refresh)
-    /// and its [`ContactTerms`], once there was one (`cached`): the end-of-step checks
-    /// (residuals, the lost-contact event, the metrics) see that state next, so the normal
-    /// force, the residuals and the metrics' terms cost no second right-hand side or surface
-    /// evaluation. Plain fields rather than an `Option` of the pair, so that the last stage
-    /// writes its terms straight into them.
-    cached: bool,
-    cache_y: SVector<T, STATE_LEN>,
-    cache_terms: ContactTerms<T>,
-}
-
-impl<T: RealField + Copy, S: Surface<T>> RoverSystem<T, S> {
-    /// `dynamics` with projection on when `projection` (above `tolerance`).
-    pub fn new(dynamics: Dynamics<T, S>, projection: bool, tolerance: T) -> Self {
-        RoverSystem::with_control(dynamics, projection, tolerance, None)
-    }
-}
-
-impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> {
-    /// As [`RoverSystem::new`], with the motor driven by `control` (continuous control sets
-    /// the torque before every right-hand side; sampled control is the caller's to sample,
-    /// see [`Simulation::with_control`]).
-    pub fn with_control(
-        dynamics: Dynamics<T, S>,
-        projection: bool,
-        tolerance: T,
-        control: Option<ControlLoop<T, C>>,
-    ) -> Self {
-        RoverSystem {
-            dynamics,
-            control,
-            aux: Aux::zeros(),
-            aux_rate: Aux::zeros(),
-            projection,
-            projection_tolerance: tolerance,
-            max_residuals: Residuals {
-                quaternion: T::zero(),
-                surface: T::zero(),
-                offset: T::zero(),
-            },
-            projections: 0,
-            cached: false,
-            cache_y: SVector::zeros(),
-            cache_terms: ContactTerms::zeros(),
-        }
-    }
-
-    /// The terms of the last endpoint evaluation, if it was at `y`.
-    #[inline]
-    fn cache_at(&self, y: &SVector<T, STATE_LEN>) -> Option<&ContactTerms<T>> {
-        (self.cached && same(&self.cache_y, y)).then_some(&self.cache_terms)
-    }
-
-    /// The normal force at `y`, from the last right-hand side if it was evaluated at `y`.
-    pub fn normal_force(&self, y: &SVector<T, STATE_LEN>) -> Result<T, DynamicsError<T>> {
-        match self.cache_at(y) {
-            Some(k) => Ok(self.dynamics.normal_force_of(k)),
-            None => self.dynamics.normal_force(y),
-        }
-    }
-    /// The full terms of the right-hand side at `y` (for the metrics at a step end): from
-    /// the last evaluation when it was at `y` (the FSAL stage of the step, or the refresh
-    /// after a projection), else one evaluation of the terms. The same numbers either way.
-    pub fn terms_at(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
-        match self.cache_at(y) {
-            Some(k) => Ok(Terms::from_contact(y, k)),
-            None => self.dynamics.terms(y),
-        }
-    }
-    /// The terms the last evaluation kept, if it was at `y` (the FSAL stage of the step, or
-    /// the refresh after a projection).
-    pub fn cached_terms(&self, y: &SVector<T, STATE_LEN>) -> Option<&ContactTerms<T>> {
-        self.cache_at(y)
-    }
-    /// The model.
-    pub fn dynamics(&self) -> &Dynamics<T, S> {
-        &self.dynamics
-    }
-    /// The model, mutably (e.g. to set a held motor torque, [`Dynamics::set_motor_torque`]).
-    pub fn dynamics_mut(&mut self) -> &mut Dynamics<T, S> {
-        &mut self.dynamics
-    }
-    /// The motor's control loop, if any.
-    pub fn control(&self) -> Option<&ControlLoop<T, C>> {
-        self.control.as_ref()
-    }
-    /// The largest constraint residuals after any accepted step (before its projection).
-    pub fn max_residuals(&self) -> Residuals<T> {
-        self.max_residuals
-    }
-    /// How many accepted steps were followed by a projection.
-    pub fn projections(&self) -> usize {
-        self.projections
-    }
-}
-
-impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LEN>
-    for RoverSystem<T, S, C>
-{
-    type Error = DynamicsError<T>;
-    /// The controller's memory states (a continuous PI's integral).
-    const AUX: usize = C::STATES;
-
-    #[inline]
-    fn set_aux(&mut self, z: &Aux<T>) {
-        self.aux = *z;
-    }
-
-    #[inline]
-    fn aux_rate(&self) -> Aux<T> {
-        self.aux_rate
-    }
-
-    #[inline]
-    fn rhs(
-        &mut self,
-        t: T,
-        y: &SVector<T, STATE_LEN>,
-        dydt: &mut SVector<T, STATE_LEN>,
-    ) -> Result<(), Self::Error> {
-        if let Some(control) = &self.control {
-            self.aux_rate = control.before_rhs(&mut self.dynamics, t, y, &self.aux)?;
-        }
-        // A trial stage: the curvature is checked at the step's last stage.
-        self.dynamics.rhs_trial(y, dydt)
-    }
-
-    #[inline]
-    fn rhs_last_stage(
-        &mut self,
-        t: T,
-        y: &SVector<T, STATE_LEN>,
-        dydt: &mut SVector<T, STATE_LEN>,
-    ) -> Result<(), Self::Error> {
-        if let Some(control) = &self.control {
-            self.aux_rate = control.before_rhs(&mut self.dynamics, t, y, &self.aux)?;
-        }
-        self.cache_terms = self.dynamics.rhs_contact(y, dydt)?;
-        self.cache_y = *y;
-        self.cached = true;
-        Ok(())
-    }
-
-    fn after_step(&mut self, _t: T, y: &mut SVector<T, STATE_LEN>) -> Result<(), Self::Error> {
-        let r = self.dynamics.rover().params().r;
-        let tol = if self.projection {
-            self.projection_tolerance
-        } else {
-            // Only measure: an infinite tolerance never projects.
-            T::max_value().unwrap_or_else(|| lit(f64::MAX))
-        };
-        let res = match self.cache_at(y) {
-            Some(k) => residuals_from(y, r, k.f, &k.n),
-            None => crate::diagnostics::residuals(self.dynamics.surface(), r, y),
-        };
-        self.max_residuals = self.max_residuals.max(&res);
-        if project_from(self.dynamics.surface(), r, y, tol, &res)? {
-            self.projections += 1;
-        }
-        Ok(())
     }
 }
 
@@ -519,93 +344,6 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         }
     }
 
-    /// The controller's part of a step: the motor work over it, the commit of a continuous
-    /// controller, and at a control instant short of the end the new held torque, after which
-    /// the step is reported as [`StopReason::Stepped`].
-    fn control_step(
-        &mut self,
-        reason: StopReason<T, STATE_LEN>,
-    ) -> Result<StopReason<T, STATE_LEN>, SimError<T>> {
-        let (t, y) = match reason {
-            StopReason::Event(_) => return Ok(reason),
-            StopReason::Stepped { t } | StopReason::ReachedEnd { t } => (t, *self.solver.y()),
-            StopReason::TerminalEvent(hit) => (hit.t, hit.y),
-        };
-        let Some(t0) = self
-            .solver
-            .system()
-            .control
-            .as_ref()
-            .and_then(|c| c.last_time())
-        else {
-            return Ok(reason);
-        };
-        let fail = |source| SimError::Dynamics {
-            t,
-            state: State(y),
-            source,
-        };
-        // The memory there (after a terminal event the integrator moved it to the event).
-        let z = *self.solver.aux();
-        // The step's interpolant, evaluated before the loop borrows the system (continuous
-        // control integrates its work over the step with it; three nodes).
-        let mut inside = [None; 3];
-        if let Some(control) = self.solver.system().control() {
-            if control.rate() == Rate::Continuous {
-                for (slot, tn) in inside.iter_mut().zip(gauss_nodes(t0, t)) {
-                    let zn = if C::STATES > 0 {
-                        self.solver.interpolate_aux(tn).unwrap_or(z)
-                    } else {
-                        z
-                    };
-                    *slot = self.solver.interpolate(tn).map(|yn| (tn, yn, zn));
-                }
-            }
-        }
-        let system = self.solver.system_mut();
-        let control = system
-            .control
-            .as_mut()
-            .expect("the control loop was found above");
-        control
-            .after_step(&system.dynamics, t, &y, &z, |tn| {
-                inside
-                    .iter()
-                    .flatten()
-                    .find(|(ti, _, _)| *ti == tn)
-                    .map(|(_, yn, zn)| (*yn, *zn))
-            })
-            .map_err(fail)?;
-        let at_instant = matches!(reason, StopReason::ReachedEnd { .. }) && t < self.t_end;
-        if !at_instant {
-            return Ok(reason);
-        }
-        control.sample(&mut system.dynamics, t, &y).map_err(fail)?;
-        let next = control.next_instant().unwrap_or(self.t_end);
-        // An instant within a millionth of a period of the end is the end.
-        let next = if next >= self.t_end - (next - t) * lit(1e-6) {
-            self.t_end
-        } else {
-            next
-        };
-        self.solver.refresh().map_err(SimError::from_integration)?;
-        // The new torque changes the accelerations and so the normal force: a jump through
-        // zero at the instant is lost contact there (no step would see the crossing).
-        if self.solver.events().lost_contact
-            && !(self.solver.system().normal_force(&y).map_err(fail)? > T::zero())
-        {
-            return Err(SimError::lost_contact(
-                t,
-                ContactLoss::NotPositive,
-                State(y),
-            ));
-        }
-        self.solver
-            .resume(next)
-            .map_err(SimError::from_integration)?;
-        Ok(StopReason::Stepped { t })
-    }
-
     /// Runs to the end, calling `on_sample(t, state)` every `dt` seconds from the current
     /// time (through the dense output; the steps are not changed), and at the end.
     pub fn run(
@@ -624,36 +362,6 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
             Some(Progress::Finished(f)) => Ok(f),
             // `solve_sampled` only returns when the run is over.
             _ => Ok(Finish::ReachedEnd { t: self.solver.t() }),
-        }
-    }
-
-    /// [`run`](Self::run) step by step, so that every step passes the control loop (and a
-    /// run over at the start still gives its sample there).
-    fn run_controlled(
-        &mut self,
-        dt: T,
-        mut on_sample: impl FnMut(T, &State<T>),
-    ) -> Result<Finish<T>, SimError<T>> {
-        let mut sampler = Sampler::new(self.t(), dt)
-            .filter(|_| dt > T::zero())
-            .ok_or(SimError::InvalidInput {
-                field: "dt",
-                reason: "must be finite and > 0",
-            })?;
-        let mut emit = |t: T, y: &SVector<T, STATE_LEN>| on_sample(t, &State(*y));
-        sampler.emit(None, self.t(), self.solver.y(), false, &mut emit);
-        loop {
-            let progress = self.step()?;
-            let (t, finish) = match progress {
-                Progress::Stepped { t } => (t, None),
-                Progress::Finished(f) => (self.solver.t(), Some(f)),
-            };
-            let y = *self.solver.y();
-            let dense = self.solver.dense_output().copied();
-            sampler.emit(dense.as_ref(), t, &y, finish.is_some(), &mut emit);
-            if let Some(f) = finish {
-                return Ok(f);
-            }
         }
     }
 

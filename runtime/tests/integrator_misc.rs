@@ -249,3 +249,50 @@ fn the_rk4_method_steps_like_rk4_and_sees_events() {
         Err(tumbleweed_runtime::integrate::IntegrationError::TooManySteps { max_steps: 50, .. })
     ));
 }
+
+/// `y' = 0` with one auxiliary state `z' = ω cos ωt` (`z = sin ωt`): `y` alone would let the
+/// step grow to the whole interval, so only `z` in the error norm keeps the steps short.
+#[derive(Debug, Default)]
+struct QuietWithAux {
+    z: f64,
+    t: f64,
+}
+
+impl QuietWithAux {
+    const OMEGA: f64 = 10.0;
+}
+
+impl OdeSystem<f64, 1> for QuietWithAux {
+    type Error = Infallible;
+    const AUX: usize = 1;
+    fn set_aux(&mut self, z: &tumbleweed_runtime::integrate::Aux<f64>) {
+        self.z = z[0];
+    }
+    fn aux_rate(&self) -> tumbleweed_runtime::integrate::Aux<f64> {
+        Vector2::new(Self::OMEGA * (Self::OMEGA * self.t).cos(), 0.0)
+    }
+    fn rhs(&mut self, t: f64, _y: &Vector1<f64>, dy: &mut Vector1<f64>) -> Result<(), Infallible> {
+        self.t = t;
+        dy[0] = 0.0;
+        Ok(())
+    }
+}
+
+/// The auxiliary states are part of the error norm: `z` comes out to the tolerance's order.
+#[test]
+fn auxiliary_states_are_error_controlled() {
+    let (t_end, tol) = (10.0, 1e-8);
+    let mut s = Dopri5::new(
+        QuietWithAux::default(),
+        0.0,
+        Vector1::new(1.0),
+        t_end,
+        Options::new(tol, tol),
+    )
+    .unwrap();
+    s.solve().unwrap();
+    let err = (s.aux()[0] - (QuietWithAux::OMEGA * t_end).sin()).abs();
+    assert!(err < 100.0 * tol, "z error {err:.2e}");
+    assert!(s.stats().n_accepted > 50, "{:?}", s.stats());
+    assert_eq!(s.y()[0], 1.0);
+}

@@ -1,4 +1,9 @@
 //! The adaptive Dormand–Prince 5(4) integrator with dense output and events.
+//!
+//! This file holds the integrator's state and its interface; the parts of a step are in
+//! `adaptive` (stages, error norm, step-size decision, projection), `fixed` (the RK4
+//! alternative), `hinit` (the first step), `scan` (events) and `eval` (one counted
+//! evaluation and the vector tests on its results).
 
 use nalgebra::{RealField, SVector};
 
@@ -11,9 +16,13 @@ use super::sampling::Sampler;
 use super::system::{Aux, OdeSystem, MAX_AUX};
 use super::tableau::Coefficients;
 
+mod adaptive;
+mod eval;
 mod fixed;
 mod hinit;
 mod scan;
+
+pub(crate) use eval::{eval, is_finite, is_nan, same, At};
 
 /// The error type of an integrator over system `S`.
 pub type ErrorFor<T, S, const N: usize> = IntegrationError<T, <S as OdeSystem<T, N>>::Error, N>;
@@ -234,15 +243,14 @@ where
         self.projected = false;
         let mut f = SVector::zeros();
         let z = self.z;
-        eval_aux(
+        eval(
             At::Endpoint,
             &mut self.system,
             &mut self.stats,
             t,
             &y,
             &mut f,
-            &z,
-            &mut self.fz,
+            Some((&z, &mut self.fz)),
         )?;
         if !is_finite(&f) {
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
@@ -491,340 +499,4 @@ where
         let dense = self.dense_aux()?;
         dense.contains(t).then(|| dense.eval(t))
     }
-
-    /// Takes one accepted step (retrying rejected ones); returns whether it reached `t_end`.
-    fn advance(&mut self) -> Result<bool, ErrorFor<T, S, N>> {
-        let eps = T::default_epsilon();
-        let tenth: T = nalgebra::convert(0.1);
-        let stretch: T = nalgebra::convert(1.01);
-        loop {
-            if self.stats.n_steps >= self.options.max_steps {
-                return Err(IntegrationError::TooManySteps {
-                    t: self.t,
-                    max_steps: self.options.max_steps,
-                    y: self.y,
-                });
-            }
-            let mut h = self.h;
-            if tenth * h.abs() <= self.t.abs() * eps || h == T::zero() {
-                return Err(IntegrationError::StepSizeTooSmall {
-                    t: self.t,
-                    h,
-                    y: self.y,
-                });
-            }
-            let mut last = false;
-            if self.dir * (self.t + stretch * h - self.t_end) > T::zero() {
-                h = self.t_end - self.t;
-                last = true;
-            }
-            if !last && h.abs() < self.options.h_min {
-                return Err(IntegrationError::StepSizeTooSmall {
-                    t: self.t,
-                    h,
-                    y: self.y,
-                });
-            }
-            self.stats.n_steps += 1;
-            let t_new = if last { self.t_end } else { self.t + h };
-            let y_new = self.stages(h, t_new)?;
-            let err = self.error_norm(h, &y_new);
-            if err <= T::one() {
-                let mut h_new = self.controller.accept(h, err);
-                if h_new.abs() > self.h_max {
-                    h_new = self.dir * self.h_max;
-                }
-                if self.rejected {
-                    h_new = self.dir * h_new.abs().min(h.abs());
-                }
-                self.rejected = false;
-                self.t_old = self.t;
-                self.h_last = h;
-                self.y_old = self.y;
-                self.y_raw = y_new;
-                self.f = self.k[6];
-                if S::AUX > 0 {
-                    // The last stage's auxiliary states (row 7 of `a` is `b`).
-                    let z_new = trial_state::<T, MAX_AUX, 6>(&self.z, h, &self.coef.a[6], &self.kz);
-                    self.z_old = self.z;
-                    self.z_raw = z_new;
-                    self.z = z_new;
-                    self.fz = self.kz[6];
-                }
-                self.t = t_new;
-                self.y = y_new;
-                self.dense_built = false;
-                self.stats.n_accepted += 1;
-                self.h = h_new;
-                return Ok(last);
-            }
-            // A NaN norm (only possible with a zero tolerance scale) shrinks the step most.
-            self.h = if is_nan(err) {
-                h * self.options.controller.fac_min
-            } else {
-                self.controller.reject(h, err)
-            };
-            self.rejected = true;
-            self.stats.n_rejected += 1;
-        }
-    }
-
-    /// The six new stages of a step of size `h` from `(t, y)` (and of the auxiliary states
-    /// from `z`); returns the 5th-order `y₁`.
-    fn stages(&mut self, h: T, t_new: T) -> Result<SVector<T, N>, ErrorFor<T, S, N>> {
-        let t = self.t;
-        self.k[0] = self.f;
-        if S::AUX > 0 {
-            self.kz[0] = self.fz;
-        }
-        // Stage s (0-based) uses the first s stages; the count is a constant in each call so
-        // that the sums unroll and vectorise over the components.
-        macro_rules! stage {
-            ($s:literal) => {
-                stage!($s, At::Trial)
-            };
-            ($s:literal, $at:expr) => {{
-                // A trial state built from finite stages can only overflow, which the next
-                // derivative then shows; the 5th-order result is checked on its own below.
-                let yt = trial_state::<T, N, $s>(&self.y, h, &self.coef.a[$s], &self.k);
-                let zt = if S::AUX > 0 {
-                    trial_state::<T, MAX_AUX, $s>(&self.z, h, &self.coef.a[$s], &self.kz)
-                } else {
-                    Aux::zeros()
-                };
-                let ts = if $s >= 5 {
-                    t_new
-                } else {
-                    t + self.coef.c[$s] * h
-                };
-                eval_aux(
-                    $at,
-                    &mut self.system,
-                    &mut self.stats,
-                    ts,
-                    &yt,
-                    &mut self.k[$s],
-                    &zt,
-                    &mut self.kz[$s],
-                )?;
-                if !is_finite(&self.k[$s]) {
-                    return Err(IntegrationError::NonFinite { t, h, y: self.y });
-                }
-                yt
-            }};
-        }
-        stage!(1);
-        stage!(2);
-        stage!(3);
-        stage!(4);
-        stage!(5);
-        // Row 7 of `a` is `b`, so the last trial state is the 5th-order solution.
-        let y_new = stage!(6, At::Endpoint);
-        if !is_finite(&y_new) {
-            return Err(IntegrationError::NonFinite { t, h, y: self.y });
-        }
-        Ok(y_new)
-    }
-
-    /// `sqrt(1/N Σ (h Σ e_j k_j,i / sk_i)²)`, `sk_i = atol_i + rtol_i max(|y_i|, |y₁_i|)`.
-    ///
-    /// The quotients are formed component-wise first (independent, so they vectorise), then
-    /// summed in index order. `y` and `y₁` are finite here, so a plain comparison is the
-    /// maximum (`max`'s NaN handling would cost five instructions a component); written
-    /// `a > b ? a : b`, it is the processor's `max` instruction (for `a = b` both are the
-    /// same number: absolute values have no `−0`).
-    fn error_norm(&self, h: T, y_new: &SVector<T, N>) -> T {
-        let e = &self.coef.e;
-        let k = &self.k;
-        let mut q = [T::zero(); N];
-        for i in 0..N {
-            let est = h
-                * (e[0] * k[0][i]
-                    + e[2] * k[2][i]
-                    + e[3] * k[3][i]
-                    + e[4] * k[4][i]
-                    + e[5] * k[5][i]
-                    + e[6] * k[6][i]);
-            let (a, b) = (self.y[i].abs(), y_new[i].abs());
-            let sk = self.options.atol[i] + self.options.rtol[i] * if a > b { a } else { b };
-            q[i] = est / sk;
-        }
-        let mut sum = T::zero();
-        for qi in q {
-            sum += qi * qi;
-        }
-        (sum / nalgebra::convert(N as f64)).sqrt()
-    }
-
-    /// Passes the new state through `after_step` and refreshes `f` if it changed.
-    fn project(&mut self) -> Result<(), ErrorFor<T, S, N>> {
-        let t = self.t;
-        let mut y = self.y_raw;
-        self.system
-            .after_step(t, &mut y)
-            .map_err(|source| IntegrationError::System {
-                t,
-                y: self.y_raw,
-                source,
-            })?;
-        self.projected = !same(&y, &self.y_raw);
-        if self.projected {
-            self.set_state(y)?;
-        }
-        Ok(())
-    }
-
-    /// Makes `y` the current state at the current time and evaluates `f` there.
-    pub(super) fn set_state(&mut self, y: SVector<T, N>) -> Result<(), ErrorFor<T, S, N>> {
-        let t = self.t;
-        if !is_finite(&y) {
-            return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
-        }
-        self.y = y;
-        let mut f = SVector::zeros();
-        let z = self.z;
-        eval_aux(
-            At::Endpoint,
-            &mut self.system,
-            &mut self.stats,
-            t,
-            &y,
-            &mut f,
-            &z,
-            &mut self.fz,
-        )?;
-        self.stats.n_refresh += 1;
-        if !is_finite(&f) {
-            return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
-        }
-        self.f = f;
-        Ok(())
-    }
-}
-
-/// `y + h Σ_{j<S} a_j k_j`, summed in the order of `dopri5.f`.
-#[inline(always)]
-fn trial_state<T: RealField + Copy, const N: usize, const S: usize>(
-    y: &SVector<T, N>,
-    h: T,
-    a: &[T; 6],
-    k: &[SVector<T, N>; 7],
-) -> SVector<T, N> {
-    let mut out = *y;
-    for i in 0..N {
-        let mut acc = a[0] * k[0][i];
-        for j in 1..S {
-            acc += a[j] * k[j][i];
-        }
-        out[i] = y[i] + h * acc;
-    }
-    out
-}
-
-/// `x` is NaN (`RealField` has no `is_nan`).
-#[inline]
-#[allow(clippy::eq_op)] // reason: NaN is the only value that differs from itself
-pub(crate) fn is_nan<T: PartialEq>(x: T) -> bool {
-    x != x
-}
-
-/// Whether every component is finite: `Σ (v_i − v_i)` is `0` exactly when every `v_i` is
-/// finite (`∞ − ∞` and `NaN − NaN` are NaN, which the sum keeps, in any order). Branch-free
-/// and in floating-point arithmetic; the sum runs in two lanes (even and odd components,
-/// joined at the end), which is one two-wide subtraction and addition per pair of
-/// components (an early-exit `iter().all` took a sixth of a step's instructions; the
-/// one-lane sum about 40 per call, its shuffles included).
-#[inline]
-#[allow(clippy::eq_op)] // reason: `v − v` is 0 for a finite `v` and NaN otherwise
-pub(crate) fn is_finite<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> bool {
-    let (mut even, mut odd) = (T::zero(), T::zero());
-    for i in 0..N / 2 {
-        even += v[2 * i] - v[2 * i];
-        odd += v[2 * i + 1] - v[2 * i + 1];
-    }
-    if N % 2 == 1 {
-        even += v[N - 1] - v[N - 1];
-    }
-    even + odd == T::zero()
-}
-
-/// `a == b` component by component, without early exit: the comparisons are combined with
-/// `&`, which vectorises (the answer is nearly always "equal", so an early exit would only
-/// add a branch per component).
-#[inline]
-pub(crate) fn same<T: RealField + Copy, const N: usize>(
-    a: &SVector<T, N>,
-    b: &SVector<T, N>,
-) -> bool {
-    let mut same = true;
-    for i in 0..N {
-        same &= a[i] == b[i];
-    }
-    same
-}
-
-/// Which right-hand side of the system an evaluation calls.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum At {
-    /// A trial state (the inner stages, the first-step estimate, RK4's stages):
-    /// [`OdeSystem::rhs`].
-    Trial,
-    /// A state the integration continues from if it is accepted: the last (FSAL) stage of a
-    /// step, and the current state after a restart, a projection or a refresh:
-    /// [`OdeSystem::rhs_last_stage`], whose terms the system may keep for its checks there.
-    Endpoint,
-}
-
-/// One counted right-hand-side evaluation at `(t, y)` (`at` picks the system's method), with
-/// the system's error wrapped.
-#[inline]
-pub(crate) fn eval<T, S, const N: usize>(
-    at: At,
-    system: &mut S,
-    stats: &mut Stats,
-    t: T,
-    y: &SVector<T, N>,
-    out: &mut SVector<T, N>,
-) -> Result<(), ErrorFor<T, S, N>>
-where
-    T: RealField + Copy,
-    S: OdeSystem<T, N>,
-{
-    stats.n_eval += 1;
-    match at {
-        At::Trial => system.rhs(t, y, out),
-        At::Endpoint => system.rhs_last_stage(t, y, out),
-    }
-    .map_err(|source| IntegrationError::System { t, y: *y, source })
-}
-
-/// [`eval`] with the auxiliary states: `z` goes to the system before, `ż` comes into `dz`
-/// after; a non-finite `ż` makes `out` non-finite, which every caller checks. Exactly
-/// [`eval`] when the system has none.
-#[inline(always)]
-pub(crate) fn eval_aux<T, S, const N: usize>(
-    at: At,
-    system: &mut S,
-    stats: &mut Stats,
-    t: T,
-    y: &SVector<T, N>,
-    out: &mut SVector<T, N>,
-    z: &Aux<T>,
-    dz: &mut Aux<T>,
-) -> Result<(), ErrorFor<T, S, N>>
-where
-    T: RealField + Copy,
-    S: OdeSystem<T, N>,
-{
-    if S::AUX > 0 {
-        system.set_aux(z);
-    }
-    eval(at, system, stats, t, y, out)?;
-    if S::AUX > 0 {
-        *dz = system.aux_rate();
-        if !is_finite(dz) {
-            out[0] = T::zero() / T::zero();
-        }
-    }
-    Ok(())
 }

@@ -3,6 +3,7 @@
 use nalgebra::{RealField, SVector};
 
 use super::controller::ControllerOptions;
+use super::system::Aux;
 
 /// The Runge–Kutta method [`Dopri5`](super::Dopri5) steps with. Everything else — events,
 /// dense output, sampling, projection, `max_steps`, [`resume`](super::Dopri5::resume) — is
@@ -31,8 +32,15 @@ pub struct Options<T, const N: usize> {
     /// Relative tolerance per component (> 0).
     pub rtol: SVector<T, N>,
     /// Absolute tolerance per component (≥ 0). A step is accepted when
-    /// `sqrt(1/N Σ (err_i / (atol_i + rtol_i max(|y_i|, |y₁_i|)))²) ≤ 1`.
+    /// `sqrt(1/N Σ (err_i / (atol_i + rtol_i max(|y_i|, |y₁_i|)))²) ≤ 1`, the sum over the
+    /// `N` states and the system's auxiliary states
+    /// ([`OdeSystem::AUX`](super::OdeSystem::AUX), with [`aux_rtol`](Self::aux_rtol) and
+    /// [`aux_atol`](Self::aux_atol)).
     pub atol: SVector<T, N>,
+    /// Relative tolerance of each auxiliary state (> 0; only the first `AUX` are used).
+    pub aux_rtol: Aux<T>,
+    /// Absolute tolerance of each auxiliary state (≥ 0).
+    pub aux_atol: Aux<T>,
     /// The first step size; `None` selects it with Hairer's algorithm (one extra evaluation).
     pub h_init: Option<T>,
     /// Largest step size; `None` means `|t_end − t0|`.
@@ -58,6 +66,8 @@ impl<T: RealField + Copy, const N: usize> Options<T, N> {
         Self {
             rtol: SVector::repeat(rtol),
             atol: SVector::repeat(atol),
+            aux_rtol: Aux::repeat(rtol),
+            aux_atol: Aux::repeat(atol),
             h_init: None,
             h_max: None,
             h_min: T::zero(),
@@ -118,6 +128,12 @@ impl<T: RealField + Copy, const N: usize> Options<T, N> {
         }
         if !self.atol.iter().all(|&a| a >= zero && a.is_finite()) {
             return Err(("atol", "every component must be finite and >= 0"));
+        }
+        if !self.aux_rtol.iter().all(|&r| r > zero && r.is_finite()) {
+            return Err(("aux_rtol", "every component must be finite and > 0"));
+        }
+        if !self.aux_atol.iter().all(|&a| a >= zero && a.is_finite()) {
+            return Err(("aux_atol", "every component must be finite and >= 0"));
         }
         if let Some(h) = self.h_init {
             if !(h > zero && h.is_finite()) {

@@ -126,22 +126,22 @@ where
         let mut k4 = SVector::zeros();
         let nonfinite = IntegrationError::NonFinite { t, h, y };
         // k1 is at the current state, which the integration continues from.
-        eval(At::Endpoint, sys, st, t, &y, &mut k1)?;
+        eval(At::Endpoint, sys, st, t, &y, &mut k1, None)?;
         let y2 = y + k1 * (h * half);
         if !is_finite(&y2) {
             return Err(nonfinite);
         }
-        eval(At::Trial, sys, st, th, &y2, &mut k2)?;
+        eval(At::Trial, sys, st, th, &y2, &mut k2, None)?;
         let y3 = y + k2 * (h * half);
         if !is_finite(&y3) {
             return Err(nonfinite);
         }
-        eval(At::Trial, sys, st, th, &y3, &mut k3)?;
+        eval(At::Trial, sys, st, th, &y3, &mut k3, None)?;
         let y4 = y + k3 * h;
         if !is_finite(&y4) {
             return Err(nonfinite);
         }
-        eval(At::Trial, sys, st, t_new, &y4, &mut k4)?;
+        eval(At::Trial, sys, st, t_new, &y4, &mut k4, None)?;
         let b0: T = nalgebra::convert(tab::B[0]);
         let b1: T = nalgebra::convert(tab::B[1]);
         let mut y1 = y + (k1 * b0 + k2 * b1 + k3 * b1 + k4 * b0) * h;

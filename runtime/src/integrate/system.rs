@@ -24,8 +24,9 @@ pub trait OdeSystem<T: RealField + Copy, const N: usize> {
     /// How many auxiliary states `z` (at most [`MAX_AUX`]) the system has: states of its own
     /// (a controller's integral) with `ż = g(t, y, z)` that [`Dopri5`](super::Dopri5) advances
     /// with `y` through the same stages, so they reach the method's order, and interpolates
-    /// with the same dense output. They take no part in the error norm, the projection or
-    /// the events. Before each evaluation the integrator passes `z` there to
+    /// with the same dense output. They are part of the error norm (with their own
+    /// tolerances, [`Options::aux_rtol`](super::Options::aux_rtol) and
+    /// [`aux_atol`](super::Options::aux_atol)), not of the projection or the events. Before each evaluation the integrator passes `z` there to
     /// [`set_aux`](Self::set_aux) and afterwards reads `ż` from [`aux_rate`](Self::aux_rate).
     /// 0 (the default) compiles every auxiliary operation away.
     const AUX: usize = 0;

@@ -51,7 +51,7 @@ impl<T: RealField + Copy> Finish<T> {
     }
 }
 
-/// What [`Simulation::step`] did.
+/// What [`Simulation::step`](super::Simulation::step) did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Progress<T: RealField + Copy> {
     /// One accepted step, now at `t`.

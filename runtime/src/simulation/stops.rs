@@ -14,9 +14,9 @@
 //! - **left the terrain**: the contact point leaves the surface's [`Surface::domain`] (a
 //!   terrain model's grid), likewise; always on when the surface has a domain.
 //!
-//! At the start ([`at_start`]): `N ≤ 0` is lost contact at `t0`; a centre outside the region
-//! or a contact point off the domain finishes the run at `t0`; a speed already below the
-//! threshold arms the at-rest timer at `t0` (and with a zero hold the run is at rest there).
+//! At the start (`RoverEvents::at_start`): `N ≤ 0` is lost contact at `t0`; a centre outside
+//! the region or a contact point off the domain finishes the run at `t0`; a speed already below
+//! the threshold arms the at-rest timer at `t0` (and with a zero hold the run is at rest there).
 
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
 

@@ -8,7 +8,7 @@
 
 use nalgebra::{RealField, SVector};
 
-use super::{eval_aux, is_finite, At, Dopri5, ErrorFor};
+use super::{eval, is_finite, At, Dopri5, ErrorFor};
 use crate::integrate::error::IntegrationError;
 use crate::integrate::events::EventSet;
 use crate::integrate::system::{Aux, OdeSystem};
@@ -52,45 +52,42 @@ where
         let aux = S::AUX > 0;
         let y2 = y + k1 * (h * half);
         let z2 = if aux { z + zk1 * (h * half) } else { z };
-        eval_aux(
+        eval(
             At::Trial,
             &mut self.system,
             &mut self.stats,
             th,
             &y2,
             &mut k2,
-            &z2,
-            &mut zk2,
+            Some((&z2, &mut zk2)),
         )?;
         if !is_finite(&k2) {
             return Err(nonfinite);
         }
         let y3 = y + k2 * (h * half);
         let z3 = if aux { z + zk2 * (h * half) } else { z };
-        eval_aux(
+        eval(
             At::Trial,
             &mut self.system,
             &mut self.stats,
             th,
             &y3,
             &mut k3,
-            &z3,
-            &mut zk3,
+            Some((&z3, &mut zk3)),
         )?;
         if !is_finite(&k3) {
             return Err(nonfinite);
         }
         let y4 = y + k3 * h;
         let z4 = if aux { z + zk3 * h } else { z };
-        eval_aux(
+        eval(
             At::Trial,
             &mut self.system,
             &mut self.stats,
             t_new,
             &y4,
             &mut k4,
-            &z4,
-            &mut zk4,
+            Some((&z4, &mut zk4)),
         )?;
         if !is_finite(&k4) {
             return Err(nonfinite);
@@ -109,15 +106,14 @@ where
         };
         let mut f_new = SVector::zeros();
         let mut fz_new = Aux::zeros();
-        eval_aux(
+        eval(
             At::Endpoint,
             &mut self.system,
             &mut self.stats,
             t_new,
             &y_new,
             &mut f_new,
-            &z_new,
-            &mut fz_new,
+            Some((&z_new, &mut fz_new)),
         )?;
         if !is_finite(&f_new) {
             return Err(nonfinite);

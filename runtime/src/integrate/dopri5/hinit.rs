@@ -2,7 +2,7 @@
 
 use nalgebra::{RealField, SVector};
 
-use super::{eval_aux, is_finite, At, Dopri5, ErrorFor};
+use super::{eval, is_finite, At, Dopri5, ErrorFor};
 use crate::integrate::error::IntegrationError;
 use crate::integrate::events::EventSet;
 use crate::integrate::system::OdeSystem;
@@ -37,15 +37,14 @@ where
         let mut f1 = SVector::zeros();
         // The auxiliary states stay at z₀ in this probe (it only sizes the first step).
         let (z, mut dz) = (self.z, self.fz);
-        eval_aux(
+        eval(
             At::Trial,
             &mut self.system,
             &mut self.stats,
             t + h_signed,
             &y1,
             &mut f1,
-            &z,
-            &mut dz,
+            Some((&z, &mut dz)),
         )?;
         if !is_finite(&f1) {
             return Err(IntegrationError::NonFinite { t, h: h_signed, y });
