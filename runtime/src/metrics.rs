@@ -242,30 +242,59 @@ impl<T: RealField + Copy> Attitude<T> {
     }
 }
 
-/// `N`, `μ_req` and `E` at a step end from its terms (the formulas of
-/// [`crate::diagnostics`], with `C_pi = C_ps C_si` applied factor by factor).
+/// `a × c_p`; for an axial rover (`c_p = c e3`) without the products with `c_p`'s zeros
+/// (the same numbers for finite values, up to the sign of a zero: module `dynamics::reduced`).
 #[inline(always)]
-fn contact_and_energy<T: RealField + Copy, S: Surface<T>>(
+fn cross_cp<T: RealField + Copy, const AXIAL: bool>(
+    a: &Vector3<T>,
+    c_p: &Vector3<T>,
+) -> Vector3<T> {
+    if AXIAL {
+        Vector3::new(a.y * c_p.z, -(a.x * c_p.z), T::zero())
+    } else {
+        a.cross(c_p)
+    }
+}
+
+/// `v·(J v)`; for an axial rover (`J` diagonal) without the products with `J`'s zeros.
+#[inline(always)]
+fn quadratic<T: RealField + Copy, const AXIAL: bool>(j: &Matrix3<T>, v: &Vector3<T>) -> T {
+    if AXIAL {
+        v.x * (j[(0, 0)] * v.x) + v.y * (j[(1, 1)] * v.y) + v.z * (j[(2, 2)] * v.z)
+    } else {
+        v.dot(&(j * v))
+    }
+}
+
+/// `N`, `μ_req` and `E` at a step end from its terms (the formulas of
+/// [`crate::diagnostics`], with `C_pi = C_ps C_si` applied factor by factor), in the axial
+/// form or the general one ([`cross_cp`], [`quadratic`]). The contact force
+/// `F_c = m r̈_s + C_piᵀ (ω̇_p × c_p + ω_p × (ω_p × c_p)) + m g e3 − F`, with
+/// `r̈_s = a₁ + r (C_siᵀ ω̇_s) × n = a₁ + r C_siᵀ (ω̇_s × n_s)`, takes one product with `C_siᵀ`:
+/// `F_c = m a₁ − F + m g e3 + C_siᵀ (m r ω̇_s × n_s + C_psᵀ (…))`.
+#[inline(always)]
+fn contact_and_energy<T: RealField + Copy, S: Surface<T>, const AXIAL: bool>(
     dynamics: &Dynamics<T, S>,
     y: &SVector<T, STATE_LEN>,
     att: &Attitude<T>,
     k: &EndTerms<'_, T>,
+    n_s: &Vector3<T>,
     energy: bool,
 ) -> (T, T, T) {
     let p = dynamics.rover().params();
     let g = dynamics.environment().g;
     let m = p.m_s + p.m_p;
     let c_si = &att.c_si;
-    // F_c = m r̈_s + C_piᵀ (ω̇_p × c_p + ω_p × (ω_p × c_p)) + m g e3 − F.
     let w_dot = k.omega_hat_dot.xyz();
-    let r_s_ddot = k.a1 + c_si.tr_mul(&w_dot).cross(k.n) * p.r;
     let wp = att.hinge(&w_dot);
     let omega_p_dot = Vector3::new(
         k.a3.x + wp.x,
         k.a3.y + wp.y + k.omega_hat_dot.w,
         k.a3.z + wp.z,
     );
-    let rot = omega_p_dot.cross(&p.c_p) + k.omega_p.cross(&k.omega_p.cross(&p.c_p));
+    let rot = cross_cp::<T, AXIAL>(&omega_p_dot, &p.c_p)
+        + k.omega_p.cross(&cross_cp::<T, AXIAL>(k.omega_p, &p.c_p));
+    let r_s_ddot = k.a1 + c_si.tr_mul(&w_dot).cross(k.n) * p.r;
     let mut f_c = r_s_ddot * m + c_si.tr_mul(&att.hinge_back(&rot)) - k.force;
     f_c.z += m * g;
     let n = f_c.dot(k.n);
@@ -282,11 +311,18 @@ fn contact_and_energy<T: RealField + Copy, S: Surface<T>>(
     //     + m g e3·r_s + g c_p·(C_pi e3).
     let half = lit::<T>(0.5);
     let omega = Vector3::new(y[12], y[13], y[14]);
+    let cp_x_wp = -cross_cp::<T, AXIAL>(k.omega_p, &p.c_p);
     let kinetic = half * m * k.r_s_dot.norm_squared()
-        - att.hinge(&(c_si * k.r_s_dot)).dot(&p.c_p.cross(k.omega_p))
-        + half * omega.dot(&(p.j_s * omega))
-        + half * k.omega_p.dot(&(p.j_p * k.omega_p));
-    let potential = m * g * y[2] + g * p.c_p.dot(&att.up_p());
+        - att.hinge(&(c_si * k.r_s_dot)).dot(&cp_x_wp)
+        + half * quadratic::<T, AXIAL>(&p.j_s, &omega)
+        + half * quadratic::<T, AXIAL>(&p.j_p, k.omega_p);
+    let up = att.up_p();
+    let cp_up = if AXIAL {
+        p.c_p.z * up.z
+    } else {
+        p.c_p.dot(&up)
+    };
+    let potential = m * g * y[2] + g * cp_up;
     (n, mu, kinetic + potential)
 }
 
@@ -378,14 +414,16 @@ impl<T: RealField + Copy> Node<T> {
         k: &EndTerms<'_, T>,
         last: Option<T>,
         tau_m: T,
+        axial: bool,
     ) -> (Self, T, T, T) {
         let p = dynamics.rover().params();
         let att = Attitude::of(y);
         let omega = Vector3::new(y[12], y[13], y[14]);
-        let spin = match k.n_s {
-            Some(n_s) => n_s.dot(&omega),
-            None => (att.c_si * k.n).dot(&omega),
+        let n_s = match k.n_s {
+            Some(n_s) => *n_s,
+            None => att.c_si * k.n,
         };
+        let spin = n_s.dot(&omega);
         let v2 = k.r_s_dot.norm_squared();
         let speed = v2.sqrt();
         let wrapped = att.swing();
@@ -399,7 +437,11 @@ impl<T: RealField + Copy> Node<T> {
             swing: last.map_or(wrapped, |l| unwrap(wrapped, l)),
             speed,
         };
-        let (n, mu, e) = contact_and_energy(dynamics, y, &att, k, true);
+        let (n, mu, e) = if axial {
+            contact_and_energy::<T, S, true>(dynamics, y, &att, k, &n_s, true)
+        } else {
+            contact_and_energy::<T, S, false>(dynamics, y, &att, k, &n_s, true)
+        };
         (node, n, mu, e)
     }
 }
@@ -470,6 +512,17 @@ pub struct Metrics<T: RealField + Copy> {
     steps: usize,
     /// The cubic through a step's four nodes.
     cubic: LobattoCubic<T>,
+    /// Whether the rover is axial ([`is_axial`]): the step ends' `N`, `μ_req` and `E` then
+    /// take the axial form.
+    axial: bool,
+}
+
+/// Whether `c_p = c e3` and `J_s`, `J_p` are diagonal, exactly (the right-hand side's own
+/// test for its axial form, module `dynamics::reduced`).
+fn is_axial<T: RealField + Copy>(p: &RoverParams<T>) -> bool {
+    let zero = T::zero();
+    let diagonal = |j: &Matrix3<T>| (0..3).all(|a| (0..3).all(|b| a == b || j[(a, b)] == zero));
+    p.c_p.x == zero && p.c_p.y == zero && diagonal(&p.j_s) && diagonal(&p.j_p)
 }
 
 /// A finished run's metrics, in the units of the summary.
@@ -516,8 +569,16 @@ impl<T: RealField + Copy> Metrics<T> {
         y0: &SVector<T, STATE_LEN>,
         terms: EndTerms<'_, T>,
     ) -> Self {
-        let (node, n, mu, e0) =
-            Node::at_end(dynamics, t0, y0, &terms, None, dynamics.motor_torque());
+        let axial = is_axial(dynamics.rover().params());
+        let (node, n, mu, e0) = Node::at_end(
+            dynamics,
+            t0,
+            y0,
+            &terms,
+            None,
+            dynamics.motor_torque(),
+            axial,
+        );
         let (a, b) = lobatto::<T>();
         let mut m = Metrics {
             integrals: Integrals::zero(),
@@ -535,6 +596,7 @@ impl<T: RealField + Copy> Metrics<T> {
             max_balance: T::zero(),
             steps: 0,
             cubic: LobattoCubic::new(a, b),
+            axial,
         };
         m.contact(dynamics, None, t0, n, mu);
         m
@@ -595,14 +657,21 @@ impl<T: RealField + Copy> Metrics<T> {
         // The step's own interpolant (not one a terminal event cut short): its fractions,
         // without dividing (`t − t₀` and the interpolant's `h` may differ in the last place).
         let (ya, yb) = if dense.t_start() == t0 && dense.t_end() == t {
-            dense.eval_fractions(a, b)
+            dense.eval_symmetric(a)
         } else {
             dense.eval2(ta, tb)
         };
         let na = Node::interpolated(dynamics, ta, &ya, start.swing, torque.at(ta, &ya));
         let nb = Node::interpolated(dynamics, tb, &yb, na.swing, torque.at(tb, &yb));
-        let (end, n, mu, energy) =
-            Node::at_end(dynamics, t, y, &terms, Some(nb.swing), torque.at(t, y));
+        let (end, n, mu, energy) = Node::at_end(
+            dynamics,
+            t,
+            y,
+            &terms,
+            Some(nb.swing),
+            torque.at(t, y),
+            self.axial,
+        );
         self.integrals = lobatto_sum(
             &self.start_integrals,
             h,
@@ -621,9 +690,8 @@ impl<T: RealField + Copy> Metrics<T> {
             }
         }
         let nodes = [&start, &na, &nb, &end];
-        let refined = self.refine_at(&nodes);
-        if refined != [[None; 2]; 3] {
-            self.refine(dynamics, dense, &nodes, &refined);
+        if !self.extremes_clear(&nodes) {
+            self.refine_extremes(dynamics, dense, &nodes);
         }
         self.start = start;
         self.contact(dynamics, Some(dense), t, n, mu);
@@ -635,6 +703,51 @@ impl<T: RealField + Copy> Metrics<T> {
             self.max_balance = balance;
         }
         self.steps += 1;
+    }
+
+    /// Whether no cubic through the step's four node values of the roll term, the swing or
+    /// the speed can reach a new extreme: each quantity's values stay the margins of
+    /// [`refine_at`](Self::refine_at) inside its range (most steps), so no cubic is formed.
+    #[inline(always)]
+    fn extremes_clear(&self, nodes: &[&Node<T>; 4]) -> bool {
+        let roll = [
+            nodes[0].sin_roll,
+            nodes[1].sin_roll,
+            nodes[2].sin_roll,
+            nodes[3].sin_roll,
+        ];
+        let swing = [
+            nodes[0].swing,
+            nodes[1].swing,
+            nodes[2].swing,
+            nodes[3].swing,
+        ];
+        let speed = [
+            nodes[0].speed,
+            nodes[1].speed,
+            nodes[2].speed,
+            nodes[3].speed,
+        ];
+        let (hi, _, spread) = spread(&speed);
+        well_inside(&roll, &self.sin_roll, lit(1.5))
+            && well_inside(&swing, &self.swing, lit(3.0))
+            && hi + spread * lit(1.5) <= self.max_speed
+    }
+
+    /// The extremes between the nodes of a step that [`extremes_clear`](Self::extremes_clear)
+    /// could not rule out ([`refine_at`](Self::refine_at), [`refine`](Self::refine)).
+    #[cold]
+    #[inline(never)]
+    fn refine_extremes<S: Surface<T>>(
+        &mut self,
+        dynamics: &Dynamics<T, S>,
+        dense: &DenseStep<T, STATE_LEN>,
+        nodes: &[&Node<T>; 4],
+    ) {
+        let refined = self.refine_at(nodes);
+        if refined != [[None; 2]; 3] {
+            self.refine(dynamics, dense, nodes, &refined);
+        }
     }
 
     /// Extremes between the nodes of a step: where the cubic through the four node values of
@@ -732,13 +845,27 @@ impl<T: RealField + Copy> Metrics<T> {
             return;
         }
         let ends = self.contact_ends;
+        if !(t - ends[2].0 > T::zero()) {
+            return;
+        }
+        if self.contact_may_peak(&ends) {
+            self.contact_between(dynamics, dense, &ends);
+        }
+    }
+
+    /// The cubics through the last four step ends' `N` and `μ_req` (`ends`), when
+    /// [`contact_may_peak`](Self::contact_may_peak) says they may reach a new extreme inside
+    /// the last step: their critical points there, refined on the dense output.
+    #[cold]
+    #[inline(never)]
+    fn contact_between<S: Surface<T>>(
+        &mut self,
+        dynamics: &Dynamics<T, S>,
+        dense: &DenseStep<T, STATE_LEN>,
+        ends: &[(T, T, T); 4],
+    ) {
+        let t = ends[3].0;
         let (t1, h) = (ends[2].0, t - ends[2].0);
-        if !(h > T::zero()) {
-            return;
-        }
-        if !self.contact_may_peak(&ends) {
-            return;
-        }
         let inv_h = T::one() / h;
         let x = Ends::last_interval((ends[0].0 - t1) * inv_h, (ends[1].0 - t1) * inv_h);
         let g_n = [ends[0].1, ends[1].1, ends[2].1, ends[3].1];
@@ -814,8 +941,10 @@ impl<T: RealField + Copy> Metrics<T> {
         let value = |m: &mut Self, t: T| -> Option<T> {
             let y = dense.eval(t);
             let k = dynamics.terms(&y).ok()?;
+            let att = Attitude::of(&y);
+            let n_s = att.c_si * k.n;
             let (n, mu, _) =
-                contact_and_energy(dynamics, &y, &Attitude::of(&y), &(&k).into(), false);
+                contact_and_energy::<T, S, false>(dynamics, &y, &att, &(&k).into(), &n_s, false);
             m.add_contact(n, mu);
             Some(if sign > T::zero() { n } else { -mu })
         };

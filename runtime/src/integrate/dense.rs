@@ -143,6 +143,27 @@ impl<T: RealField + Copy, const N: usize> DenseStep<T, N> {
         }
         (ya, yb)
     }
+
+    /// The interpolated states at the fractions `θ = a` and `θ = 1 − a` of the step (the
+    /// metrics' Lobatto nodes), sharing what the two have in common. With `θ(1 − θ) = c₂`
+    /// the same at both, the interpolant is `y(θ) = s + θ u` with `s = r₁ + c₂ r₃ + c₂² r₅`
+    /// and `u = r₂ + c₂ r₄`: ten operations per component for both states, against sixteen
+    /// for [`eval_fractions`](Self::eval_fractions) (whose numbers these equal up to rounding).
+    #[inline]
+    pub fn eval_symmetric(&self, a: T) -> (SVector<T, N>, SVector<T, N>) {
+        let c2 = a * (T::one() - a);
+        let c4 = c2 * c2;
+        let r = &self.r;
+        let (mut ya, mut yb) = (SVector::<T, N>::zeros(), SVector::<T, N>::zeros());
+        for i in 0..N {
+            let s = r[0][i] + c2 * r[2][i] + c4 * r[4][i];
+            let u = r[1][i] + c2 * r[3][i];
+            let au = a * u;
+            ya[i] = s + au;
+            yb[i] = (s + u) - au;
+        }
+        (ya, yb)
+    }
 }
 
 #[cfg(test)]
@@ -162,5 +183,19 @@ mod tests {
         let (ya, yb) = dense.eval_fractions(0.25, 0.75);
         assert_eq!((ya, yb), (dense.eval(0.5625), dense.eval(0.6875)));
         assert_eq!(dense.eval(0.5), v(0.1));
+    }
+
+    #[test]
+    fn symmetric_fractions_equal_the_general_evaluation_to_rounding() {
+        let v = |s: f64| SVector::<f64, 3>::from_fn(|i, _| (s + i as f64).sin());
+        let k = [v(1.0), v(2.0), v(3.0), v(4.0), v(5.0), v(6.0), v(7.0)];
+        let d = [0.3, 0.0, -1.1, 0.7, 0.2, -0.4, 0.9];
+        let dense = DenseStep::new(0.5, 0.25, &v(0.1), &v(0.2), &k, &d);
+        for a in [0.0, 0.1, 0.276_393_202_250_021, 0.5] {
+            let (ya, yb) = dense.eval_symmetric(a);
+            let (ea, eb) = dense.eval_fractions(a, 1.0 - a);
+            assert!((ya - ea).amax() < 1e-15 && (yb - eb).amax() < 1e-15, "{a}");
+        }
+        assert_eq!(dense.eval_symmetric(0.0).0, v(0.1));
     }
 }
