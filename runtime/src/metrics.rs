@@ -268,17 +268,15 @@ fn quadratic<T: RealField + Copy, const AXIAL: bool>(j: &Matrix3<T>, v: &Vector3
 
 /// `N`, `μ_req` and `E` at a step end from its terms (the formulas of
 /// [`crate::diagnostics`], with `C_pi = C_ps C_si` applied factor by factor), in the axial
-/// form or the general one ([`cross_cp`], [`quadratic`]). The contact force
-/// `F_c = m r̈_s + C_piᵀ (ω̇_p × c_p + ω_p × (ω_p × c_p)) + m g e3 − F`, with
-/// `r̈_s = a₁ + r (C_siᵀ ω̇_s) × n = a₁ + r C_siᵀ (ω̇_s × n_s)`, takes one product with `C_siᵀ`:
-/// `F_c = m a₁ − F + m g e3 + C_siᵀ (m r ω̇_s × n_s + C_psᵀ (…))`.
+/// form or the general one ([`cross_cp`], [`quadratic`]): the contact force
+/// `F_c = m r̈_s + C_piᵀ (ω̇_p × c_p + ω_p × (ω_p × c_p)) + m g e3 − F` with
+/// `r̈_s = a₁ + r (C_siᵀ ω̇_s) × n`, `N = F_c·n`, `μ_req = ‖F_c − N n‖ / N`.
 #[inline(always)]
 fn contact_and_energy<T: RealField + Copy, S: Surface<T>, const AXIAL: bool>(
     dynamics: &Dynamics<T, S>,
     y: &SVector<T, STATE_LEN>,
     att: &Attitude<T>,
     k: &EndTerms<'_, T>,
-    n_s: &Vector3<T>,
     energy: bool,
 ) -> (T, T, T) {
     let p = dynamics.rover().params();
@@ -438,9 +436,9 @@ impl<T: RealField + Copy> Node<T> {
             speed,
         };
         let (n, mu, e) = if axial {
-            contact_and_energy::<T, S, true>(dynamics, y, &att, k, &n_s, true)
+            contact_and_energy::<T, S, true>(dynamics, y, &att, k, true)
         } else {
-            contact_and_energy::<T, S, false>(dynamics, y, &att, k, &n_s, true)
+            contact_and_energy::<T, S, false>(dynamics, y, &att, k, true)
         };
         (node, n, mu, e)
     }
@@ -941,10 +939,13 @@ impl<T: RealField + Copy> Metrics<T> {
         let value = |m: &mut Self, t: T| -> Option<T> {
             let y = dense.eval(t);
             let k = dynamics.terms(&y).ok()?;
-            let att = Attitude::of(&y);
-            let n_s = att.c_si * k.n;
-            let (n, mu, _) =
-                contact_and_energy::<T, S, false>(dynamics, &y, &att, &(&k).into(), &n_s, false);
+            let (n, mu, _) = contact_and_energy::<T, S, false>(
+                dynamics,
+                &y,
+                &Attitude::of(&y),
+                &(&k).into(),
+                false,
+            );
             m.add_contact(n, mu);
             Some(if sign > T::zero() { n } else { -mu })
         };

@@ -17,6 +17,60 @@ use std::time::{Duration, Instant};
 /// Runs per chunk file (a chunk is written once all its runs are done).
 pub const CHUNK: u64 = 4096;
 
+/// Finished rows a worker hands to the row writer at once. One message per run woke the
+/// writer thread for every run (a futex call and, on a busy machine, two context switches
+/// that evict the worker's caches: time that counts no instructions of the run's own); a
+/// batch wakes it once per `BATCH` runs. The rows reach disk no later than before: a chunk
+/// is written only when all its runs are in, and a stopped study flushes every batch.
+const BATCH: usize = 64;
+
+/// A finished run's row: its index and its cells in the study's columns.
+type Row = (u64, Vec<String>);
+
+/// A worker's finished rows on their way to the writer, sent [`BATCH`] at a time; what is
+/// left is sent when the worker's share of the runs is done (or it stopped: on drop). Rayon
+/// clones it for every piece of the runs it splits off (an empty batch, the same channel).
+struct Rows {
+    tx: mpsc::Sender<Vec<Row>>,
+    batch: Vec<Row>,
+}
+
+impl Rows {
+    fn new(tx: mpsc::Sender<Vec<Row>>) -> Self {
+        Rows {
+            tx,
+            batch: Vec::with_capacity(BATCH),
+        }
+    }
+
+    fn push(&mut self, row: Row) {
+        self.batch.push(row);
+        if self.batch.len() >= BATCH {
+            self.send();
+        }
+    }
+
+    fn send(&mut self) {
+        if !self.batch.is_empty() {
+            let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH));
+            // The writer only goes away when every sender has.
+            let _ = self.tx.send(batch);
+        }
+    }
+}
+
+impl Clone for Rows {
+    fn clone(&self) -> Self {
+        Rows::new(self.tx.clone())
+    }
+}
+
+impl Drop for Rows {
+    fn drop(&mut self) {
+        self.send();
+    }
+}
+
 /// Set by Ctrl-C / SIGTERM: no new run starts.
 static STOP: AtomicBool = AtomicBool::new(false);
 
@@ -156,7 +210,7 @@ pub fn run(
     let done = AtomicU64::new(0);
     let failed = AtomicU64::new(0);
     let finished = AtomicBool::new(false);
-    let (tx, rx) = mpsc::channel::<(u64, Vec<String>)>();
+    let (tx, rx) = mpsc::channel::<Vec<Row>>();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs)
         .build()
@@ -170,30 +224,31 @@ pub fn run(
             .spawn(|| show_progress(options.progress, n_todo, &done, &failed, &finished, started));
         let keep_error = std::sync::Mutex::new(Vec::new());
         pool.install(|| {
-            (0..n_todo).into_par_iter().for_each_with(tx, |tx, k| {
-                if STOP.load(Ordering::Relaxed) {
-                    return;
-                }
-                let run = todo_run(k);
-                let overrides = study.overrides(run);
-                let values = study.design.values(run);
-                let metrics = runner.run(run, &overrides);
-                if metrics.finish.is_failure() {
-                    failed.fetch_add(1, Ordering::Relaxed);
-                }
-                let row = row_cells(study, run, &values, &metrics);
-                if kept(study, run, &row) {
-                    if let Err(e) = runner.keep(run, &overrides) {
-                        keep_error
-                            .lock()
-                            .expect("no panics while held")
-                            .push(format!("run {run}: {e}"));
+            (0..n_todo)
+                .into_par_iter()
+                .for_each_with(Rows::new(tx), |rows, k| {
+                    if STOP.load(Ordering::Relaxed) {
+                        return;
                     }
-                }
-                // The writer only goes away when every sender has.
-                let _ = tx.send((run, row));
-                done.fetch_add(1, Ordering::Relaxed);
-            });
+                    let run = todo_run(k);
+                    let overrides = study.overrides(run);
+                    let values = study.design.values(run);
+                    let metrics = runner.run(run, &overrides);
+                    if metrics.finish.is_failure() {
+                        failed.fetch_add(1, Ordering::Relaxed);
+                    }
+                    let row = row_cells(study, run, &values, &metrics);
+                    if kept(study, run, &row) {
+                        if let Err(e) = runner.keep(run, &overrides) {
+                            keep_error
+                                .lock()
+                                .expect("no panics while held")
+                                .push(format!("run {run}: {e}"));
+                        }
+                    }
+                    rows.push((run, row));
+                    done.fetch_add(1, Ordering::Relaxed);
+                });
         });
         let written = writer.join().expect("the row writer does not panic");
         finished.store(true, Ordering::SeqCst);
@@ -226,13 +281,13 @@ pub fn run(
 fn write_rows(
     store: &Store,
     todo: &[(u64, u64)],
-    rx: mpsc::Receiver<(u64, Vec<String>)>,
+    rx: mpsc::Receiver<Vec<Row>>,
 ) -> Result<(), String> {
     // Pending blocks by start: (start, rows so far, how many are in).
     type Block = (u64, Vec<Option<Vec<String>>>, usize);
     let mut pending: BTreeMap<u64, Block> = BTreeMap::new();
     let mut error = None;
-    for (run, row) in rx {
+    for (run, row) in rx.into_iter().flatten() {
         let segment = todo[todo.partition_point(|&(a, _)| a <= run) - 1];
         let block_start = (run / CHUNK * CHUNK).max(segment.0);
         let block_end = ((run / CHUNK + 1) * CHUNK).min(segment.1);
