@@ -52,6 +52,13 @@ impl Derivatives {
         self.hessian[ROW[i] + (j - i)]
     }
 
+    /// Whether `f = z − h(x, y)` (`Surface::HEIGHT_FIELD`): `∂f/∂z` simplified to the
+    /// constant 1 and the Hessian's entries in z to 0.
+    pub fn is_height_field(&self, graph: &Graph) -> bool {
+        let [_, _, xz, _, yz, zz] = self.hessian;
+        graph.is_const(self.grad[2], 1.0) && [xz, yz, zz].iter().all(|&h| graph.is_const(h, 0.0))
+    }
+
     /// f, ∇f and the Hessian in one list: `[f, gx, gy, gz, hxx, hxy, hxz, hyy, hyz, hzz]`.
     pub fn outputs(&self) -> [Id; 10] {
         let [gx, gy, gz] = self.grad;

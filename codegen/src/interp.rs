@@ -46,6 +46,8 @@ pub struct InterpretedSurface {
     /// origin (see [`crate::grid`]).
     calls: Vec<u16>,
     domain_tape: Tape,
+    /// Whether `f = z − h(x, y)` symbolically (see [`InterpretedSurface::into_height_field`]).
+    height_field: bool,
 }
 
 impl InterpretedSurface {
@@ -71,6 +73,22 @@ impl InterpretedSurface {
             domain_tape: Tape::compile(&graph, &domain_outputs, &values),
             calls: calls.iter().map(|c| c.grid).collect(),
             grids,
+            height_field: d.is_height_field(&graph),
+        }
+    }
+
+    /// This surface as an [`InterpretedHeightField`] when `f = z − h(x, y)` (∂f/∂z is the
+    /// constant 1 and the Hessian has no z entries, symbolically — as for the compiled
+    /// surfaces that set `Surface::HEIGHT_FIELD`), else itself back.
+    #[allow(
+        clippy::result_large_err,
+        reason = "the surface comes back whole; boxing it would allocate for nothing"
+    )]
+    pub fn into_height_field(self) -> Result<InterpretedHeightField, InterpretedSurface> {
+        if self.height_field {
+            Ok(InterpretedHeightField(self))
+        } else {
+            Err(self)
         }
     }
 
@@ -133,6 +151,51 @@ impl Surface<f64> for InterpretedSurface {
             domain = Some(domain.map_or(b, |d| d.intersect(&b)));
         }
         domain
+    }
+}
+
+/// An interpreted surface that is a height field, `f = z − h(x, y)`
+/// ([`InterpretedSurface::into_height_field`]): the same tapes, with `Surface::HEIGHT_FIELD`
+/// set, so that the dynamics takes its height-field form (the 2 × 2 Hessian, `∂f/∂z = 1`).
+#[derive(Clone, Debug)]
+pub struct InterpretedHeightField(InterpretedSurface);
+
+impl InterpretedHeightField {
+    /// The interpreted surface.
+    pub fn surface(&self) -> &InterpretedSurface {
+        &self.0
+    }
+}
+
+impl Surface<f64> for InterpretedHeightField {
+    /// Checked symbolically when it was made.
+    const HEIGHT_FIELD: bool = true;
+    fn eval(&self, p: &Vector3<f64>) -> SurfaceEval<f64> {
+        self.0.eval(p)
+    }
+    fn value(&self, p: &Vector3<f64>) -> f64 {
+        self.0.value(p)
+    }
+    fn domain(&self) -> Option<Domain<f64>> {
+        self.0.domain()
+    }
+}
+
+impl SurfaceParams for InterpretedHeightField {
+    fn surface_name(&self) -> &str {
+        self.0.surface_name()
+    }
+    fn param_count(&self) -> usize {
+        self.0.param_count()
+    }
+    fn param_name(&self, index: usize) -> &str {
+        self.0.param_name(index)
+    }
+    fn param_value(&self, index: usize) -> f64 {
+        self.0.param_value(index)
+    }
+    fn set_param_value(&mut self, index: usize, value: f64) {
+        self.0.set_param_value(index, value)
     }
 }
 

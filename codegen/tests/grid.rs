@@ -200,6 +200,23 @@ fn graph_level_agreement() {
     assert!(v[third.index()].is_nan());
 }
 
+/// The interpreter knows a height field as the emitter does: the grid expression `Site` is one
+/// (`Surface::HEIGHT_FIELD` on its height-field form), a surface with z in its Hessian is not.
+#[test]
+fn interpreted_height_fields_are_known() {
+    let site = InterpretedSurface::with_grids(&site(), vec![spline()]);
+    let hf = site
+        .into_height_field()
+        .expect("z − relief·dem(…) − mound is a height field");
+    const { assert!(<tumbleweed_codegen::interp::InterpretedHeightField as Surface<f64>>::HEIGHT_FIELD) };
+    let p = Vector3::new(21.0, 4.5, 0.3);
+    assert_eq!(hf.eval(&p), hf.surface().eval(&p));
+    let bowl = tumbleweed_codegen::compile("surface Bowl { f = x^2 + y^2 + z^2 - 1; }", "b.surf")
+        .expect("compiles");
+    let bowl = InterpretedSurface::new(&bowl.surfaces[0]);
+    assert!(bowl.into_height_field().is_err(), "z² is not z − h(x, y)");
+}
+
 /// The emitted Rust parses, holds the grid as a field, calls the spline once per call, and
 /// says the surface is a height field.
 #[test]

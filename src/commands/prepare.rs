@@ -137,8 +137,12 @@ pub fn on_surface<J: TerrainJob>(
             eprint!("{}", file.warnings);
         }
         let ir = terrain::select(path, &file.surfaces, name)?;
-        let surface = terrain::interpret(ir, Path::new(path), options)?;
-        return job.run(surface, "interpreted").map(Some);
+        // A height field runs in the dynamics' height-field form, as compiled ones do.
+        return match terrain::interpret(ir, Path::new(path), options)?.into_height_field() {
+            Ok(height_field) => job.run(height_field, "interpreted"),
+            Err(surface) => job.run(surface, "interpreted"),
+        }
+        .map(Some);
     }
     let key = source.to_ascii_lowercase();
     if BUILTIN_GRID_SURFACES.iter().any(|b| b.key == key) {

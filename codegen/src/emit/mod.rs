@@ -89,10 +89,7 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
         d.f, gx, gy, gz, h_xx, h_xy, h_xz, h_xy, h_yy, h_yz, h_xz, h_yz, h_zz,
     ];
     // `f = z − h(x, y)` (Surface::HEIGHT_FIELD): the derivatives in z simplified to constants.
-    let height_field = graph.is_const(gz, 1.0)
-        && graph.is_const(h_xz, 0.0)
-        && graph.is_const(h_yz, 0.0)
-        && graph.is_const(h_zz, 0.0);
+    let height_field = d.is_height_field(&graph);
     let ek = kernel::lower(&graph, &eval_outputs, rt, &fields, &grid_fields);
     let vk = kernel::lower(&graph, &[d.f], rt, &fields, &grid_fields);
     let domain_outputs: Vec<_> = calls.iter().flat_map(|c| c.nodes()).collect();
