@@ -300,6 +300,9 @@ pub fn build(dem: Dem, options: &TerrainOptions) -> Result<TerrainModel, Terrain
     let (ex, ey) = dem.map_per_node();
     // The heights become the coefficients in place: 8 bytes per node, no second copy.
     let mut c = std::mem::take(&mut dem.heights);
+    // Before the fit writes them: a large grid's windows reach across many pages.
+    // Advice only: whether the kernel took it changes the speed, not the numbers.
+    let _ = tumbleweed_terrain::pages::advise_huge_pages(&mut c);
     fit_in_place(&mut c, dem.nx, dem.ny);
     let spline = BicubicSpline::new(
         dem.nx,

@@ -11,5 +11,6 @@ pub mod ascii;
 pub mod dem;
 pub mod gdal;
 pub mod geotiff;
+pub mod pages;
 
 pub use dem::{Crs, Dem, Placement};
