@@ -2,30 +2,19 @@
 //! a study row, `run_lean` and `simulate` agree; no figure depends on `--sample`; the energy
 //! columns of trajectory.csv are the quadrature states at the sample times.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
+
+use common::{assert_exit, read_csv, read_summary, TempDir};
 use tumbleweed::output::row::Cell;
-use tumbleweed::output::summary::{RunMetrics, Summary};
+use tumbleweed::output::summary::RunMetrics;
 use tumbleweed::run::{self, Silent};
 use tumbleweed::scenario::{self, Override, Resolved};
 use tumbleweed::surfaces::Crater;
 use tumbleweed_runtime::{Dynamics, State};
 
+/// `tumbleweed ARGS…`, which must succeed.
 fn tumbleweed(args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_tumbleweed"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs");
-    assert!(
-        out.status.success(),
-        "{args:?}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
-fn summary(dir: &Path) -> Summary {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+    assert_exit(&common::tumbleweed(args), 0);
 }
 
 /// Every column of two runs' results agrees to `rel` (relative), except the wall time.
@@ -88,8 +77,8 @@ fn lean_and_sampled_runs_give_the_same_figures() {
 
 #[test]
 fn a_study_row_and_simulate_agree_and_no_figure_depends_on_the_sample_interval() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = |name: &str| tmp.path().join(name);
+    let tmp = TempDir::new("one-code-path");
+    let dir = |name: &str| tmp.path(name);
     let out = |name: &str| dir(name).to_str().unwrap().to_owned();
     for (name, sample) in [("fine", "0.05"), ("coarse", "7")] {
         tumbleweed(&[
@@ -107,7 +96,7 @@ fn a_study_row_and_simulate_agree_and_no_figure_depends_on_the_sample_interval()
             &out(name),
         ]);
     }
-    let (fine, coarse) = (summary(&dir("fine")), summary(&dir("coarse")));
+    let (fine, coarse) = (read_summary(&dir("fine")), read_summary(&dir("coarse")));
     // `--sample 7` once changed the distance from 107.6 m to 100.0 m.
     assert_same(&fine.metrics, &coarse.metrics, 1e-12);
     // Samples at 0 and 7 s only: 10 s is not a multiple of 7.
@@ -128,16 +117,19 @@ fn a_study_row_and_simulate_agree_and_no_figure_depends_on_the_sample_interval()
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let row: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let json = serde_json::to_value(&fine.metrics).unwrap();
+    // The sweep's columns by the summary's own column list and typed cells.
+    let cells = fine.metrics.cells();
     let mut compared = 0;
     for (name, cell) in header.iter().zip(&row) {
-        let Some(v) = json.get(*name) else { continue };
-        match v.as_f64() {
-            Some(x) => {
+        let Some(i) = RunMetrics::COLUMNS.iter().position(|c| c.name == *name) else {
+            continue;
+        };
+        match &cells[i] {
+            Cell::Float(Some(x)) => {
                 let y: f64 = cell.parse().unwrap();
                 assert!((x - y).abs() <= 1e-9 * x.abs(), "{name}: {x} vs {y}");
             }
-            None => assert_eq!(v.as_str().unwrap_or(""), *cell, "{name}"),
+            other => assert_eq!(other.text(), *cell, "{name}"),
         }
         compared += 1;
     }
@@ -146,15 +138,7 @@ fn a_study_row_and_simulate_agree_and_no_figure_depends_on_the_sample_interval()
     // trajectory.csv's energy columns are the quadrature states at the sample times: the last
     // row is the summary's figure, the coarse run's rows equal the fine run's at the same
     // times, and they are the integrals of the sampled powers (Simpson at 0.05 s: ≈ 1e-5).
-    let read = |name: &str| {
-        let text = std::fs::read_to_string(dir(name).join("trajectory.csv")).unwrap();
-        let mut lines = text.lines();
-        let header: Vec<String> = lines.next().unwrap().split(',').map(Into::into).collect();
-        let rows: Vec<Vec<f64>> = lines
-            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-            .collect();
-        (header, rows)
-    };
+    let read = |name: &str| read_csv(&dir(name).join("trajectory.csv"));
     let (header, rows) = read("fine");
     let col = |n: &str| header.iter().position(|h| h == n).unwrap();
     let last = rows.last().unwrap();
