@@ -1,33 +1,24 @@
 //! `tumbleweed study`: designs, results files, shards and merge, resume after a signal, bad
 //! input, and agreement with `simulate`.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{assert_exit, bin, stderr, stdout, TempDir};
+use std::path::Path;
 use std::process::{Command, Output};
 
+/// `tumbleweed ARGS…` with progress lines every 0.2 s (stderr is not a terminal here).
 fn tumbleweed(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tumbleweed"))
+    bin()
         .args(args)
         .env("TUMBLEWEED_PROGRESS_SECS", "0.2")
         .output()
         .expect("the binary runs")
 }
 
+/// Both streams, for the messages the tests look for.
 fn text(out: &Output) -> String {
-    format!(
-        "stdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
-
-fn assert_exit(out: &Output, code: i32) {
-    assert_eq!(out.status.code(), Some(code), "{}", text(out));
-}
-
-fn write(dir: &Path, name: &str, body: &str) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, body).unwrap();
-    path
+    format!("stdout:\n{}\nstderr:\n{}", stdout(out), stderr(out))
 }
 
 const LHS: &str = r#"scenario = "crater"
@@ -59,9 +50,9 @@ fn csv_rows(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 
 #[test]
 fn a_sampled_study_writes_one_row_per_run_in_parquet_and_csv() {
-    let tmp = tempfile::tempdir().unwrap();
-    let study = write(tmp.path(), "s.toml", LHS);
-    let out = tmp.path().join("out");
+    let tmp = TempDir::new("sampled");
+    let study = tmp.write("s.toml", LHS);
+    let out = tmp.path("out");
     let o = tumbleweed(&[
         "study",
         "run",
@@ -136,7 +127,7 @@ fn a_sampled_study_writes_one_row_per_run_in_parquet_and_csv() {
 
     // A row agrees with `simulate` at the same values.
     let row = &rows[5];
-    let single = tmp.path().join("single");
+    let single = tmp.path("single");
     let mut args = vec![
         "simulate".to_owned(),
         "crater".into(),
@@ -173,14 +164,13 @@ fn a_sampled_study_writes_one_row_per_run_in_parquet_and_csv() {
 
 #[test]
 fn shards_merge_to_the_same_bytes_and_merge_names_missing_runs() {
-    let tmp = tempfile::tempdir().unwrap();
-    let study = write(
-        tmp.path(),
+    let tmp = TempDir::new("shards");
+    let study = tmp.write(
         "s.toml",
         &LHS.replace("design = \"lhs\"", "design = \"sobol\""),
     );
     let s = study.to_str().unwrap();
-    let whole = tmp.path().join("whole");
+    let whole = tmp.path("whole");
     assert_exit(
         &tumbleweed(&[
             "study",
@@ -193,7 +183,7 @@ fn shards_merge_to_the_same_bytes_and_merge_names_missing_runs() {
         ]),
         0,
     );
-    let sharded = tmp.path().join("sharded");
+    let sharded = tmp.path("sharded");
     let d = sharded.to_str().unwrap();
     for i in [0, 2] {
         let o = tumbleweed(&[
@@ -217,7 +207,7 @@ fn shards_merge_to_the_same_bytes_and_merge_names_missing_runs() {
         text(&o)
     );
     // The same shard from Slurm's variables.
-    let o = Command::new(env!("CARGO_BIN_EXE_tumbleweed"))
+    let o = bin()
         .args(["study", "run", s, "--out", d, "--quiet"])
         .env("SLURM_ARRAY_TASK_ID", "1")
         .env("SLURM_ARRAY_TASK_COUNT", "3")
@@ -237,11 +227,7 @@ fn shards_merge_to_the_same_bytes_and_merge_names_missing_runs() {
     let o = tumbleweed(&["study", "run", s, "--out", d, "--shard", "1/3", "--quiet"]);
     assert_exit(&o, 1);
     assert!(text(&o).contains("--resume"), "{}", text(&o));
-    let other = write(
-        tmp.path(),
-        "other.toml",
-        &LHS.replace("seed = 7", "seed = 8"),
-    );
+    let other = tmp.write("other.toml", &LHS.replace("seed = 7", "seed = 8"));
     let o = tumbleweed(&[
         "study",
         "run",
@@ -280,15 +266,15 @@ fn shards_merge_to_the_same_bytes_and_merge_names_missing_runs() {
 
 #[test]
 fn a_study_stopped_by_sigterm_resumes_without_losing_or_repeating_runs() {
-    let tmp = tempfile::tempdir().unwrap();
+    let tmp = TempDir::new("sigterm");
     let body = LHS
         .replace("runs = 24", "runs = 6000")
         .replace("duration = 0.5", "duration = 2.0");
-    let study = write(tmp.path(), "s.toml", &body);
+    let study = tmp.write("s.toml", &body);
     let s = study.to_str().unwrap();
-    let dir = tmp.path().join("out");
+    let dir = tmp.path("out");
     let d = dir.to_str().unwrap();
-    let child = Command::new(env!("CARGO_BIN_EXE_tumbleweed"))
+    let child = bin()
         .args(["study", "run", s, "--out", d, "--jobs", "2", "--no-report"])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
@@ -340,7 +326,7 @@ fn a_study_stopped_by_sigterm_resumes_without_losing_or_repeating_runs() {
 
 #[test]
 fn keep_trajectories_writes_full_outputs_of_the_chosen_runs() {
-    let tmp = tempfile::tempdir().unwrap();
+    let tmp = TempDir::new("keep");
     let body = r#"scenario = "crater"
 duration = 0.3
 keep_trajectories = { where = "rover.b_p >= 2 and finish == 'reached_end'" }
@@ -348,8 +334,8 @@ keep_trajectories = { where = "rover.b_p >= 2 and finish == 'reached_end'" }
 "rover.b_p" = { values = [1.0, 2.0, 3.0] }
 "rover.m_payload" = { linspace = [5.0, 15.0, 2] }
 "#;
-    let study = write(tmp.path(), "grid.toml", body);
-    let dir = tmp.path().join("out");
+    let study = tmp.write("grid.toml", body);
+    let dir = tmp.path("out");
     let o = tumbleweed(&[
         "study",
         "run",
@@ -386,7 +372,7 @@ keep_trajectories = { where = "rover.b_p >= 2 and finish == 'reached_end'" }
 
 #[test]
 fn bad_studies_are_refused_before_any_run_naming_key_and_line() {
-    let tmp = tempfile::tempdir().unwrap();
+    let tmp = TempDir::new("bad");
     let cases: &[(&str, &str, &[&str])] = &[
         ("\"rover.m_paylod\" = { uniform = [1.0, 2.0] }", "", &["s.toml:", "m_paylod"]),
         ("\"rover.m_payload\" = { uniform = [1.0] }", "", &["s.toml:6", "length 2"]),
@@ -401,8 +387,8 @@ fn bad_studies_are_refused_before_any_run_naming_key_and_line() {
     for (factor, runs, expect) in cases {
         let runs = if runs.is_empty() { "runs = 4" } else { runs };
         let body = format!("scenario = \"crater\"\nduration = 0.1\ndesign = \"lhs\"\n{runs}\n[factors]\n{factor}\n");
-        let study = write(tmp.path(), "s.toml", &body);
-        let dir = tmp.path().join("never");
+        let study = tmp.write("s.toml", &body);
+        let dir = tmp.path("never");
         let o = tumbleweed(&[
             "study",
             "run",
@@ -421,8 +407,7 @@ fn bad_studies_are_refused_before_any_run_naming_key_and_line() {
         }
         assert!(!dir.join("results.csv").exists(), "{factor}");
     }
-    let study = write(
-        tmp.path(),
+    let study = tmp.write(
         "ok.toml",
         "scenario = \"crater\"\nduration = 0.1\n[factors]\n\"rover.b_p\" = { values = [1.0] }\n",
     );
@@ -434,12 +419,12 @@ fn bad_studies_are_refused_before_any_run_naming_key_and_line() {
         "--shard",
         "3/3",
         "--out",
-        tmp.path().join("x").to_str().unwrap(),
+        tmp.path("x").to_str().unwrap(),
     ]);
     assert_exit(&o, 1);
     assert!(text(&o).contains("--shard"), "{}", text(&o));
     // An unwritable output directory (a path under a regular file) is found before any run.
-    let file = write(tmp.path(), "plain", "");
+    let file = tmp.write("plain", "");
     let o = tumbleweed(&[
         "study",
         "run",
