@@ -17,6 +17,11 @@
 //! compare time rhs crater|wavefield STATES.bin   best and median ns per rhs over batches
 //! compare time trial crater|wavefield STATES.bin the same for `Dynamics::rhs_trial`
 //! compare time kernel crater|wavefield           best and median ns per surface evaluation
+//! compare time chain crater STATES.bin           best ns per evaluation in chains of six
+//!                                               (five trial stages and one with the margin,
+//!                                               each input the last one moved by 1e-9 of its
+//!                                               derivative, as `compare-chain.c` times the
+//!                                               anchor)
 //! compare time run|metrics                      best and median ms per run (bare or with
 //!                                               the lean metrics), its counts
 //! compare check crater|wavefield STATES.bin REF.bin
@@ -212,6 +217,34 @@ fn time_rhs<S: Surface<f64>>(
     );
 }
 
+/// Evaluations as a step makes them: from each state, five trial stages and one with the
+/// margin, each input the previous one moved by `1e-9` of its derivative, so no call overlaps
+/// the last (`benches/compare-chain.c` times the anchor's right-hand side the same way).
+fn time_chain(d: &Dynamics<f64, Crater<f64>>, ys: &[Y]) {
+    let mut out = Y::zeros();
+    let mut sink = 0.0;
+    let (best, _) = best_median(400, || {
+        let start = Instant::now();
+        for y0 in ys {
+            let mut y = *y0;
+            for k in 0..6 {
+                if k < 5 {
+                    tw_probe_trial_crater(black_box(d), &y, &mut out);
+                } else {
+                    tw_probe_rhs_crater(black_box(d), &y, &mut out);
+                }
+                y += out * 1e-9;
+            }
+            sink += y[0];
+        }
+        start.elapsed().as_secs_f64() / (6 * ys.len()) as f64
+    });
+    println!(
+        "time chain_crater best_ns {:.1} (sum {sink:.6e})",
+        best * 1e9
+    );
+}
+
 fn time_kernel<S: Surface<f64>>(name: &str, s: &S, probe: fn(&S, &Vector3<f64>) -> f64) {
     let ps = points(s, name);
     let mut acc = 0.0;
@@ -313,6 +346,10 @@ fn main() {
                 (_, "crater") => time_rhs(&name, &dynamics(crater), tw_probe_trial_crater, &ys),
                 _ => time_rhs(&name, &dynamics(wave), tw_probe_trial_wavefield, &ys),
             }
+        }
+        (Some("time"), Some("chain"), _) => {
+            let ys = read_states(arg(3).expect("STATES.bin"));
+            time_chain(&dynamics(crater), &ys);
         }
         (Some("time"), Some("kernel"), Some(surf)) => match surf {
             "crater" => time_kernel(surf, &crater, tw_probe_kernel_crater),

@@ -9,7 +9,8 @@
 #   sh benches/compare.sh            # from the root of the workspace; about 10 minutes
 #
 # Environment: TUMBLEWEED_ANCHOR (default ../shared/perf-anchor), COMPARE_QUICK=1 skips the
-# criterion benches and run.sh's -march=native build output is still printed (it is run.sh's).
+# criterion benches (run.sh's -march=native build output is still printed: it is run.sh's),
+# COMPARE_ROUNDS (default 5) sets how many more alternating rounds of the whole runs to take.
 set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 ANCHOR=$(cd "${TUMBLEWEED_ANCHOR:-$ROOT/../shared/perf-anchor}" && pwd)
@@ -55,8 +56,27 @@ echo "   anchor: bench_rhs 5 64, bench_surface 65536 64, dopri_driver 101 — mi
   "$BIN" time run
   "$BIN" time metrics
 } | tee "$OUT/ours.txt"
+gcc -O3 "$ROOT/benches/compare-chain.c" "$AB/rhsl_crater.o" -o "$OUT/compare-chain" -lm
 (cd "$AB" && ./bench_rhs 5 64 && ./bench_surface 65536 64 && ./dopri_driver 101 1) > "$OUT/anchor.txt" 2>&1
 grep -E "^(rhsl?_|cas_|sym_)(crater|wavefield) |wall_s|^steps" "$OUT/anchor.txt"
+
+# The whole runs and the right-hand sides in chains (as a step's stages call them: each input
+# depends on the last output; benches/compare-chain.c, `compare time chain`), several rounds
+# alternating ours and the anchor, so that a burst of load on a shared machine does not land
+# on one side only; the table takes the best of all rounds of each.
+ROUNDS=${COMPARE_ROUNDS:-5}
+echo "== $ROUNDS rounds alternating (best of each): run ours ms, driver ms, ratio; chained rhs ours ns, anchor ns"
+r=1
+while [ "$r" -le "$ROUNDS" ]; do
+  o=$("$BIN" time run)
+  a=$(cd "$AB" && ./dopri_driver 101 1 | grep wall_s)
+  oc=$("$BIN" time chain crater "$G/states_crater.bin")
+  ac=$("$OUT/compare-chain" "$G/states_crater.bin")
+  printf '%s\n%s\n' "$o" "$oc" >> "$OUT/ours.txt"
+  printf '%s\n%s\n' "$a" "$ac" >> "$OUT/anchor.txt"
+  echo "$o $a $oc $ac" | awk -v r="$r" '{ printf "round %d: %.4f %.4f %.2f   %.1f %.1f\n", r, $4, $15 * 1e3, $4 / ($15 * 1e3), $21, $27 }'
+  r=$((r + 1))
+done
 
 echo "== callgrind instruction counts"
 # Collected instructions of one probe function (all its calls) in a run of a program.
@@ -94,11 +114,13 @@ cat "$OUT/ours.txt" "$OUT/anchor.txt" "$OUT/ir.txt" | awk '
   /^time kernel_/ { sub("kernel_", "", $2); tk[$2] = $4 }
   /^time rhs_/ { sub("rhs_", "", $2); tr[$2] = $4 }
   /^time trial_/ { sub("trial_", "", $2); tt[$2] = $4 }
-  /^time run / { trun = $4; ev = $8; st = $10 }
+  /^time run / { if (trun == "" || $4 < trun) trun = $4; ev = $8; st = $10 }
   /^time metrics / { tmet = $4 }
+  /^time chain_crater / { if (tc == "" || $4 < tc) tc = $4 }
+  /^chain rhsl_crater / { if (ac == "" || $4 < ac) ac = $4 }
   /^(cas|sym)_(crater|wavefield) / { ak[$1] = $3 }
   /^rhsl_(crater|wavefield) / { s = $1; sub("rhsl_", "", s); ar[s] = $3 }
-  /^wall_s/ { arun = $5 * 1e3 }
+  /^wall_s/ { if (arun == "" || $5 * 1e3 < arun) arun = $5 * 1e3 }
   /^steps accepted/ { aev = $7; ast = $3 + $5 }
   /^ours / { io[$2] = $3 / $4 }
   /^anchor / { ia[$2] = $3 / $4 }
@@ -146,6 +168,13 @@ cat "$OUT/ours.txt" "$OUT/anchor.txt" "$OUT/ir.txt" | awk '
     ot_ratio = (a_t > 0 ? sprintf("%.2f", o_t / a_t) : "n/a")
     printf fmt, "integrator overhead per step", sprintf("%.0f ns", o_t), sprintf("%.0f ns", a_t),
       ot_ratio, sprintf("%.0f", o_i), sprintf("%.0f", a_i), sprintf("%.2f", o_i / a_i)
+    # The same with the evaluations of both sides timed in chains, as the runs make them.
+    oc_t = (trun * 1e6 - ev * tc) / st; ac_t = (arun * 1e6 - aev * ac) / ast
+    printf fmt, "— evaluations timed in chains", sprintf("%.1f ns", tc), sprintf("rhsl_crater %.1f ns", ac),
+      sprintf("%.2f", tc / ac), "", "", ""
+    oc_ratio = (ac_t > 0 ? sprintf("%.2f", oc_t / ac_t) : "n/a")
+    printf fmt, "integrator overhead per step (chains)", sprintf("%.0f ns", oc_t), sprintf("%.0f ns", ac_t),
+      oc_ratio, sprintf("%.0f", o_i), sprintf("%.0f", a_i), sprintf("%.2f", o_i / a_i)
     # Issue 9 goals, each in time and in instructions.
     print ""
     print "== issue 9 goals (ratio to the anchor, gcc -O3; time and instructions)"
@@ -156,15 +185,42 @@ cat "$OUT/ours.txt" "$OUT/anchor.txt" "$OUT/ir.txt" | awk '
     }
     rt = trun / arun; ri = io["run"] / ia["run"]
     printf gfmt, "60 s crater run at 1e-6", "<= 0.70", rt, (rt <= 0.7 ? "met" : "not"), ri, (ri <= 0.7 ? "met" : "not")
+    # The time verdict takes the evaluations timed in chains (both sides alike, as the runs
+    # call them); the isolated batches above can make the overhead of the anchor negative.
     ri = o_i / a_i
-    if (a_t > 0) {
-      rt = o_t / a_t
-      printf gfmt, "integrator overhead per step", "<= 1.00", rt, (rt <= 1 ? "met" : "not"), ri, (ri <= 1 ? "met" : "not")
+    if (ac_t > 0) {
+      rt = oc_t / ac_t
+      printf gfmt, "integrator overhead per step (chains)", "<= 1.00", rt, (rt <= 1 ? "met" : "not"), ri, (ri <= 1 ? "met" : "not")
     } else {
-      printf "%-44s %-8s time   n/a (anchor overhead %.0f ns: not measurable)  Ir %5.2f %-4s\n", "integrator overhead per step", "<= 1.00", a_t, ri, (ri <= 1 ? "met" : "not")
+      printf "%-44s %-8s time   n/a (anchor overhead %.0f ns: not measurable)  Ir %5.2f %-4s\n", "integrator overhead per step (chains)", "<= 1.00", ac_t, ri, (ri <= 1 ? "met" : "not")
     }
   }'
 echo "(run = 60 s crater, rtol = atol = 1e-6; ours with projection and the lost-contact event on,"
 echo " the driver with neither; overhead per step = (run - evaluations x crater rhs) / steps, our rhs"
 echo " taken as 5/6 trial stage + 1/6 with the margin; metrics = Simulation::run_observed, every"
 echo " summary metric computed inside the run)"
+
+# Why time and instructions disagree: the straight-line body of one trial-stage right-hand
+# side on each side (up to its first return; branches, calls — the one exp each calls — and
+# register saves left out), through llvm-mca's model of this machine's core (one call alone:
+# "cycles" is its dependency-bound length, "resource bound" what the execution ports alone
+# would allow). Skipped without llvm-mca (Debian's llvm package).
+cd "$ROOT"
+MCA=$(command -v llvm-mca || command -v llvm-mca-14 || true)
+if [ -n "$MCA" ]; then
+  echo "== llvm-mca $($MCA --version 2>/dev/null | sed -n 's/.*LLVM version \([0-9.]*\).*/\1/p'), -mcpu=${MCA_CPU:-znver3}: one call (instructions, cycles, resource bound)"
+  body() { # $1 = object, $2 = function symbol
+    objdump -d --no-show-raw-insn "$1" "--disassemble=$2" | awk -F'\t' 'NF >= 2 { print $2 }' |
+      sed 's/#.*//; s/<[^>]*>//g' | awk '/^ret/ { exit } { print }' | grep -v -E '^(j|call|nop|push|pop|ud2)'
+  }
+  for side in "ours $BIN $(nm "$BIN" | sed -n 's/.* \(.*tw_probe_trial_crater.*\)$/\1/p' | head -1)" \
+              "anchor $AB/rhsl_crater.o rhsl_crater"; do
+    set -- $side
+    body "$2" "$3" > "$OUT/$1.s"
+    "$MCA" "-mcpu=${MCA_CPU:-znver3}" -iterations=1 "$OUT/$1.s" 2>/dev/null |
+      awk -v s="$1" '/^Instructions:/ { i = $2 } /^Total Cycles:/ { c = $3 } /^Block RThroughput:/ { b = $3 }
+        END { printf "%-6s trial stage: %d instructions, %d cycles alone (IPC %.2f), resource bound %.0f cycles\n", s, i, c, i / c, b }'
+  done
+else
+  echo "== llvm-mca not found: no latency analysis"
+fi
