@@ -174,6 +174,7 @@ where
 
 /// The crossing of a function that is `g0` at the start and `g1` at the end of an interval,
 /// if it counts for `direction` (see the module documentation for the treatment of zeros).
+#[inline]
 pub fn crossing<T: RealField + Copy>(direction: Direction, g0: T, g1: T) -> Option<Crossing> {
     let zero = T::zero();
     let rising = g0 < zero && g1 >= zero;

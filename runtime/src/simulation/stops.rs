@@ -158,6 +158,7 @@ impl<T: RealField + Copy> RoverEvents<T> {
 impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>>
     EventSet<T, RoverSystem<T, S, C>, STATE_LEN, EVENT_COUNT> for RoverEvents<T>
 {
+    #[inline]
     fn spec(&self, index: usize) -> EventSpec {
         match index {
             LOST_CONTACT => EventSpec::terminal(Direction::Falling),
