@@ -10,7 +10,8 @@
 #
 # Environment: TUMBLEWEED_ANCHOR (default ../shared/perf-anchor), COMPARE_QUICK=1 skips the
 # criterion benches (run.sh's -march=native build output is still printed: it is run.sh's),
-# COMPARE_ROUNDS (default 5) sets how many more alternating rounds of the whole runs to take.
+# COMPARE_ROUNDS (default 5) sets how many more alternating rounds of the whole runs to take,
+# COMPARE_BIN names an already built compare bench binary (else cargo builds and finds it).
 set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 ANCHOR=$(cd "${TUMBLEWEED_ANCHOR:-$ROOT/../shared/perf-anchor}" && pwd)
@@ -37,7 +38,8 @@ fi
 echo "== sh $ANCHOR/run.sh"
 sh "$ANCHOR/run.sh"
 
-BIN=$(cargo bench --bench compare --no-run 2>&1 | sed -n 's/.*Executable.*(\(.*\))$/\1/p' | tail -1)
+BIN=${COMPARE_BIN:-$(cargo bench --bench compare --no-run 2>&1 | sed -n 's/.*Executable.*(\(.*\))$/\1/p' | tail -1)}
+case $BIN in /*) ;; *) BIN=$ROOT/$BIN ;; esac
 [ -x "$BIN" ] || { echo "cannot find the compare bench binary" >&2; exit 1; }
 
 echo "== agreement with the anchor's reference right-hand sides"
