@@ -219,9 +219,10 @@ if [ -n "$MCA" ]; then
               "anchor $AB/rhsl_crater.o rhsl_crater"; do
     set -- $side
     body "$2" "$3" > "$OUT/$1.s"
+    nd=$(grep -c -E '^(div|sqrt)' "$OUT/$1.s" || true)
     "$MCA" "-mcpu=${MCA_CPU:-znver3}" -iterations=1 "$OUT/$1.s" 2>/dev/null |
-      awk -v s="$1" '/^Instructions:/ { i = $2 } /^Total Cycles:/ { c = $3 } /^Block RThroughput:/ { b = $3 }
-        END { printf "%-6s trial stage: %d instructions, %d cycles alone (IPC %.2f), resource bound %.0f cycles\n", s, i, c, i / c, b }'
+      awk -v s="$1" -v nd="$nd" '/^Instructions:/ { i = $2 } /^Total Cycles:/ { c = $3 } /^Block RThroughput:/ { b = $3 }
+        END { printf "%-6s trial stage: %d instructions (%d divisions and square roots), %d cycles alone (IPC %.2f), resource bound %.0f cycles\n", s, i, nd, c, i / c, b }'
   done
 else
   echo "== llvm-mca not found: no latency analysis"
