@@ -14,6 +14,10 @@
 //!                                               (projection and lost-contact event on)
 //! compare metrics RUNS                          the same runs with the lean metrics
 //!                                               (`Simulation::run_observed`)
+//! compare final                                 the 60 s run's end state, counts and
+//!                                               residuals as hex bits, and the metrics
+//!                                               run's report (a change that keeps the
+//!                                               numbers prints the same lines)
 //! compare time rhs crater|wavefield STATES.bin   best and median ns per rhs over batches
 //! compare time trial crater|wavefield STATES.bin the same for `Dynamics::rhs_trial`
 //! compare time kernel crater|wavefield           best and median ns per surface evaluation
@@ -328,6 +332,33 @@ fn main() {
                 let (evals, steps) = tw_probe_run_crater(black_box(&d), black_box(&y0), &opts);
                 println!("run evaluations {evals} steps {steps}");
             }
+        }
+        (Some("final"), _, _) => {
+            // The run's end, bit for bit (to check that a change keeps the numbers): the final
+            // time and state as hex bits, the counts, the largest residuals, the projections,
+            // and the metrics run's report and final state.
+            let (d, y0, opts) = crater_run_setup();
+            let mut sim = Simulation::new(d, y0, &opts).expect("starts");
+            let finish = sim.run_to_end().expect("runs");
+            let bits = |x: f64| format!("{:016x}", x.to_bits());
+            println!("final {finish:?} t {}", bits(sim.t()));
+            let y: Vec<String> = sim.state().0.iter().map(|&v| bits(v)).collect();
+            println!("final y {}", y.join(" "));
+            println!("final stats {:?}", sim.stats());
+            let r = sim.max_residuals();
+            println!(
+                "final residuals {} {} {} projections {}",
+                bits(r.quaternion),
+                bits(r.surface),
+                bits(r.offset),
+                sim.projections()
+            );
+            let mut sim = Simulation::new(d, y0, &opts).expect("starts");
+            let mut metrics = sim.metrics().expect("starts");
+            sim.run_observed(&mut metrics).expect("runs");
+            let y: Vec<String> = sim.state().0.iter().map(|&v| bits(v)).collect();
+            println!("final metrics y {}", y.join(" "));
+            println!("final metrics {:?}", metrics.report());
         }
         (Some("metrics"), _, _) => {
             let runs = num(1);
