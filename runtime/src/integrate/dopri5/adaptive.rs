@@ -9,6 +9,7 @@ use super::{Dopri5, ErrorFor};
 use crate::integrate::error::IntegrationError;
 use crate::integrate::events::EventSet;
 use crate::integrate::system::{Aux, OdeSystem, MAX_AUX};
+use crate::integrate::tableau::{A, C, E};
 
 impl<T, S, E, const N: usize, const M: usize> Dopri5<T, S, N, E, M>
 where
@@ -108,16 +109,16 @@ where
             ($s:literal, $at:expr) => {{
                 // A trial state built from finite stages can only overflow, which the next
                 // derivative then shows; the 5th-order result is checked on its own below.
-                let yt = trial_state::<T, N, $s>(&self.y, h, &self.coef.a[$s], &self.k);
+                let yt = trial_state::<T, N, $s>(&self.y, h, &A[$s], &self.k);
                 let zt = if S::AUX > 0 {
-                    trial_state::<T, MAX_AUX, $s>(&self.z, h, &self.coef.a[$s], &self.kz)
+                    trial_state::<T, MAX_AUX, $s>(&self.z, h, &A[$s], &self.kz)
                 } else {
                     Aux::zeros()
                 };
                 let ts = if $s >= 5 {
                     t_new
                 } else {
-                    t + self.coef.c[$s] * h
+                    t + nalgebra::convert::<f64, T>(C[$s]) * h
                 };
                 eval(
                     $at,
@@ -186,13 +187,13 @@ where
     /// per unit step (`e₂ = 0`).
     #[inline(always)]
     fn error_estimate<const L: usize>(&self, k: &[SVector<T, L>; 7], i: usize) -> T {
-        let e = &self.coef.e;
-        e[0] * k[0][i]
-            + e[2] * k[2][i]
-            + e[3] * k[3][i]
-            + e[4] * k[4][i]
-            + e[5] * k[5][i]
-            + e[6] * k[6][i]
+        let e = |j: usize| -> T { nalgebra::convert(E[j]) };
+        e(0) * k[0][i]
+            + e(2) * k[2][i]
+            + e(3) * k[3][i]
+            + e(4) * k[4][i]
+            + e(5) * k[5][i]
+            + e(6) * k[6][i]
     }
 
     /// Passes the new state through `after_step` and refreshes `f` if it changed.
@@ -244,19 +245,22 @@ where
     }
 }
 
-/// `y + h Σ_{j<S} a_j k_j`, summed in the order of `dopri5.f`.
+/// `y + h Σ_{j<S} a_j k_j`, summed in the order of `dopri5.f`. The coefficients are the
+/// tableau's `f64` constants converted here (for `f64` the conversion is the identity and the
+/// products take them as constants: no loads and shuffles of a runtime copy).
 #[inline(always)]
 fn trial_state<T: RealField + Copy, const N: usize, const S: usize>(
     y: &SVector<T, N>,
     h: T,
-    a: &[T; 6],
+    a: &[f64; 6],
     k: &[SVector<T, N>; 7],
 ) -> SVector<T, N> {
+    let a = |j: usize| -> T { nalgebra::convert(a[j]) };
     let mut out = *y;
     for i in 0..N {
-        let mut acc = a[0] * k[0][i];
+        let mut acc = a(0) * k[0][i];
         for j in 1..S {
-            acc += a[j] * k[j][i];
+            acc += a(j) * k[j][i];
         }
         out[i] = y[i] + h * acc;
     }

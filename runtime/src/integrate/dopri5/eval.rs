@@ -15,15 +15,37 @@ pub(crate) fn is_nan<T: PartialEq>(x: T) -> bool {
     x != x
 }
 
-/// Whether every component is finite: `Σ (v_i − v_i)` is `0` exactly when every `v_i` is
-/// finite (`∞ − ∞` and `NaN − NaN` are NaN, which the sum keeps, in any order). Branch-free
-/// and in floating-point arithmetic; the sum runs in two lanes (even and odd components,
-/// joined at the end), which is one two-wide subtraction and addition per pair of
-/// components (an early-exit `iter().all` took a sixth of a step's instructions; the
-/// one-lane sum about 40 per call, its shuffles included).
+/// Whether every component is finite.
+///
+/// First the plain sum `Σ v_i` (two lanes, even and odd components, joined at the end): `∞`
+/// and NaN survive any sum (`∞ + x = ∞` for finite `x`, `∞ − ∞` is NaN), so a finite sum
+/// proves every component finite, in one addition per pair of components — the common
+/// answer, at a third of the exact test's instructions. A non-finite sum can also come from
+/// finite components too large to add up (`|v_i|` near `f64::MAX / N`); then
+/// [`is_finite_exact`] decides, so the answer is always exact.
 #[inline]
-#[allow(clippy::eq_op)] // reason: `v − v` is 0 for a finite `v` and NaN otherwise
+#[allow(clippy::eq_op)] // reason: `s − s` is 0 for a finite `s` and NaN otherwise
 pub(crate) fn is_finite<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> bool {
+    let (mut even, mut odd) = (T::zero(), T::zero());
+    for i in 0..N / 2 {
+        even += v[2 * i];
+        odd += v[2 * i + 1];
+    }
+    if N % 2 == 1 {
+        even += v[N - 1];
+    }
+    let sum = even + odd;
+    sum - sum == T::zero() || is_finite_exact(v)
+}
+
+/// The exact test behind [`is_finite`]: `Σ (v_i − v_i)` is `0` exactly when every `v_i` is
+/// finite (`∞ − ∞` and `NaN − NaN` are NaN, which the sum keeps, in any order). Branch-free,
+/// in two lanes like the fast test (an early-exit `iter().all` took a sixth of a step's
+/// instructions). Out of line: it only runs for a non-finite or huge vector.
+#[cold]
+#[inline(never)]
+#[allow(clippy::eq_op)] // reason: `v − v` is 0 for a finite `v` and NaN otherwise
+pub(crate) fn is_finite_exact<T: RealField + Copy, const N: usize>(v: &SVector<T, N>) -> bool {
     let (mut even, mut odd) = (T::zero(), T::zero());
     for i in 0..N / 2 {
         even += v[2 * i] - v[2 * i];
@@ -98,4 +120,33 @@ where
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast sum and the exact test agree: huge finite components (whose sum overflows)
+    /// are finite, any `±∞` or NaN is not, in every position of an even and an odd length.
+    #[test]
+    fn is_finite_is_exact() {
+        fn check<const N: usize>() {
+            let base = SVector::<f64, N>::from_fn(|i, _| i as f64 - 3.5);
+            assert!(is_finite(&base));
+            assert!(is_finite(&SVector::<f64, N>::repeat(f64::MAX)));
+            for i in 0..N {
+                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                    let mut v = base;
+                    v[i] = bad;
+                    assert!(!is_finite(&v), "N = {N}, v[{i}] = {bad}");
+                    let mut w = SVector::<f64, N>::repeat(-f64::MAX);
+                    w[i] = bad;
+                    assert!(!is_finite(&w), "N = {N}, v[{i}] = {bad} among −MAX");
+                }
+            }
+        }
+        check::<16>();
+        check::<7>();
+        check::<1>();
+    }
 }
