@@ -24,6 +24,14 @@ mod scan;
 
 pub(crate) use eval::{eval, is_finite, is_nan, same, At};
 
+/// A value aligned to 16 bytes: the state vectors and stages of a step, so that the
+/// vectorised sums over them take their pairs of components straight from memory as operands
+/// (SSE2's arithmetic with a memory operand needs 16-byte alignment; `f64` alone has 8, which
+/// costs a separate unaligned load per pair and per stage).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(16))]
+pub(crate) struct A16<X>(pub X);
+
 /// The error type of an integrator over system `S`.
 pub type ErrorFor<T, S, const N: usize> = IntegrationError<T, <S as OdeSystem<T, N>>::Error, N>;
 
@@ -78,8 +86,8 @@ pub struct Dopri5<T, S, const N: usize, E = NoEvents, const M: usize = 0> {
     stats: Stats,
     /// Current time and (projected) state, and `f(t, y)` for the next step's first stage.
     t: T,
-    y: SVector<T, N>,
-    f: SVector<T, N>,
+    y: A16<SVector<T, N>>,
+    f: A16<SVector<T, N>>,
     t_end: T,
     /// +1 or −1: the direction of integration.
     dir: T,
@@ -93,9 +101,9 @@ pub struct Dopri5<T, S, const N: usize, E = NoEvents, const M: usize = 0> {
     /// stages, and its interpolant once computed.
     t_old: T,
     h_last: T,
-    y_old: SVector<T, N>,
-    y_raw: SVector<T, N>,
-    k: [SVector<T, N>; 7],
+    y_old: A16<SVector<T, N>>,
+    y_raw: A16<SVector<T, N>>,
+    k: A16<[SVector<T, N>; 7]>,
     dense: DenseStep<T, N>,
     /// Whether `dense` is the last accepted step's (built in place on first use).
     dense_built: bool,
@@ -177,8 +185,8 @@ where
             controller: PiController::new(options.controller),
             stats: Stats::default(),
             t: t0,
-            y: y0,
-            f: SVector::zeros(),
+            y: A16(y0),
+            f: A16(SVector::zeros()),
             t_end,
             dir: T::one(),
             t_grid: t0,
@@ -187,9 +195,9 @@ where
             rejected: false,
             t_old: t0,
             h_last: zero,
-            y_old: y0,
-            y_raw: y0,
-            k: [SVector::zeros(); 7],
+            y_old: A16(y0),
+            y_raw: A16(y0),
+            k: A16([SVector::zeros(); 7]),
             dense: DenseStep::placeholder(),
             dense_built: false,
             z,
@@ -230,7 +238,7 @@ where
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
         }
         self.t = t;
-        self.y = y;
+        self.y.0 = y;
         self.t_grid = t;
         self.dir = if self.t_end >= t { T::one() } else { -T::one() };
         self.h_max = self.options.h_max.unwrap_or((self.t_end - t).abs());
@@ -255,7 +263,7 @@ where
         if !is_finite(&f) {
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
         }
-        self.f = f;
+        self.f.0 = f;
         self.refresh_g()?;
         if self.t_end == t {
             self.h = T::zero();
@@ -303,7 +311,7 @@ where
     /// keeping the step size and the step-size controller's memory (unlike
     /// [`restart`](Self::restart)). One evaluation, counted in [`Stats::n_refresh`].
     pub fn refresh(&mut self) -> Result<(), ErrorFor<T, S, N>> {
-        let y = self.y;
+        let y = self.y.0;
         self.set_state(y)?;
         self.refresh_g()
     }
@@ -355,7 +363,7 @@ where
             return Err(invalid);
         }
         let mut sampler = Sampler::new(self.t, self.dir * dt).ok_or(invalid)?;
-        sampler.emit(None, self.t, &self.y, false, &mut on_sample);
+        sampler.emit(None, self.t, &self.y.0, false, &mut on_sample);
         loop {
             let reason = self.step()?;
             let t = match reason {
@@ -365,7 +373,7 @@ where
             };
             let finished = reason.is_finished();
             let dense = self.dense_output().copied();
-            sampler.emit(dense.as_ref(), t, &self.y, finished, &mut on_sample);
+            sampler.emit(dense.as_ref(), t, &self.y.0, finished, &mut on_sample);
             if finished {
                 return Ok(reason);
             }
@@ -379,12 +387,12 @@ where
 
     /// The current state (after `after_step`).
     pub fn y(&self) -> &SVector<T, N> {
-        &self.y
+        &self.y.0
     }
 
     /// `f(t, y)` at the current state.
     pub fn derivative(&self) -> &SVector<T, N> {
-        &self.f
+        &self.f.0
     }
 
     /// The end of the integration interval.
@@ -448,9 +456,9 @@ where
             self.dense.rebuild(
                 self.t_old,
                 self.h_last,
-                &self.y_old,
-                &self.y_raw,
-                &self.k,
+                &self.y_old.0,
+                &self.y_raw.0,
+                &self.k.0,
                 &d,
             );
             if S::AUX > 0 {

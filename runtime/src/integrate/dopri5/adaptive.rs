@@ -27,7 +27,7 @@ where
                 return Err(IntegrationError::TooManySteps {
                     t: self.t,
                     max_steps: self.options.max_steps,
-                    y: self.y,
+                    y: self.y.0,
                 });
             }
             let mut h = self.h;
@@ -35,7 +35,7 @@ where
                 return Err(IntegrationError::StepSizeTooSmall {
                     t: self.t,
                     h,
-                    y: self.y,
+                    y: self.y.0,
                 });
             }
             let mut last = false;
@@ -47,7 +47,7 @@ where
                 return Err(IntegrationError::StepSizeTooSmall {
                     t: self.t,
                     h,
-                    y: self.y,
+                    y: self.y.0,
                 });
             }
             self.stats.n_steps += 1;
@@ -65,9 +65,9 @@ where
                 self.rejected = false;
                 self.t_old = self.t;
                 self.h_last = h;
-                self.y_old = self.y;
-                self.y_raw = y_new;
-                self.f = self.k[6];
+                self.y_old.0 = self.y.0;
+                self.y_raw.0 = y_new;
+                self.f.0 = self.k.0[6];
                 if S::AUX > 0 {
                     self.z_old = self.z;
                     self.z_raw = z_new;
@@ -75,7 +75,7 @@ where
                     self.fz = self.kz[6];
                 }
                 self.t = t_new;
-                self.y = y_new;
+                self.y.0 = y_new;
                 self.dense_built = false;
                 self.stats.n_accepted += 1;
                 self.h = h_new;
@@ -96,7 +96,7 @@ where
     /// from `z`); returns the 5th-order `y₁` and `z₁` (`z₁ = 0` without auxiliary states).
     fn stages(&mut self, h: T, t_new: T) -> Result<(SVector<T, N>, Aux<T>), ErrorFor<T, S, N>> {
         let t = self.t;
-        self.k[0] = self.f;
+        self.k.0[0] = self.f.0;
         if S::AUX > 0 {
             self.kz[0] = self.fz;
         }
@@ -109,7 +109,7 @@ where
             ($s:literal, $at:expr) => {{
                 // A trial state built from finite stages can only overflow, which the next
                 // derivative then shows; the 5th-order result is checked on its own below.
-                let yt = trial_state::<T, N, $s>(&self.y, h, &A[$s], &self.k);
+                let yt = trial_state::<T, N, $s>(&self.y.0, h, &A[$s], &self.k.0);
                 let zt = if S::AUX > 0 {
                     trial_state::<T, MAX_AUX, $s>(&self.z, h, &A[$s], &self.kz)
                 } else {
@@ -126,11 +126,11 @@ where
                     &mut self.stats,
                     ts,
                     &yt,
-                    &mut self.k[$s],
+                    &mut self.k.0[$s],
                     Some((&zt, &mut self.kz[$s])),
                 )?;
-                if !is_finite(&self.k[$s]) {
-                    return Err(IntegrationError::NonFinite { t, h, y: self.y });
+                if !is_finite(&self.k.0[$s]) {
+                    return Err(IntegrationError::NonFinite { t, h, y: self.y.0 });
                 }
                 (yt, zt)
             }};
@@ -143,7 +143,7 @@ where
         // Row 7 of `a` is `b`, so the last trial state is the 5th-order solution.
         let (y_new, z_new) = stage!(6, At::Endpoint);
         if !is_finite(&y_new) {
-            return Err(IntegrationError::NonFinite { t, h, y: self.y });
+            return Err(IntegrationError::NonFinite { t, h, y: self.y.0 });
         }
         Ok((y_new, z_new))
     }
@@ -165,8 +165,8 @@ where
         let mut q = [T::zero(); N];
         #[allow(clippy::needless_range_loop)] // reason: five arrays indexed alike
         for i in 0..N {
-            let est = h * self.error_estimate(&self.k, i);
-            let (a, b) = (self.y[i].abs(), y_new[i].abs());
+            let est = h * self.error_estimate(&self.k.0, i);
+            let (a, b) = (self.y.0[i].abs(), y_new[i].abs());
             let sk = o.atol[i] + o.rtol[i] * if a > b { a } else { b };
             q[i] = est / sk;
         }
@@ -201,18 +201,18 @@ where
         let t = self.t;
         // The step left `y == y_raw`; `after_step` works on `y` in place (no copy out and
         // back), and `y_raw` is what it is restored to if anything fails.
-        if let Err(source) = self.system.after_step(t, &mut self.y) {
-            self.y = self.y_raw;
+        if let Err(source) = self.system.after_step(t, &mut self.y.0) {
+            self.y.0 = self.y_raw.0;
             return Err(IntegrationError::System {
                 t,
-                y: self.y_raw,
+                y: self.y_raw.0,
                 source,
             });
         }
-        self.projected = !same(&self.y, &self.y_raw);
+        self.projected = !same(&self.y.0, &self.y_raw.0);
         if self.projected {
-            let y = self.y;
-            self.y = self.y_raw;
+            let y = self.y.0;
+            self.y.0 = self.y_raw.0;
             self.set_state(y)?;
         }
         Ok(())
@@ -224,7 +224,7 @@ where
         if !is_finite(&y) {
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
         }
-        self.y = y;
+        self.y.0 = y;
         let mut f = SVector::zeros();
         let z = self.z;
         eval(
@@ -240,7 +240,7 @@ where
         if !is_finite(&f) {
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
         }
-        self.f = f;
+        self.f.0 = f;
         Ok(())
     }
 }

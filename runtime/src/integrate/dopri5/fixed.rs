@@ -27,10 +27,10 @@ where
             return Err(IntegrationError::TooManySteps {
                 t: self.t,
                 max_steps: self.options.max_steps,
-                y: self.y,
+                y: self.y.0,
             });
         }
-        let (t, y) = (self.t, self.y);
+        let (t, y) = (self.t, self.y.0);
         let tenth: T = nalgebra::convert(0.1);
         if tenth * step <= t.abs() * T::default_epsilon() {
             return Err(IntegrationError::StepSizeTooSmall { t, h: step, y });
@@ -45,7 +45,7 @@ where
         let mut k2 = SVector::zeros();
         let mut k3 = SVector::zeros();
         let mut k4 = SVector::zeros();
-        let k1 = self.f;
+        let k1 = self.f.0;
         // The auxiliary states through the same stages (all 0 when the system has none).
         let z = self.z;
         let (zk1, mut zk2, mut zk3, mut zk4) = (self.fz, Aux::zeros(), Aux::zeros(), Aux::zeros());
@@ -127,15 +127,15 @@ where
             self.z = z_new;
             self.fz = fz_new;
         }
-        self.k[0] = k1;
-        self.k[6] = f_new;
+        self.k.0[0] = k1;
+        self.k.0[6] = f_new;
         self.t_old = t;
         self.h_last = h;
-        self.y_old = y;
-        self.y_raw = y_new;
-        self.f = f_new;
+        self.y_old.0 = y;
+        self.y_raw.0 = y_new;
+        self.f.0 = f_new;
         self.t = t_new;
-        self.y = y_new;
+        self.y.0 = y_new;
         self.dense_built = false;
         self.stats.n_accepted += 1;
         self.h = self.dir * step;

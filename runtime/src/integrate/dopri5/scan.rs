@@ -25,7 +25,7 @@ where
                 &mut self.stats,
                 i,
                 self.t,
-                &self.y,
+                &self.y.0,
             )?;
         }
         Ok(())
@@ -51,7 +51,7 @@ where
                 &mut self.stats,
                 i,
                 self.t,
-                &self.y_raw,
+                &self.y_raw.0,
             )?;
             any |= crossing(self.events.spec(i).direction, self.g[i], self.g_end[i]).is_some();
         }
@@ -141,7 +141,7 @@ where
                             &mut self.stats,
                             j,
                             dense.t_end(),
-                            &self.y_raw,
+                            &self.y_raw.0,
                         )?;
                         self.locate_from(j, t, g_t, &dense)?;
                     }
