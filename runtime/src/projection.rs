@@ -58,6 +58,9 @@ pub fn residuals_from<T: RealField + Copy>(
 }
 
 /// As [`project`], given the residuals `before` of `y`; returns whether it changed `y`.
+/// The test against the tolerance is inline (it is all that most steps do here); the
+/// projection itself is out of line.
+#[inline]
 pub fn project_from<T: RealField + Copy, S: Surface<T>>(
     surface: &S,
     r: T,
@@ -68,6 +71,16 @@ pub fn project_from<T: RealField + Copy, S: Surface<T>>(
     if before.quaternion <= tolerance && before.surface <= tolerance && before.offset <= tolerance {
         return Ok(false);
     }
+    project_newton(surface, r, y)
+}
+
+/// The projection of [`project_from`] once a residual exceeds the tolerance.
+#[inline(never)]
+fn project_newton<T: RealField + Copy, S: Surface<T>>(
+    surface: &S,
+    r: T,
+    y: &mut SVector<T, STATE_LEN>,
+) -> Result<bool, DynamicsError<T>> {
     let mut s = State(*y);
     s.set_q_si(&s.q_si().normalize());
     s.set_q_ps(&s.q_ps().normalize());

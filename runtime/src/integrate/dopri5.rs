@@ -328,11 +328,14 @@ where
                     Method::Rk4 { step } => self.advance_rk4(step)?,
                 };
                 self.project()?;
-                if M > 0 {
-                    self.find_roots()?;
-                }
+                let crossed = M > 0 && self.find_roots()?;
                 self.phase = Phase::Reporting { at_end };
-                self.report_next(at_end)
+                // Without a crossing there is nothing to report: the step ends here.
+                if crossed {
+                    self.report_next(at_end)
+                } else {
+                    self.end_step(at_end)
+                }
             }
         }
     }

@@ -31,11 +31,12 @@ where
         Ok(())
     }
 
-    /// Evaluates the event functions at the end of the last step and locates every crossing.
-    /// The interpolant is built only when some function changed sign in the step.
-    pub(super) fn find_roots(&mut self) -> Result<(), ErrorFor<T, S, N>> {
+    /// Evaluates the event functions at the end of the last step and locates every crossing;
+    /// returns whether there was one. The interpolant is built only when some function
+    /// changed sign in the step.
+    pub(super) fn find_roots(&mut self) -> Result<bool, ErrorFor<T, S, N>> {
         if self.h_last == T::zero() {
-            return Ok(());
+            return Ok(false);
         }
         let mut any = false;
         for i in 0..M {
@@ -64,7 +65,7 @@ where
                 self.locate_from(i, self.t_old, self.g[i], &dense)?;
             }
         }
-        Ok(())
+        Ok(any)
     }
 
     /// Locates the crossing of event `i` between `t_from` (value `g_from`) and the step end
@@ -167,6 +168,13 @@ where
             self.phase = Phase::Finished(reason);
             return Ok(reason);
         }
+        self.end_step(at_end)
+    }
+
+    /// The end of a step once its events are reported (or it had none): the event values at
+    /// the new state, and the reason to return.
+    #[inline]
+    pub(super) fn end_step(&mut self, at_end: bool) -> Result<StopReason<T, N>, ErrorFor<T, S, N>> {
         if M > 0 {
             if !self.projected && !self.events_in_step {
                 self.g = self.g_end;
