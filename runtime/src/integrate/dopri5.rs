@@ -327,8 +327,11 @@ where
                     Method::Dopri5 => self.advance()?,
                     Method::Rk4 { step } => self.advance_rk4(step)?,
                 };
-                self.project()?;
+                // The event functions at the step's end are taken on the unprojected state
+                // (module `events`), so before the projection: the system's terms of the last
+                // stage are still those of that state.
                 let crossed = M > 0 && self.find_roots()?;
+                self.project()?;
                 self.phase = Phase::Reporting { at_end };
                 // Without a crossing there is nothing to report: the step ends here.
                 if crossed {

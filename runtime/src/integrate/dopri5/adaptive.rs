@@ -52,8 +52,9 @@ where
             }
             self.stats.n_steps += 1;
             let t_new = if last { self.t_end } else { self.t + h };
-            let (y_new, z_new) = self.stages(h, t_new)?;
-            let err = self.error_norm(h, &y_new, &z_new);
+            // The 5th-order solution is left in `y_raw` (the end state before `after_step`).
+            let z_new = self.stages(h, t_new)?;
+            let err = self.error_norm(h, &self.y_raw.0, &z_new);
             if err <= T::one() {
                 let mut h_new = self.controller.accept(h, err);
                 if h_new.abs() > self.h_max {
@@ -66,7 +67,6 @@ where
                 self.t_old = self.t;
                 self.h_last = h;
                 self.y_old.0 = self.y.0;
-                self.y_raw.0 = y_new;
                 self.f.0 = self.k.0[6];
                 if S::AUX > 0 {
                     self.z_old = self.z;
@@ -75,7 +75,7 @@ where
                     self.fz = self.kz[6];
                 }
                 self.t = t_new;
-                self.y.0 = y_new;
+                self.y.0 = self.y_raw.0;
                 self.dense_built = false;
                 self.stats.n_accepted += 1;
                 self.h = h_new;
@@ -93,8 +93,10 @@ where
     }
 
     /// The six new stages of a step of size `h` from `(t, y)` (and of the auxiliary states
-    /// from `z`); returns the 5th-order `y₁` and `z₁` (`z₁ = 0` without auxiliary states).
-    fn stages(&mut self, h: T, t_new: T) -> Result<(SVector<T, N>, Aux<T>), ErrorFor<T, S, N>> {
+    /// from `z`); leaves the 5th-order `y₁` in `y_raw` (written in place: no 16-component
+    /// result to move out and back) and returns `z₁` (`0` without auxiliary states).
+    #[inline(always)]
+    fn stages(&mut self, h: T, t_new: T) -> Result<Aux<T>, ErrorFor<T, S, N>> {
         let t = self.t;
         self.k.0[0] = self.f.0;
         if S::AUX > 0 {
@@ -103,13 +105,14 @@ where
         // Stage s (0-based) uses the first s stages; the count is a constant in each call so
         // that the sums unroll and vectorise over the components.
         macro_rules! stage {
-            ($s:literal) => {
-                stage!($s, At::Trial)
-            };
-            ($s:literal, $at:expr) => {{
+            ($s:literal) => {{
+                let yt;
+                stage!($s, At::Trial, yt)
+            }};
+            ($s:literal, $at:expr, $yt:expr) => {{
                 // A trial state built from finite stages can only overflow, which the next
                 // derivative then shows; the 5th-order result is checked on its own below.
-                let yt = trial_state::<T, N, $s>(&self.y.0, h, &A[$s], &self.k.0);
+                $yt = trial_state::<T, N, $s>(&self.y.0, h, &A[$s], &self.k.0);
                 let zt = if S::AUX > 0 {
                     trial_state::<T, MAX_AUX, $s>(&self.z, h, &A[$s], &self.kz)
                 } else {
@@ -125,14 +128,14 @@ where
                     &mut self.system,
                     &mut self.stats,
                     ts,
-                    &yt,
+                    &$yt,
                     &mut self.k.0[$s],
                     Some((&zt, &mut self.kz[$s])),
                 )?;
                 if !is_finite(&self.k.0[$s]) {
                     return Err(IntegrationError::NonFinite { t, h, y: self.y.0 });
                 }
-                (yt, zt)
+                zt
             }};
         }
         stage!(1);
@@ -141,11 +144,11 @@ where
         stage!(4);
         stage!(5);
         // Row 7 of `a` is `b`, so the last trial state is the 5th-order solution.
-        let (y_new, z_new) = stage!(6, At::Endpoint);
-        if !is_finite(&y_new) {
+        let z_new = stage!(6, At::Endpoint, self.y_raw.0);
+        if !is_finite(&self.y_raw.0) {
             return Err(IntegrationError::NonFinite { t, h, y: self.y.0 });
         }
-        Ok((y_new, z_new))
+        Ok(z_new)
     }
 
     /// `sqrt(1/N Σ (h Σ e_j k_j,i / sk_i)²)`, `sk_i = atol_i + rtol_i max(|y_i|, |y₁_i|)`,
