@@ -390,7 +390,19 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         let omega_p_dot =
             Vector3::new(k.a3.x + w.x, k.a3.y + w.y + k.omega_hat_dot.w, k.a3.z + w.z);
         let c_p = &p.c_p;
-        let rot = omega_p_dot.cross(c_p) + k.omega_p.cross(&k.omega_p.cross(c_p));
+        let rot = if self.constants.axial {
+            // `c_p = c e3`: the same products as the general crosses below, without those
+            // by the zero components of `c_p` (only the sign of a zero can differ).
+            let (c, w, o) = (c_p.z, &omega_p_dot, &k.omega_p);
+            let (ux, uy) = (o.y * c, -(o.x * c)); // ω_p × c_p (its third component 0)
+            Vector3::new(
+                w.y * c + -(o.z * uy),
+                -(w.x * c) + o.z * ux,
+                o.x * uy - o.y * ux,
+            )
+        } else {
+            omega_p_dot.cross(c_p) + k.omega_p.cross(&k.omega_p.cross(c_p))
+        };
         m * k.n.dot(&k.a1) + n_p.dot(&rot) + m * self.env.g * k.n.z - k.n.dot(&k.force)
     }
 

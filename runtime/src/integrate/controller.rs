@@ -103,10 +103,18 @@ impl<T: RealField + Copy> PiController<T> {
         let o = &self.options;
         // err^α / err_old^β = exp(α ln err − β ln err_old): one logarithm and one exponential
         // instead of two powers (ln err_old is kept from the last accepted step).
+        // `err ∈ [0, 1]` (so `ln err ∈ [−∞, 0]` and `fac ∈ [0, ∞)`, no NaN): the clamps are
+        // plain comparisons, which give what `min`/`max` give without their NaN handling.
         let ln_err = err.ln();
         let fac = (self.alpha * ln_err - o.beta * self.ln_err_old).exp() / o.safety;
-        let fac = fac.min(T::one() / o.fac_min).max(T::one() / o.fac_max);
-        self.ln_err_old = ln_err.max(self.ln_err_floor);
+        let (hi, lo) = (T::one() / o.fac_min, T::one() / o.fac_max);
+        let fac = if fac > hi { hi } else { fac };
+        let fac = if fac < lo { lo } else { fac };
+        self.ln_err_old = if ln_err > self.ln_err_floor {
+            ln_err
+        } else {
+            self.ln_err_floor
+        };
         h / fac
     }
 
