@@ -10,3 +10,4 @@ pub mod scenario;
 pub mod study;
 pub mod surfaces;
 pub mod terrain;
+pub mod toml_lines;

@@ -3,6 +3,7 @@
 
 use super::file::ScenarioFile;
 use super::keys::{self, KeyPath};
+use crate::toml_lines::{key_at_line, line_of_offset, line_of_path};
 use serde::Deserialize;
 use std::fmt;
 use std::sync::Arc;
@@ -134,7 +135,7 @@ impl Sources {
         }
         Origin::File {
             file: self.file.to_string(),
-            line: line_of_key(&self.text, key),
+            line: line_of_path(&self.text, key.split('.')),
         }
     }
 
@@ -182,7 +183,9 @@ impl Template {
                 .ok()
                 .and_then(|table| failing_key(&table, ""));
             match culprit {
-                Some((key, message)) => file_error(line_of_key(text, &key), Some(key), message),
+                Some((key, message)) => {
+                    file_error(line_of_path(text, key.split('.')), Some(key), message)
+                }
                 None => {
                     let line = e.span().map(|s| line_of_offset(text, s.start));
                     let key = line.and_then(|l| key_at_line(text, l));
@@ -199,7 +202,7 @@ impl Template {
         })?;
         if let Some((derived, wind)) = keys::wind_conflict(&keys::keys_set_in(&table)) {
             return Err(file_error(
-                line_of_key(text, &derived),
+                line_of_path(text, derived.split('.')),
                 Some(derived.clone()),
                 format!("give either `{derived}` (with the other derived wind key) or `{wind}`, not both"),
             ));
@@ -474,59 +477,6 @@ fn check_finite(scenario: &ScenarioFile, sources: &Sources) -> Result<(), Scenar
     }
 }
 
-/// The 1-based line of byte `offset` in `text`.
-pub fn line_of_offset(text: &str, offset: usize) -> usize {
-    text.as_bytes()[..offset.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
-}
-
-/// The line where the dotted `key` is written in `text`, if it is.
-fn line_of_key(text: &str, key: &str) -> Option<usize> {
-    let document = toml::de::DeTable::parse(text).ok()?;
-    let mut table = document.get_ref();
-    let mut parts = key.split('.').peekable();
-    while let Some(part) = parts.next() {
-        let (k, v) = table.iter().find(|(k, _)| k.get_ref() == part)?;
-        if parts.peek().is_none() {
-            return Some(line_of_offset(text, k.span().start));
-        }
-        match v.get_ref() {
-            toml::de::DeValue::Table(inner) => table = inner,
-            _ => return Some(line_of_offset(text, v.span().start)),
-        }
-    }
-    None
-}
-
-/// The dotted key written on 1-based `line` of a TOML text that may not parse (a value
-/// TOML refuses, such as a float that overflows): the last `[table]` header above it and the
-/// bare or quoted key before the line's `=`. `None` where the line holds no `key = value`.
-fn key_at_line(text: &str, line: usize) -> Option<String> {
-    let mut table = String::new();
-    for (i, row) in text.lines().enumerate().take(line) {
-        let row = row.trim();
-        if i + 1 == line {
-            let (key, _) = row.split_once('=')?;
-            let key: String = key.trim().chars().filter(|&c| c != '"').collect();
-            if key.is_empty() || row.starts_with('[') {
-                return None;
-            }
-            return Some(if table.is_empty() {
-                key
-            } else {
-                format!("{table}.{key}")
-            });
-        }
-        if let Some(header) = row.strip_prefix('[').and_then(|h| h.split(']').next()) {
-            table = header.trim_matches(['[', ' ']).replace('"', "");
-        }
-    }
-    None
-}
-
 /// The leading identifier of `text` and the rest.
 fn token(text: &str) -> (&str, &str) {
     let end = text
@@ -606,12 +556,6 @@ mod plain_tests {
             plain("invalid type: string \"5\", expected f64"),
             "invalid type: string \"5\", expected a number"
         );
-        assert_eq!(
-            super::key_at_line("a = 1\n[rover]\nm_payload = 1e400\n", 3).as_deref(),
-            Some("rover.m_payload")
-        );
-        assert_eq!(super::key_at_line("x = 1e400\n", 1).as_deref(), Some("x"));
-        assert_eq!(super::key_at_line("[rover]\n", 1), None);
         assert_eq!(
             plain("unknown field `r`, expected one of `radius`"),
             "unknown field `r`, expected one of `radius`"

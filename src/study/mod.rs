@@ -22,6 +22,7 @@ pub mod store;
 use crate::output::row::{Column, Kind};
 use crate::output::summary::RunMetrics;
 use crate::scenario::{self, keys, Origin, Override, ScenarioError};
+use crate::toml_lines::{keys_in_order, line_of_offset, line_of_path};
 use design::Design;
 use factor::{Dist, Factor};
 use file::{FactorSpec, KeepSpec, StudyFile};
@@ -103,12 +104,12 @@ impl Study {
         let spec: StudyFile = toml::from_str(&text).map_err(|e| {
             error(
                 &file,
-                e.span().map(|s| file::line_of_offset(&text, s.start)),
+                e.span().map(|s| line_of_offset(&text, s.start)),
                 None,
                 scenario::plain_message(e.message().trim()),
             )
         })?;
-        let top = |key: &str| file::key_line(&text, None, key);
+        let top = |key: &str| line_of_path(&text, [key]);
 
         // The scenario: a built-in, or a file relative to the study file.
         let scenario_spec = if scenario::BUILTIN_SCENARIOS
@@ -129,8 +130,8 @@ impl Study {
             flatten(set, "", &mut flat);
             for (key, value) in flat {
                 let top_key = key.split('.').next().unwrap_or(&key).to_owned();
-                let line = file::key_line(&text, Some("set"), &key)
-                    .or_else(|| file::key_line(&text, Some("set"), &top_key));
+                let line = line_of_path(&text, ["set", key.as_str()])
+                    .or_else(|| line_of_path(&text, ["set", top_key.as_str()]));
                 fixed.push(Override {
                     key,
                     value,
@@ -155,9 +156,9 @@ impl Study {
 
         let mut factors = Vec::new();
         let specs = spec.factors.clone().unwrap_or_default();
-        for key in file::keys_in_order(&text, "factors") {
+        for key in keys_in_order(&text, "factors") {
             let Some(f) = specs.get(&key) else { continue };
-            let line = file::key_line(&text, Some("factors"), &key);
+            let line = line_of_path(&text, ["factors", key.as_str()]);
             let dist = factor_dist(f).map_err(|m| error(&file, line, Some(&key), m))?;
             factors.push(Factor { key, dist, line });
         }
