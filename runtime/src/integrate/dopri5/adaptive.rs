@@ -262,6 +262,7 @@ fn trial_state<T: RealField + Copy, const N: usize, const S: usize>(
     let mut out = *y;
     for i in 0..N {
         let mut acc = a(0) * k[0][i];
+        #[allow(clippy::needless_range_loop)] // reason: `j` picks both a coefficient and a stage
         for j in 1..S {
             acc += a(j) * k[j][i];
         }
