@@ -201,7 +201,15 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
             return over.map(Progress::Finished);
         }
         loop {
-            let reason = self.solver.step().map_err(SimError::from_integration)?;
+            // A plain step without a controller is answered from the result in place (the
+            // result has room for an event's state: moving it costs more than the answer).
+            let result = self.solver.step();
+            if let Ok(StopReason::Stepped { t }) = &result {
+                if self.solver.system().control.is_none() {
+                    return Ok(Progress::Stepped { t: *t });
+                }
+            }
+            let reason = result.map_err(SimError::from_integration)?;
             // Without a controller there is nothing to do (and no 160-byte reason to move).
             let reason = if self.solver.system().control.is_some() {
                 self.control_step(reason)?
@@ -239,7 +247,16 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
             return over.map(Progress::Finished);
         }
         loop {
-            let reason = self.solver.step().map_err(SimError::from_integration)?;
+            let result = self.solver.step();
+            // As in `step`: a plain step without a controller is answered in place.
+            if let Ok(StopReason::Stepped { t }) = &result {
+                let t = *t;
+                if self.solver.system().control.is_none() {
+                    self.observe(metrics, t)?;
+                    return Ok(Progress::Stepped { t });
+                }
+            }
+            let reason = result.map_err(SimError::from_integration)?;
             let t = match &reason {
                 StopReason::Event(_) => None,
                 StopReason::Stepped { t } | StopReason::ReachedEnd { t } => Some(*t),
@@ -367,6 +384,23 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
 
     /// Runs to the end without sampling.
     pub fn run_to_end(&mut self) -> Result<Finish<T>, SimError<T>> {
+        // Without a controller and a start that is not already over, a plain step needs no
+        // interpreting: only the reason that ends the run (or an event) goes through `step`'s
+        // path. The same steps either way.
+        if self.over_at_start.is_none() && self.solver.system().control.is_none() {
+            loop {
+                // Looked at in place: the result (with room for an event's state) is only
+                // moved when it is not a plain step.
+                let result = self.solver.step();
+                if let Ok(StopReason::Stepped { .. }) = &result {
+                    continue;
+                }
+                let reason = result.map_err(SimError::from_integration)?;
+                if let Some(Progress::Finished(f)) = self.interpret(reason)? {
+                    return Ok(f);
+                }
+            }
+        }
         loop {
             if let Progress::Finished(f) = self.step()? {
                 return Ok(f);
