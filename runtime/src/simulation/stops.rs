@@ -168,6 +168,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>>
         }
     }
 
+    #[inline]
     fn value(
         &mut self,
         system: &RoverSystem<T, S, C>,

@@ -82,6 +82,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
     }
 
     /// The normal force at `y`, from the last right-hand side if it was evaluated at `y`.
+    #[inline]
     pub fn normal_force(&self, y: &SVector<T, STATE_LEN>) -> Result<T, DynamicsError<T>> {
         match self.cache_at(y) {
             Some(k) => Ok(self.dynamics.normal_force_of(k)),

@@ -197,6 +197,7 @@ where
 }
 
 /// One counted event-function evaluation, with the system's error wrapped.
+#[inline]
 fn event_value<T, S, E, const N: usize, const M: usize>(
     events: &mut E,
     system: &S,
