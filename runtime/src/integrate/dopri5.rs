@@ -62,6 +62,17 @@ impl<T, const N: usize> StopReason<T, N> {
     }
 }
 
+/// Where `f(t, y)` at the current state is held: in `f` (after a restart, a projection, a
+/// refresh or an RK4 step), in the last accepted step's FSAL stage `k₇` (after a
+/// Dormand–Prince step: the step keeps it there instead of copying it out), or in `k₁` once
+/// a step has started from it (a retried step does not copy it again).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Fsal {
+    F,
+    K0,
+    K6,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Phase<T, const N: usize> {
     /// The next call takes a step.
@@ -84,10 +95,12 @@ pub struct Dopri5<T, S, const N: usize, E = NoEvents, const M: usize = 0> {
     coef: Coefficients<T>,
     controller: PiController<T>,
     stats: Stats,
-    /// Current time and (projected) state, and `f(t, y)` for the next step's first stage.
+    /// Current time and (projected) state, and `f(t, y)` for the next step's first stage —
+    /// in `f`, or still in the stage it was computed as ([`Fsal`]: no copy per step).
     t: T,
     y: A16<SVector<T, N>>,
     f: A16<SVector<T, N>>,
+    fsal: Fsal,
     t_end: T,
     /// +1 or −1: the direction of integration.
     dir: T,
@@ -187,6 +200,7 @@ where
             t: t0,
             y: A16(y0),
             f: A16(SVector::zeros()),
+            fsal: Fsal::F,
             t_end,
             dir: T::one(),
             t_grid: t0,
@@ -264,6 +278,7 @@ where
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
         }
         self.f.0 = f;
+        self.fsal = Fsal::F;
         self.refresh_g()?;
         if self.t_end == t {
             self.h = T::zero();
@@ -398,7 +413,17 @@ where
 
     /// `f(t, y)` at the current state.
     pub fn derivative(&self) -> &SVector<T, N> {
-        &self.f.0
+        self.f_now()
+    }
+
+    /// `f(t, y)` at the current state, wherever it is held ([`Fsal`]).
+    #[inline]
+    pub(crate) fn f_now(&self) -> &SVector<T, N> {
+        match self.fsal {
+            Fsal::F => &self.f.0,
+            Fsal::K0 => &self.k.0[0],
+            Fsal::K6 => &self.k.0[6],
+        }
     }
 
     /// The end of the integration interval.

@@ -5,7 +5,7 @@
 use nalgebra::{RealField, SVector};
 
 use super::eval::{eval, is_finite, is_nan, same, At};
-use super::{Dopri5, ErrorFor};
+use super::{Dopri5, ErrorFor, Fsal};
 use crate::integrate::error::IntegrationError;
 use crate::integrate::events::EventSet;
 use crate::integrate::system::{Aux, OdeSystem, MAX_AUX};
@@ -67,7 +67,7 @@ where
                 self.t_old = self.t;
                 self.h_last = h;
                 self.y_old.0 = self.y.0;
-                self.f.0 = self.k.0[6];
+                self.fsal = Fsal::K6;
                 if S::AUX > 0 {
                     self.z_old = self.z;
                     self.z_raw = z_new;
@@ -98,7 +98,12 @@ where
     #[inline(always)]
     fn stages(&mut self, h: T, t_new: T) -> Result<Aux<T>, ErrorFor<T, S, N>> {
         let t = self.t;
-        self.k.0[0] = self.f.0;
+        match self.fsal {
+            Fsal::F => self.k.0[0] = self.f.0,
+            Fsal::K6 => self.k.0[0] = self.k.0[6],
+            Fsal::K0 => {}
+        }
+        self.fsal = Fsal::K0;
         if S::AUX > 0 {
             self.kz[0] = self.fz;
         }
@@ -244,6 +249,7 @@ where
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
         }
         self.f.0 = f;
+        self.fsal = Fsal::F;
         Ok(())
     }
 }

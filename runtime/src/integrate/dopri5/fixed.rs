@@ -8,7 +8,7 @@
 
 use nalgebra::{RealField, SVector};
 
-use super::{eval, is_finite, At, Dopri5, ErrorFor};
+use super::{eval, is_finite, At, Dopri5, ErrorFor, Fsal};
 use crate::integrate::error::IntegrationError;
 use crate::integrate::events::EventSet;
 use crate::integrate::system::{Aux, OdeSystem};
@@ -45,7 +45,7 @@ where
         let mut k2 = SVector::zeros();
         let mut k3 = SVector::zeros();
         let mut k4 = SVector::zeros();
-        let k1 = self.f.0;
+        let k1 = *self.f_now();
         // The auxiliary states through the same stages (all 0 when the system has none).
         let z = self.z;
         let (zk1, mut zk2, mut zk3, mut zk4) = (self.fz, Aux::zeros(), Aux::zeros(), Aux::zeros());
@@ -134,6 +134,7 @@ where
         self.y_old.0 = y;
         self.y_raw.0 = y_new;
         self.f.0 = f_new;
+        self.fsal = Fsal::F;
         self.t = t_new;
         self.y.0 = y_new;
         self.dense_built = false;

@@ -18,7 +18,7 @@ where
     /// norms weighted by `atol + rtol |y₀|` (sums of squares, as in `dopri5.f`).
     pub(super) fn initial_step(&mut self) -> Result<T, ErrorFor<T, S, N>> {
         let cv = |x: f64| -> T { nalgebra::convert(x) };
-        let (t, y, f0) = (self.t, self.y.0, self.f.0);
+        let (t, y, f0) = (self.t, self.y.0, *self.f_now());
         let mut dnf = T::zero();
         let mut dny = T::zero();
         for i in 0..N {

@@ -39,11 +39,12 @@ where
             return Ok(false);
         }
         let mut any = false;
+        // A function that is not watched is a constant: its value at the step's start holds
+        // at its end. The watched ones are evaluated over that copy.
+        self.g_end = self.g;
+        self.roots = [None; M];
         for i in 0..M {
-            self.roots[i] = None;
             if !self.events.watched(i) {
-                // A constant: its value at the step's start holds at its end.
-                self.g_end[i] = self.g[i];
                 continue;
             }
             self.g_end[i] = event_value(
