@@ -82,6 +82,16 @@ pub trait OdeSystem<T: RealField + Copy, const N: usize> {
         let _ = (t, y);
         Ok(())
     }
+
+    /// [`after_step`](Self::after_step), also saying whether it left `y` alone: `Ok(true)`
+    /// promises that `y` is bit for bit what it was (the integrator then does not compare
+    /// it with its copy), `Ok(false)` promises nothing. The default calls `after_step` and
+    /// promises nothing; a system that knows overrides this one, and `after_step` calls it.
+    #[inline]
+    fn after_step_kept(&mut self, t: T, y: &mut SVector<T, N>) -> Result<bool, Self::Error> {
+        self.after_step(t, y)?;
+        Ok(false)
+    }
 }
 
 impl<T, S, const N: usize> OdeSystem<T, N> for &mut S
@@ -130,6 +140,11 @@ where
     #[inline]
     fn after_step(&mut self, t: T, y: &mut SVector<T, N>) -> Result<(), Self::Error> {
         (**self).after_step(t, y)
+    }
+
+    #[inline]
+    fn after_step_kept(&mut self, t: T, y: &mut SVector<T, N>) -> Result<bool, Self::Error> {
+        (**self).after_step_kept(t, y)
     }
 }
 

@@ -172,7 +172,18 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
         Ok(())
     }
 
-    fn after_step(&mut self, _t: T, y: &mut SVector<T, STATE_LEN>) -> Result<(), Self::Error> {
+    #[inline]
+    fn after_step(&mut self, t: T, y: &mut SVector<T, STATE_LEN>) -> Result<(), Self::Error> {
+        self.after_step_kept(t, y).map(|_| ())
+    }
+
+    /// Records the residuals of `y` (from the last stage's terms when they are `y`'s) and
+    /// projects when one exceeds the tolerance; `Ok(true)` when it did not (`y` untouched).
+    fn after_step_kept(
+        &mut self,
+        _t: T,
+        y: &mut SVector<T, STATE_LEN>,
+    ) -> Result<bool, Self::Error> {
         let r = self.dynamics.rover().params().r;
         let tol = if self.projection {
             self.projection_tolerance
@@ -184,10 +195,22 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
             Some(k) => residuals_from(y, r, k.f, &k.n),
             None => crate::diagnostics::residuals(self.dynamics.surface(), r, y),
         };
-        self.max_residuals = self.max_residuals.max(&res);
-        if project_from(self.dynamics.surface(), r, y, tol, &res)? {
+        // `Residuals::max` with plain comparisons: the kept maxima are never NaN, and a NaN
+        // residual is not taken, as `max` does not take it.
+        let m = &mut self.max_residuals;
+        if res.quaternion > m.quaternion {
+            m.quaternion = res.quaternion;
+        }
+        if res.surface > m.surface {
+            m.surface = res.surface;
+        }
+        if res.offset > m.offset {
+            m.offset = res.offset;
+        }
+        let projected = project_from(self.dynamics.surface(), r, y, tol, &res)?;
+        if projected {
             self.projections += 1;
         }
-        Ok(())
+        Ok(!projected)
     }
 }

@@ -209,15 +209,19 @@ where
         let t = self.t;
         // The step left `y == y_raw`; `after_step` works on `y` in place (no copy out and
         // back), and `y_raw` is what it is restored to if anything fails.
-        if let Err(source) = self.system.after_step(t, &mut self.y.0) {
-            self.y.0 = self.y_raw.0;
-            return Err(IntegrationError::System {
-                t,
-                y: self.y_raw.0,
-                source,
-            });
-        }
-        self.projected = !same(&self.y.0, &self.y_raw.0);
+        let kept = match self.system.after_step_kept(t, &mut self.y.0) {
+            Ok(kept) => kept,
+            Err(source) => {
+                self.y.0 = self.y_raw.0;
+                return Err(IntegrationError::System {
+                    t,
+                    y: self.y_raw.0,
+                    source,
+                });
+            }
+        };
+        // A system that says it left `y` alone saves the comparison.
+        self.projected = !kept && !same(&self.y.0, &self.y_raw.0);
         if self.projected {
             let y = self.y.0;
             self.y.0 = self.y_raw.0;
