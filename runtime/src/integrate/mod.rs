@@ -84,7 +84,7 @@ pub mod tableau;
 
 pub use controller::ControllerOptions;
 pub use dense::DenseStep;
-pub(crate) use dopri5::same;
+pub(crate) use dopri5::{same, A16};
 pub use dopri5::{Dopri5, ErrorFor, StopReason};
 pub use error::IntegrationError;
 pub use events::{Crossing, Direction, EventAction, EventHit, EventSet, EventSpec, NoEvents};

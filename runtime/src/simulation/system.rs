@@ -7,7 +7,7 @@ use nalgebra::{RealField, SVector};
 use crate::control::{ControlLoop, Controller, NoController};
 use crate::diagnostics::Residuals;
 use crate::dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
-use crate::integrate::{same, Aux, OdeSystem};
+use crate::integrate::{same, Aux, OdeSystem, A16};
 use crate::kinematics::lit;
 use crate::projection::{project_from, residuals_from};
 use crate::state::STATE_LEN;
@@ -33,9 +33,10 @@ pub struct RoverSystem<T: RealField + Copy, S, C = NoController> {
     /// (residuals, the lost-contact event, the metrics) see that state next, so the normal
     /// force, the residuals and the metrics' terms cost no second right-hand side or surface
     /// evaluation. Plain fields rather than an `Option` of the pair, so that the last stage
-    /// writes its terms straight into them.
+    /// writes its terms straight into them; the state 16-byte aligned, so that the
+    /// comparisons with it take it from memory as operands.
     cached: bool,
-    cache_y: SVector<T, STATE_LEN>,
+    cache_y: A16<SVector<T, STATE_LEN>>,
     cache_terms: ContactTerms<T>,
 }
 
@@ -70,7 +71,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
             },
             projections: 0,
             cached: false,
-            cache_y: SVector::zeros(),
+            cache_y: A16(SVector::zeros()),
             cache_terms: ContactTerms::zeros(),
         }
     }
@@ -78,7 +79,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
     /// The terms of the last endpoint evaluation, if it was at `y`.
     #[inline]
     fn cache_at(&self, y: &SVector<T, STATE_LEN>) -> Option<&ContactTerms<T>> {
-        (self.cached && same(&self.cache_y, y)).then_some(&self.cache_terms)
+        (self.cached && same(&self.cache_y.0, y)).then_some(&self.cache_terms)
     }
 
     /// The normal force at `y`, from the last right-hand side if it was evaluated at `y`.
@@ -167,7 +168,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
             self.aux_rate = control.before_rhs(&mut self.dynamics, t, y, &self.aux)?;
         }
         self.cache_terms = self.dynamics.rhs_contact(y, dydt)?;
-        self.cache_y = *y;
+        self.cache_y.0 = *y;
         self.cached = true;
         Ok(())
     }
