@@ -180,6 +180,8 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
 
     /// Records the residuals of `y` (from the last stage's terms when they are `y`'s) and
     /// projects when one exceeds the tolerance; `Ok(true)` when it did not (`y` untouched).
+    /// Inline: once per step, and the projection itself is out of line.
+    #[inline]
     fn after_step_kept(
         &mut self,
         _t: T,
