@@ -157,7 +157,19 @@ pub fn curvature_margin<T: RealField + Copy>(
     hn: &Vector3<T>,
     rho: T,
 ) -> T {
-    curvature_margin_of(
+    let (s, disc) = curvature_margin_parts_of(hessian, n, hn, rho);
+    margin_of_parts(s, disc)
+}
+
+/// [`curvature_margin_parts`] of a full `H`.
+#[inline(always)]
+pub(crate) fn curvature_margin_parts_of<T: RealField + Copy>(
+    hessian: &Matrix3<T>,
+    n: &Vector3<T>,
+    hn: &Vector3<T>,
+    rho: T,
+) -> (T, T) {
+    curvature_margin_parts(
         hessian.trace(),
         hessian.norm_squared(),
         n.dot(hn),
@@ -166,21 +178,37 @@ pub fn curvature_margin<T: RealField + Copy>(
     )
 }
 
-/// [`curvature_margin`] from `tr H`, `‖H‖²` (Frobenius), `n·Hn`, `‖Hn‖²` and `ρ`.
+/// The two numbers [`curvature_margin`] is made of, from `tr H`, `‖H‖²` (Frobenius), `n·Hn`,
+/// `‖Hn‖²` and `ρ`: `s = tr K` and the discriminant
+/// `s² − 4p = 2 tr K² − s² = (rκ1 − rκ2)²` (≥ 0 up to rounding; clamped at 0).
 #[inline(always)]
-pub(crate) fn curvature_margin_of<T: RealField + Copy>(
+pub(crate) fn curvature_margin_parts<T: RealField + Copy>(
     trace: T,
     h_norm2: T,
     nhn: T,
     hn_norm2: T,
     rho: T,
-) -> T {
+) -> (T, T) {
     let s = rho * (trace - nhn);
     let tr_k2 = rho * rho * (h_norm2 - lit::<T>(2.0) * hn_norm2 + nhn * nhn);
-    let half = lit::<T>(0.5);
-    // s² − 4p = 2 tr K² − s² = (rκ1 − rκ2)² ≥ 0 up to rounding.
     let disc = (lit::<T>(2.0) * tr_k2 - s * s).max(T::zero());
-    T::one() + (s - disc.sqrt()) * half
+    (s, disc)
+}
+
+/// `1 + r κ_min = 1 + (s − √disc)/2` from [`curvature_margin_parts`].
+#[inline(always)]
+pub(crate) fn margin_of_parts<T: RealField + Copy>(s: T, disc: T) -> T {
+    T::one() + (s - disc.sqrt()) * lit::<T>(0.5)
+}
+
+/// Whether `1 + (s − √disc)/2 ≥ threshold`, without the square root: with
+/// `u = s + 2 (1 − threshold)` that is `u ≥ √disc`, i.e. `u ≥ 0` and `u² ≥ disc` (false on
+/// NaN). It can differ from comparing the rounded margin only within rounding of the
+/// threshold.
+#[inline(always)]
+pub(crate) fn margin_at_least<T: RealField + Copy>(s: T, disc: T, threshold: T) -> bool {
+    let u = s + lit::<T>(2.0) * (T::one() - threshold);
+    u >= T::zero() && u * u >= disc
 }
 
 /// `Π` (9×4): `ν = [ṙ_s; ω_s; ω_p] = Π ω̂` with

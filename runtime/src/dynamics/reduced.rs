@@ -23,7 +23,10 @@ use nalgebra::{Matrix3, RealField, SVector, Vector3, Vector4};
 
 use super::{Dynamics, DynamicsError};
 use crate::environment::Environment;
-use crate::kinematics::{curvature_margin, curvature_margin_of, dcm, lit};
+use crate::kinematics::{
+    curvature_margin, curvature_margin_parts, curvature_margin_parts_of, dcm, lit, margin_at_least,
+    margin_of_parts,
+};
 use crate::rover::RoverParams;
 use crate::state::STATE_LEN;
 use crate::surface::Surface;
@@ -347,15 +350,18 @@ pub(crate) fn evaluate_as<
     let omega = Vector3::new(y[12], y[13], y[14]);
     let theta_dot = y[15];
     let (gx, gy) = (eval.grad.x, eval.grad.y);
-    let grad_norm = if hf {
-        (gx * gx + gy * gy + T::one()).sqrt()
+    let grad_norm2 = if hf {
+        gx * gx + gy * gy + T::one()
     } else {
-        eval.grad.norm()
+        eval.grad.norm_squared()
     };
-    // `!(x > tiny)` also catches NaN.
-    if !(grad_norm > T::default_epsilon() * T::default_epsilon()) || !grad_norm.is_finite() {
-        return Err(DynamicsError::bad_gradient(grad_norm, &r_w));
+    // `‖∇f‖ > ε²` and finite, checked on `‖∇f‖²` (`> ε⁴`), so that the check does not wait for
+    // the square root; `!(x > tiny)` also catches NaN.
+    let tiny = T::default_epsilon() * T::default_epsilon();
+    if !(grad_norm2 > tiny * tiny) || !grad_norm2.is_finite() {
+        return Err(DynamicsError::bad_gradient(grad_norm2.sqrt(), &r_w));
     }
+    let grad_norm = grad_norm2.sqrt();
     let inv = T::one() / grad_norm;
     let h = &eval.hessian;
     let (n, hn) = if hf {
@@ -377,9 +383,9 @@ pub(crate) fn evaluate_as<
         threshold: dynamics.curvature_threshold,
     };
     let margin = if CHECK_CURVATURE {
-        let margin = if hf {
+        let (s, disc) = if hf {
             let (hxx, hxy, hyy) = (h[(0, 0)], h[(0, 1)], h[(1, 1)]);
-            curvature_margin_of(
+            curvature_margin_parts(
                 hxx + hyy,
                 hxx * hxx + hxy * hxy + hxy * hxy + hyy * hyy,
                 n.x * hn.x + n.y * hn.y,
@@ -387,13 +393,14 @@ pub(crate) fn evaluate_as<
                 rho,
             )
         } else {
-            curvature_margin(h, &n, &hn, rho)
+            curvature_margin_parts_of(h, &n, &hn, rho)
         };
-        // `!(a >= b)` also stops on NaN.
-        if !(margin >= dynamics.curvature_threshold) {
+        // The check without the margin's square root (only a caller that keeps the margin
+        // computes it); false on NaN.
+        if !margin_at_least(s, disc, dynamics.curvature_threshold) {
             return Err(too_curved());
         }
-        margin
+        margin_of_parts(s, disc)
     } else {
         T::zero() / T::zero()
     };
