@@ -246,7 +246,13 @@ fn observe<S: Surface<f64>, C: Controller<f64>>(
             false,
         );
     }
+    // Without samples (studies, sweeps: `run_lean`, whose progress is `Silent`) the run goes
+    // to its end in one call: no per-step result to hand back and match.
+    let lean = recorder.is_none();
     let result = loop {
+        if lean {
+            break sim.run_observed(&mut metrics).map(SimProgress::Finished);
+        }
         let step = sim.step_observed(&mut metrics);
         let (t, finished) = match &step {
             Ok(SimProgress::Stepped { t }) => (*t, false),

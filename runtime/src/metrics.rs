@@ -56,11 +56,14 @@ mod contact;
 mod cubic;
 mod extremes;
 mod integrals;
+mod interp;
 mod node;
+mod pair;
 mod step_end;
 mod torque;
 
 pub use integrals::{rates, Integrals};
+pub use interp::Interpolant;
 pub use step_end::EndTerms;
 pub use torque::{Held, MotorTorque};
 
@@ -96,6 +99,8 @@ pub struct Metrics<T: RealField + Copy> {
     /// Whether the rover is axial ([`is_axial`]): the step ends' `N`, `μ_req` and `E` then
     /// take the axial form.
     axial: bool,
+    /// The swing's range (pseudo-angles) last converted to angles, and those angles.
+    swing_angle_cache: (Range<T>, Range<T>),
 }
 
 /// A finished run's metrics, in the units of the summary.
@@ -170,8 +175,9 @@ impl<T: RealField + Copy> Metrics<T> {
             steps: 0,
             cubic: LobattoCubic::new(a, b),
             axial,
+            swing_angle_cache: (Range::new(node.swing), Range::new(angle::angle(node.swing))),
         };
-        m.contact(dynamics, None, t0, n, mu);
+        m.contact::<S, DenseStep<T, STATE_LEN>>(dynamics, None, t0, n, mu);
         m
     }
 
@@ -206,11 +212,14 @@ impl<T: RealField + Copy> Metrics<T> {
 
     /// As [`accept_driven`](Self::accept_driven), from the terms at `y` that the metrics
     /// read ([`EndTerms`], e.g. the integration's cached
-    /// [`ContactTerms`](crate::dynamics::ContactTerms)).
-    pub fn accept_end<S: Surface<T>, M: MotorTorque<T>>(
+    /// [`ContactTerms`](crate::dynamics::ContactTerms)), and the step's interpolant as a
+    /// [`DenseStep`] or as the integrator's stages in place
+    /// ([`StepStages`](crate::integrate::StepStages), [`Interpolant`]: the same numbers;
+    /// from the stages, the interpolant is built only on the few steps that need it).
+    pub fn accept_end<S: Surface<T>, M: MotorTorque<T>, I: Interpolant<T>>(
         &mut self,
         dynamics: &Dynamics<T, S>,
-        dense: &DenseStep<T, STATE_LEN>,
+        dense: &I,
         t: T,
         y: &SVector<T, STATE_LEN>,
         terms: EndTerms<'_, T>,
@@ -233,10 +242,19 @@ impl<T: RealField + Copy> Metrics<T> {
         let (ya, yb) = if dense.t_start() == t0 && dense.t_end() == t {
             dense.eval_symmetric(a)
         } else {
-            dense.eval2(ta, tb)
+            dense.dense().eval2(ta, tb)
         };
-        let na = Node::interpolated(dynamics, ta, &ya, start.swing, torque.at(ta, &ya));
-        let nb = Node::interpolated(dynamics, tb, &yb, na.swing, torque.at(tb, &yb));
+        // Both interior nodes in one pass (module `pair`: `Node::interpolated`'s numbers).
+        let model = pair::Model {
+            p: dynamics.rover().params(),
+            wind: dynamics.environment().wind,
+            drag: dynamics.drag_factor(),
+            inv_r: dynamics.inv_r(),
+        };
+        let tau = [torque.at(ta, &ya), torque.at(tb, &yb)];
+        let nodes = pair::pair(&model, [&ya, &yb], tau);
+        let na = nodes.node(0, ta, start.swing);
+        let nb = nodes.node(1, tb, na.swing);
         let (end, n, mu, energy) = Node::at_end(
             dynamics,
             t,

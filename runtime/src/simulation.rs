@@ -279,9 +279,12 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         } else {
             None
         };
-        let Some((dense, system)) = self.solver.dense_output_with_system() else {
+        // The step's stages in place: the metrics build its interpolant only on the few
+        // steps that need it (`metrics::Interpolant`).
+        let Some(dense) = self.solver.last_step() else {
             return Ok(());
         };
+        let system = self.solver.system();
         let fresh;
         let terms: EndTerms<'_, T> = match system.cached_terms(&y) {
             Some(k) => k.into(),
@@ -301,12 +304,12 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         match system.control() {
             None => {
                 let held = Held(dynamics.motor_torque());
-                metrics.accept_end(dynamics, dense, t, &y, terms, &held)
+                metrics.accept_end(dynamics, &dense, t, &y, terms, &held)
             }
             // Observed before `control_step`: the torque held now is the step's.
             Some(c) => match c.rate() {
                 Rate::Sampled { .. } => {
-                    metrics.accept_end(dynamics, dense, t, &y, terms, &Held(c.torque()))
+                    metrics.accept_end(dynamics, &dense, t, &y, terms, &Held(c.torque()))
                 }
                 // Before the commit: the law with the memory the step's stages used.
                 Rate::Continuous => {
@@ -316,7 +319,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
                             .and_then(|m| c.limited(&m, &zn))
                             .unwrap_or_else(|_| T::zero() / T::zero())
                     };
-                    metrics.accept_end(dynamics, dense, t, &y, terms, &law)
+                    metrics.accept_end(dynamics, &dense, t, &y, terms, &law)
                 }
             },
         }

@@ -166,6 +166,91 @@ impl<T: RealField + Copy, const N: usize> DenseStep<T, N> {
     }
 }
 
+/// The stages of one accepted step, read in place (the integrator's own storage,
+/// [`Dopri5::last_step`](super::Dopri5::last_step)): what its [`DenseStep`] is built from,
+/// for an observer that needs the interpolant at two symmetric fractions of every step and
+/// the whole interpolant only now and then. [`eval_symmetric`](Self::eval_symmetric)
+/// takes the coefficients of the module documentation in registers instead of storing them,
+/// with the same operations in the same order as [`DenseStep::rebuild`] followed by
+/// [`DenseStep::eval_symmetric`]: the same numbers, bit for bit.
+#[derive(Clone, Copy, Debug)]
+pub struct StepStages<'a, T, const N: usize> {
+    t0: T,
+    h: T,
+    y0: &'a SVector<T, N>,
+    y1: &'a SVector<T, N>,
+    k: &'a [SVector<T, N>; 7],
+    d: [T; 7],
+}
+
+impl<'a, T: RealField + Copy, const N: usize> StepStages<'a, T, N> {
+    /// The step `(t0, y0) → (t0 + h, y1)` with stages `k` (`k[6] = f(t0 + h, y1)`) and
+    /// Shampine's `d` coefficients (as [`DenseStep::new`]).
+    pub fn new(
+        t0: T,
+        h: T,
+        y0: &'a SVector<T, N>,
+        y1: &'a SVector<T, N>,
+        k: &'a [SVector<T, N>; 7],
+        d: [T; 7],
+    ) -> Self {
+        StepStages {
+            t0,
+            h,
+            y0,
+            y1,
+            k,
+            d,
+        }
+    }
+
+    /// Start of the step.
+    pub fn t_start(&self) -> T {
+        self.t0
+    }
+
+    /// End of the step, `t_start + h` (as [`DenseStep::t_end`]).
+    pub fn t_end(&self) -> T {
+        self.t0 + self.h
+    }
+
+    /// The step's interpolant.
+    pub fn dense(&self) -> DenseStep<T, N> {
+        DenseStep::new(self.t0, self.h, self.y0, self.y1, self.k, &self.d)
+    }
+
+    /// [`DenseStep::eval_symmetric`] of [`dense`](Self::dense), without storing the
+    /// interpolant's coefficients (the same numbers, bit for bit).
+    #[inline]
+    pub fn eval_symmetric(&self, a: T) -> (SVector<T, N>, SVector<T, N>) {
+        let c2 = a * (T::one() - a);
+        let c4 = c2 * c2;
+        let (h, d, k, y0, y1) = (self.h, &self.d, self.k, self.y0, self.y1);
+        let (mut ya, mut yb) = (SVector::<T, N>::zeros(), SVector::<T, N>::zeros());
+        for i in 0..N {
+            // `DenseStep::rebuild`'s coefficients…
+            let (k0, k6) = (k[0][i], k[6][i]);
+            let r2 = y1[i] - y0[i];
+            let r3 = k0 * h - r2;
+            let r4 = r2 - k6 * h - r3;
+            let r5 = h
+                * (d[0] * k0
+                    + d[2] * k[2][i]
+                    + d[3] * k[3][i]
+                    + d[4] * k[4][i]
+                    + d[5] * k[5][i]
+                    + d[6] * k6);
+            // …and `DenseStep::eval_symmetric` on them.
+            let s = y0[i] + c2 * r3 + c4 * r5;
+            let u = r2 + c2 * r4;
+            let au = a * u;
+            ya[i] = s + au;
+            yb[i] = (s + u) - au;
+        }
+        (ya, yb)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::DenseStep;
@@ -183,6 +268,24 @@ mod tests {
         let (ya, yb) = dense.eval_fractions(0.25, 0.75);
         assert_eq!((ya, yb), (dense.eval(0.5625), dense.eval(0.6875)));
         assert_eq!(dense.eval(0.5), v(0.1));
+    }
+
+    #[test]
+    fn stages_evaluate_as_their_interpolant_bit_for_bit() {
+        let v = |s: f64| SVector::<f64, 3>::from_fn(|i, _| (s + i as f64).sin());
+        let k = [v(1.0), v(2.0), v(3.0), v(4.0), v(5.0), v(6.0), v(7.0)];
+        let d = [0.3, 0.0, -1.1, 0.7, 0.2, -0.4, 0.9];
+        let (y0, y1) = (v(0.1), v(0.2));
+        let stages = super::StepStages::new(0.5, 0.25, &y0, &y1, &k, d);
+        let dense = DenseStep::new(0.5, 0.25, &y0, &y1, &k, &d);
+        assert_eq!(stages.dense(), dense);
+        assert_eq!(
+            (stages.t_start(), stages.t_end()),
+            (dense.t_start(), dense.t_end())
+        );
+        for a in [0.0, 0.1, 0.276_393_202_250_021, 0.5] {
+            assert_eq!(stages.eval_symmetric(a), dense.eval_symmetric(a), "{a}");
+        }
     }
 
     #[test]

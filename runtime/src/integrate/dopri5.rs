@@ -8,7 +8,7 @@
 use nalgebra::{RealField, SVector};
 
 use super::controller::PiController;
-use super::dense::DenseStep;
+use super::dense::{DenseStep, StepStages};
 use super::error::IntegrationError;
 use super::events::{Crossing, EventHit, EventSet, NoEvents};
 use super::options::{Method, Options, Stats};
@@ -466,6 +466,30 @@ where
             self.dense_built = true;
         }
         Some(&self.dense)
+    }
+
+    /// The stages of the last accepted step, read in place (`None` before the first): what
+    /// [`dense_output`](Self::dense_output) builds its interpolant from, for an observer that
+    /// evaluates it at two symmetric fractions of every step and needs the whole interpolant
+    /// only now and then ([`StepStages`]). After a terminal event it still spans the whole
+    /// step.
+    pub fn last_step(&self) -> Option<StepStages<'_, T, N>> {
+        if self.h_last == T::zero() {
+            return None;
+        }
+        // As `dense_output`: RK4's interpolant is the cubic Hermite one (`d = 0`).
+        let d = match self.options.method {
+            Method::Dopri5 => self.coef.d,
+            Method::Rk4 { .. } => [T::zero(); 7],
+        };
+        Some(StepStages::new(
+            self.t_old,
+            self.h_last,
+            &self.y_old,
+            &self.y_raw,
+            &self.k,
+            d,
+        ))
     }
 
     /// [`dense_output`](Self::dense_output) with the system (for an observer of the step

@@ -83,7 +83,7 @@ mod system;
 pub mod tableau;
 
 pub use controller::ControllerOptions;
-pub use dense::DenseStep;
+pub use dense::{DenseStep, StepStages};
 pub(crate) use dopri5::same;
 pub use dopri5::{Dopri5, ErrorFor, StopReason};
 pub use error::IntegrationError;

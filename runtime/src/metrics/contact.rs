@@ -13,6 +13,7 @@ use crate::state::STATE_LEN;
 use crate::surface::Surface;
 
 use super::cubic::Ends;
+use super::interp::Interpolant;
 use super::step_end::{contact_and_energy, Attitude};
 use super::Metrics;
 
@@ -21,10 +22,10 @@ impl<T: RealField + Copy> Metrics<T> {
     /// through the last four step ends' values has a minimum of `N` (maximum of `μ_req`)
     /// inside the last step that would be a new extreme, the state there (dense output) gets
     /// its own right-hand side's terms.
-    pub(super) fn contact<S: Surface<T>>(
+    pub(super) fn contact<S: Surface<T>, I: Interpolant<T>>(
         &mut self,
         dynamics: &Dynamics<T, S>,
-        dense: Option<&DenseStep<T, STATE_LEN>>,
+        dense: Option<&I>,
         t: T,
         n: T,
         mu: T,
@@ -40,11 +41,11 @@ impl<T: RealField + Copy> Metrics<T> {
         if self.steps < 3 {
             return;
         }
-        let ends = self.contact_ends;
-        if !(t - ends[2].0 > T::zero()) {
+        if !(t - self.contact_ends[2].0 > T::zero()) {
             return;
         }
-        if self.contact_may_peak(&ends) {
+        if self.contact_may_peak(&self.contact_ends) {
+            let ends = self.contact_ends;
             self.contact_between(dynamics, dense, &ends);
         }
     }
@@ -54,10 +55,10 @@ impl<T: RealField + Copy> Metrics<T> {
     /// the last step: their critical points there, refined on the dense output.
     #[cold]
     #[inline(never)]
-    pub(super) fn contact_between<S: Surface<T>>(
+    pub(super) fn contact_between<S: Surface<T>, I: Interpolant<T>>(
         &mut self,
         dynamics: &Dynamics<T, S>,
-        dense: &DenseStep<T, STATE_LEN>,
+        dense: &I,
         ends: &[(T, T, T); 4],
     ) {
         let t = ends[3].0;
@@ -71,6 +72,8 @@ impl<T: RealField + Copy> Metrics<T> {
         if at_n == [None, None] && at_mu == [None, None] {
             return;
         }
+        // The interpolant, built on the first candidate that needs it.
+        let mut built = None;
         for (which, (cubic, at, g)) in [(cubic_n, at_n, g_n), (cubic_mu, at_mu, g_mu)]
             .iter()
             .enumerate()
@@ -86,6 +89,7 @@ impl<T: RealField + Copy> Metrics<T> {
                     let sign = if which == 0 { T::one() } else { -T::one() };
                     let a = (t1, sign * g[2]);
                     let c = (t, sign * g[3]);
+                    let dense = built.get_or_insert_with(|| dense.dense());
                     self.minimise_contact(dynamics, dense, sign, a, t1 + *theta * h, c);
                 }
             }

@@ -14,6 +14,7 @@ use crate::surface::Surface;
 
 use super::angle;
 use super::cubic::LobattoCubic;
+use super::interp::Interpolant;
 use super::node::Node;
 use super::Metrics;
 
@@ -74,15 +75,15 @@ impl<T: RealField + Copy> Metrics<T> {
     /// could not rule out ([`refine_at`](Self::refine_at), [`refine`](Self::refine)).
     #[cold]
     #[inline(never)]
-    pub(super) fn refine_extremes<S: Surface<T>>(
+    pub(super) fn refine_extremes<S: Surface<T>, I: Interpolant<T>>(
         &mut self,
         dynamics: &Dynamics<T, S>,
-        dense: &DenseStep<T, STATE_LEN>,
+        dense: &I,
         nodes: &[&Node<T>; 4],
     ) {
         let refined = self.refine_at(nodes);
         if refined != [[None; 2]; 3] {
-            self.refine(dynamics, dense, nodes, &refined);
+            self.refine(dynamics, &dense.dense(), nodes, &refined);
         }
     }
 
@@ -92,7 +93,7 @@ impl<T: RealField + Copy> Metrics<T> {
     /// is evaluated there ([`refine`](Self::refine)). These are those points (`θ` in the
     /// step) for the roll term, the swing and the speed.
     #[inline]
-    pub(super) fn refine_at(&self, nodes: &[&Node<T>; 4]) -> [[Option<T>; 2]; 3] {
+    pub(super) fn refine_at(&mut self, nodes: &[&Node<T>; 4]) -> [[Option<T>; 2]; 3] {
         let roll = nodes.map(|n| n.sin_roll);
         let swing = nodes.map(|n| n.swing);
         let speed = nodes.map(|n| n.speed);
@@ -106,10 +107,7 @@ impl<T: RealField + Copy> Metrics<T> {
         let swing = if well_inside(&swing, &self.swing, lit(3.0)) {
             [None, None]
         } else {
-            let range = Range {
-                min: angle::angle(self.swing.min),
-                max: angle::angle(self.swing.max),
-            };
+            let range = self.swing_angles();
             critical_candidates(&self.cubic, &swing.map(angle::angle), &range)
         };
         [
@@ -117,6 +115,21 @@ impl<T: RealField + Copy> Metrics<T> {
             swing,
             critical_candidates(&self.cubic, &speed, &speed_range),
         ]
+    }
+
+    /// The swing's range as angles: the pseudo-angles' (module `angle`), converted once for
+    /// each range (it rarely changes between the steps that ask).
+    fn swing_angles(&mut self) -> Range<T> {
+        let (p, angles) = self.swing_angle_cache;
+        if p == self.swing {
+            return angles;
+        }
+        let angles = Range {
+            min: angle::angle(self.swing.min),
+            max: angle::angle(self.swing.max),
+        };
+        self.swing_angle_cache = (self.swing, angles);
+        angles
     }
 
     /// The dense output at the points of [`refine_at`](Self::refine_at), into the extremes.
