@@ -148,7 +148,9 @@ impl<T: RealField + Copy> Metrics<T> {
         terms: EndTerms<'_, T>,
     ) -> Self {
         let axial = is_axial(dynamics.rover().params());
-        let (node, n, mu, e0) = Node::at_end(
+        let mut node = Node::placeholder(t0);
+        let (n, mu, e0) = Node::at_end(
+            &mut node,
             dynamics,
             t0,
             y0,
@@ -165,7 +167,7 @@ impl<T: RealField + Copy> Metrics<T> {
             start: node,
             sin_roll: Range::new(node.sin_roll),
             swing: Range::new(node.swing),
-            max_speed: node.speed,
+            max_speed: node.rates.distance,
             min_normal_force: T::max_value().unwrap_or_else(|| lit(f64::MAX)),
             max_mu_req: T::zero(),
             contact_ends: [(t0, T::zero(), T::zero()); 4],
@@ -225,15 +227,17 @@ impl<T: RealField + Copy> Metrics<T> {
         terms: EndTerms<'_, T>,
         torque: &M,
     ) {
-        let mut start = self.end;
+        // The last step end is this step's start (copied in place, no temporary).
+        self.start = self.end;
         if let Some(tau) = torque.held() {
             // A held torque may have jumped at the step's start: its rate there is the new one.
+            let start = &mut self.start;
             let motor = tau * start.theta_dot;
             start.rates.motor_work = motor;
             start.rates.motor_spent = if motor > T::zero() { motor } else { T::zero() };
         }
         self.start_integrals = self.integrals;
-        let t0 = start.t;
+        let t0 = self.start.t;
         let h = t - t0;
         let (a, b) = lobatto::<T>();
         let (ta, tb) = (t0 + a * h, t0 + b * h);
@@ -253,9 +257,10 @@ impl<T: RealField + Copy> Metrics<T> {
         };
         let tau = [torque.at(ta, &ya), torque.at(tb, &yb)];
         let nodes = pair::pair(&model, [&ya, &yb], tau);
-        let na = nodes.node(0, ta, start.swing);
+        let na = nodes.node(0, ta, self.start.swing);
         let nb = nodes.node(1, tb, na.swing);
-        let (end, n, mu, energy) = Node::at_end(
+        let (n, mu, energy) = Node::at_end(
+            &mut self.end,
             dynamics,
             t,
             y,
@@ -267,25 +272,23 @@ impl<T: RealField + Copy> Metrics<T> {
         self.integrals = lobatto_sum(
             &self.start_integrals,
             h,
-            &start.rates,
+            &self.start.rates,
             &na.rates,
             &nb.rates,
-            &end.rates,
+            &self.end.rates,
         );
-        self.end = end;
 
-        for node in [&na, &nb, &end] {
+        for node in [&na, &nb, &self.end] {
             self.sin_roll.add(node.sin_roll);
             self.swing.add(node.swing);
-            if node.speed > self.max_speed {
-                self.max_speed = node.speed;
+            if node.rates.distance > self.max_speed {
+                self.max_speed = node.rates.distance;
             }
         }
-        let nodes = [&start, &na, &nb, &end];
-        if !self.extremes_clear(&nodes) {
-            self.refine_extremes(dynamics, dense, &nodes);
+        if !self.extremes_clear(&[&self.start, &na, &nb, &self.end]) {
+            let (start, end) = (self.start, self.end);
+            self.refine_extremes(dynamics, dense, &[&start, &na, &nb, &end]);
         }
-        self.start = start;
         self.contact(dynamics, Some(dense), t, n, mu);
         self.energy = energy;
         let i = &self.integrals;

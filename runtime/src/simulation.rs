@@ -271,7 +271,6 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
     }
 
     fn observe(&mut self, metrics: &mut Metrics<T>, t: T) -> Result<(), SimError<T>> {
-        let y = *self.solver.y();
         // The controller's memory over the step (continuous control with memory only).
         let dense_z = if C::STATES > 0 {
             self.solver.dense_output();
@@ -279,6 +278,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         } else {
             None
         };
+        let y = self.solver.y();
         // The step's stages in place: the metrics build its interpolant only on the few
         // steps that need it (`metrics::Interpolant`).
         let Some(dense) = self.solver.last_step() else {
@@ -286,15 +286,15 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         };
         let system = self.solver.system();
         let fresh;
-        let terms: EndTerms<'_, T> = match system.cached_terms(&y) {
+        let terms: EndTerms<'_, T> = match system.cached_terms(y) {
             Some(k) => k.into(),
             None => {
                 fresh = system
                     .dynamics()
-                    .terms(&y)
+                    .terms(y)
                     .map_err(|source| SimError::Dynamics {
                         t,
-                        state: State(y),
+                        state: State(*y),
                         source,
                     })?;
                 (&fresh).into()
@@ -304,12 +304,12 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         match system.control() {
             None => {
                 let held = Held(dynamics.motor_torque());
-                metrics.accept_end(dynamics, &dense, t, &y, terms, &held)
+                metrics.accept_end(dynamics, &dense, t, y, terms, &held)
             }
             // Observed before `control_step`: the torque held now is the step's.
             Some(c) => match c.rate() {
                 Rate::Sampled { .. } => {
-                    metrics.accept_end(dynamics, &dense, t, &y, terms, &Held(c.torque()))
+                    metrics.accept_end(dynamics, &dense, t, y, terms, &Held(c.torque()))
                 }
                 // Before the commit: the law with the memory the step's stages used.
                 Rate::Continuous => {
@@ -319,7 +319,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
                             .and_then(|m| c.limited(&m, &zn))
                             .unwrap_or_else(|_| T::zero() / T::zero())
                     };
-                    metrics.accept_end(dynamics, &dense, t, &y, terms, &law)
+                    metrics.accept_end(dynamics, &dense, t, y, terms, &law)
                 }
             },
         }

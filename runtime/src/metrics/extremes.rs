@@ -60,10 +60,10 @@ impl<T: RealField + Copy> Metrics<T> {
             nodes[3].swing,
         ];
         let speed = [
-            nodes[0].speed,
-            nodes[1].speed,
-            nodes[2].speed,
-            nodes[3].speed,
+            nodes[0].rates.distance,
+            nodes[1].rates.distance,
+            nodes[2].rates.distance,
+            nodes[3].rates.distance,
         ];
         let (hi, _, spread) = spread(&speed);
         well_inside(&roll, &self.sin_roll, lit(1.5))
@@ -96,7 +96,7 @@ impl<T: RealField + Copy> Metrics<T> {
     pub(super) fn refine_at(&mut self, nodes: &[&Node<T>; 4]) -> [[Option<T>; 2]; 3] {
         let roll = nodes.map(|n| n.sin_roll);
         let swing = nodes.map(|n| n.swing);
-        let speed = nodes.map(|n| n.speed);
+        let speed = nodes.map(|n| n.rates.distance);
         let speed_range = Range {
             min: T::min_value().unwrap_or_else(|| lit(f64::MIN)),
             max: self.max_speed,
@@ -161,8 +161,8 @@ impl<T: RealField + Copy> Metrics<T> {
                     0 => self.sin_roll.add(n.sin_roll),
                     1 => self.swing.add(n.swing),
                     _ => {
-                        if n.speed > self.max_speed {
-                            self.max_speed = n.speed;
+                        if n.rates.distance > self.max_speed {
+                            self.max_speed = n.rates.distance;
                         }
                     }
                 }

@@ -20,12 +20,23 @@ pub(super) struct Node<T> {
     pub(super) theta_dot: T,
     /// `C_si[1,2] = sin β`.
     pub(super) sin_roll: T,
-    /// The swing angle's pseudo-angle (module `angle`), unwrapped.
+    /// The swing angle's pseudo-angle (module `angle`), unwrapped. (The speed `‖ṙ_s‖` is
+    /// `rates.distance`.)
     pub(super) swing: T,
-    pub(super) speed: T,
 }
 
 impl<T: RealField + Copy> Node<T> {
+    /// A node at `t` with zero values, to be filled by [`at_end`](Self::at_end).
+    pub(super) fn placeholder(t: T) -> Self {
+        Node {
+            t,
+            rates: Integrals::zero(),
+            theta_dot: T::zero(),
+            sin_roll: T::zero(),
+            swing: T::zero(),
+        }
+    }
+
     /// At an interpolated state (module documentation: the state-only formulas).
     #[inline]
     pub(super) fn interpolated<S: Surface<T>>(
@@ -52,13 +63,15 @@ impl<T: RealField + Copy> Node<T> {
             theta_dot,
             sin_roll: att.c_si[(1, 2)],
             swing: unwrap(att.swing(), last),
-            speed,
         }
     }
 
-    /// At a step end, from the right-hand side's terms there; with `N`, `μ_req` and `E`.
+    /// At a step end, from the right-hand side's terms there, into `node`; returns `N`,
+    /// `μ_req` and `E`.
     #[inline]
+    #[allow(clippy::too_many_arguments)] // reason: the step end's parts, passed by reference
     pub(super) fn at_end<S: Surface<T>>(
+        node: &mut Self,
         dynamics: &Dynamics<T, S>,
         t: T,
         y: &SVector<T, STATE_LEN>,
@@ -66,7 +79,7 @@ impl<T: RealField + Copy> Node<T> {
         last: Option<T>,
         tau_m: T,
         axial: bool,
-    ) -> (Self, T, T, T) {
+    ) -> (T, T, T) {
         let p = dynamics.rover().params();
         let att = Attitude::of(y);
         let omega = Vector3::new(y[12], y[13], y[14]);
@@ -80,20 +93,18 @@ impl<T: RealField + Copy> Node<T> {
         let wrapped = att.swing();
         let theta_dot = y[15];
         let wind = k.f_w.dot(k.r_s_dot);
-        let node = Node {
+        *node = Node {
             t,
             rates: rates_from(p, v2, speed, spin, theta_dot, tau_m, wind),
             theta_dot,
             sin_roll: att.c_si[(1, 2)],
             swing: last.map_or(wrapped, |l| unwrap(wrapped, l)),
-            speed,
         };
-        let (n, mu, e) = if axial {
+        if axial {
             contact_and_energy::<T, S, true>(dynamics, y, &att, k, true)
         } else {
             contact_and_energy::<T, S, false>(dynamics, y, &att, k, true)
-        };
-        (node, n, mu, e)
+        }
     }
 }
 

@@ -135,7 +135,6 @@ impl<T: RealField + Copy> Pair<T> {
             theta_dot: self.theta_dot[l],
             sin_roll: self.sin_roll[l],
             swing: unwrap(angle::pseudo(self.up_x[l], self.up_z[l]), last),
-            speed: self.speed[l],
         }
     }
 }
