@@ -239,35 +239,48 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
             return over.map(Progress::Finished);
         }
         loop {
-            let reason = self.solver.step().map_err(SimError::from_integration)?;
-            let t = match &reason {
-                StopReason::Event(_) => None,
-                StopReason::Stepped { t } | StopReason::ReachedEnd { t } => Some(*t),
-                StopReason::TerminalEvent(hit) => Some(hit.t),
-            };
-            if let Some(t) = t {
-                self.observe(metrics, t)?;
-            }
-            // Without a controller there is nothing to do (and no 160-byte reason to move).
-            let reason = if self.solver.system().control.is_some() {
-                self.control_step(reason)?
-            } else {
-                reason
-            };
-            match self.interpret(reason)? {
-                Some(p) => return Ok(p),
-                None => continue,
+            if let Some(p) = self.attempt_observed(metrics)? {
+                return Ok(p);
             }
         }
     }
 
-    /// Runs to the end feeding `metrics` ([`step_observed`](Self::step_observed)).
+    /// Runs to the end feeding `metrics` ([`step_observed`](Self::step_observed)), in one
+    /// loop (no per-step result to hand back).
     pub fn run_observed(&mut self, metrics: &mut Metrics<T>) -> Result<Finish<T>, SimError<T>> {
+        if let Some(over) = self.over_at_start {
+            return over;
+        }
         loop {
-            if let Progress::Finished(f) = self.step_observed(metrics)? {
+            if let Some(Progress::Finished(f)) = self.attempt_observed(metrics)? {
                 return Ok(f);
             }
         }
+    }
+
+    /// One step attempt of [`step_observed`](Self::step_observed): the progress if it
+    /// accepted a step, `None` after an event that does not stop.
+    #[inline(always)]
+    fn attempt_observed(
+        &mut self,
+        metrics: &mut Metrics<T>,
+    ) -> Result<Option<Progress<T>>, SimError<T>> {
+        let reason = self.solver.step().map_err(SimError::from_integration)?;
+        let t = match &reason {
+            StopReason::Event(_) => None,
+            StopReason::Stepped { t } | StopReason::ReachedEnd { t } => Some(*t),
+            StopReason::TerminalEvent(hit) => Some(hit.t),
+        };
+        if let Some(t) = t {
+            self.observe(metrics, t)?;
+        }
+        // Without a controller there is nothing to do (and no 160-byte reason to move).
+        let reason = if self.solver.system().control.is_some() {
+            self.control_step(reason)?
+        } else {
+            reason
+        };
+        self.interpret(reason)
     }
 
     fn observe(&mut self, metrics: &mut Metrics<T>, t: T) -> Result<(), SimError<T>> {
