@@ -9,6 +9,7 @@ use super::{Dopri5, ErrorFor};
 use crate::integrate::error::IntegrationError;
 use crate::integrate::events::EventSet;
 use crate::integrate::system::{Aux, OdeSystem, MAX_AUX};
+use crate::integrate::tableau::{A, C, E};
 
 impl<T, S, E, const N: usize, const M: usize> Dopri5<T, S, N, E, M>
 where
@@ -26,7 +27,7 @@ where
                 return Err(IntegrationError::TooManySteps {
                     t: self.t,
                     max_steps: self.options.max_steps,
-                    y: self.y,
+                    y: self.y.0,
                 });
             }
             let mut h = self.h;
@@ -34,7 +35,7 @@ where
                 return Err(IntegrationError::StepSizeTooSmall {
                     t: self.t,
                     h,
-                    y: self.y,
+                    y: self.y.0,
                 });
             }
             let mut last = false;
@@ -46,13 +47,14 @@ where
                 return Err(IntegrationError::StepSizeTooSmall {
                     t: self.t,
                     h,
-                    y: self.y,
+                    y: self.y.0,
                 });
             }
             self.stats.n_steps += 1;
             let t_new = if last { self.t_end } else { self.t + h };
-            let (y_new, z_new) = self.stages(h, t_new)?;
-            let err = self.error_norm(h, &y_new, &z_new);
+            // The 5th-order solution is left in `y_raw` (the end state before `after_step`).
+            let z_new = self.stages(h, t_new)?;
+            let err = self.error_norm(h, &self.y_raw.0, &z_new);
             if err <= T::one() {
                 let mut h_new = self.controller.accept(h, err);
                 if h_new.abs() > self.h_max {
@@ -64,9 +66,8 @@ where
                 self.rejected = false;
                 self.t_old = self.t;
                 self.h_last = h;
-                self.y_old = self.y;
-                self.y_raw = y_new;
-                self.f = self.k[6];
+                self.y_old.0 = self.y.0;
+                self.f.0 = self.k.0[6];
                 if S::AUX > 0 {
                     self.z_old = self.z;
                     self.z_raw = z_new;
@@ -74,7 +75,7 @@ where
                     self.fz = self.kz[6];
                 }
                 self.t = t_new;
-                self.y = y_new;
+                self.y.0 = self.y_raw.0;
                 self.dense_built = false;
                 self.stats.n_accepted += 1;
                 self.h = h_new;
@@ -92,46 +93,49 @@ where
     }
 
     /// The six new stages of a step of size `h` from `(t, y)` (and of the auxiliary states
-    /// from `z`); returns the 5th-order `y₁` and `z₁` (`z₁ = 0` without auxiliary states).
-    fn stages(&mut self, h: T, t_new: T) -> Result<(SVector<T, N>, Aux<T>), ErrorFor<T, S, N>> {
+    /// from `z`); leaves the 5th-order `y₁` in `y_raw` (written in place: no 16-component
+    /// result to move out and back) and returns `z₁` (`0` without auxiliary states).
+    #[inline(always)]
+    fn stages(&mut self, h: T, t_new: T) -> Result<Aux<T>, ErrorFor<T, S, N>> {
         let t = self.t;
-        self.k[0] = self.f;
+        self.k.0[0] = self.f.0;
         if S::AUX > 0 {
             self.kz[0] = self.fz;
         }
         // Stage s (0-based) uses the first s stages; the count is a constant in each call so
         // that the sums unroll and vectorise over the components.
         macro_rules! stage {
-            ($s:literal) => {
-                stage!($s, At::Trial)
-            };
-            ($s:literal, $at:expr) => {{
+            ($s:literal) => {{
+                let yt;
+                stage!($s, At::Trial, yt)
+            }};
+            ($s:literal, $at:expr, $yt:expr) => {{
                 // A trial state built from finite stages can only overflow, which the next
                 // derivative then shows; the 5th-order result is checked on its own below.
-                let yt = trial_state::<T, N, $s>(&self.y, h, &self.coef.a[$s], &self.k);
+                $yt = trial_state::<T, N, $s>(&self.y.0, h, &A[$s], &self.k.0);
                 let zt = if S::AUX > 0 {
-                    trial_state::<T, MAX_AUX, $s>(&self.z, h, &self.coef.a[$s], &self.kz)
+                    trial_state::<T, MAX_AUX, $s>(&self.z, h, &A[$s], &self.kz)
                 } else {
                     Aux::zeros()
                 };
                 let ts = if $s >= 5 {
                     t_new
                 } else {
-                    t + self.coef.c[$s] * h
+                    t + nalgebra::convert::<f64, T>(C[$s]) * h
                 };
                 eval(
                     $at,
                     &mut self.system,
                     &mut self.stats,
                     ts,
-                    &yt,
-                    &mut self.k[$s],
+                    &$yt,
+                    &mut self.k.0[$s],
                     Some((&zt, &mut self.kz[$s])),
                 )?;
-                if !is_finite(&self.k[$s]) {
-                    return Err(IntegrationError::NonFinite { t, h, y: self.y });
+                if !is_finite(&self.k.0[$s]) {
+                    return Err(IntegrationError::NonFinite { t, h, y: self.y.0 });
                 }
-                (yt, zt)
+                zt
             }};
         }
         stage!(1);
@@ -140,11 +144,11 @@ where
         stage!(4);
         stage!(5);
         // Row 7 of `a` is `b`, so the last trial state is the 5th-order solution.
-        let (y_new, z_new) = stage!(6, At::Endpoint);
-        if !is_finite(&y_new) {
-            return Err(IntegrationError::NonFinite { t, h, y: self.y });
+        let z_new = stage!(6, At::Endpoint, self.y_raw.0);
+        if !is_finite(&self.y_raw.0) {
+            return Err(IntegrationError::NonFinite { t, h, y: self.y.0 });
         }
-        Ok((y_new, z_new))
+        Ok(z_new)
     }
 
     /// `sqrt(1/N Σ (h Σ e_j k_j,i / sk_i)²)`, `sk_i = atol_i + rtol_i max(|y_i|, |y₁_i|)`,
@@ -164,8 +168,8 @@ where
         let mut q = [T::zero(); N];
         #[allow(clippy::needless_range_loop)] // reason: five arrays indexed alike
         for i in 0..N {
-            let est = h * self.error_estimate(&self.k, i);
-            let (a, b) = (self.y[i].abs(), y_new[i].abs());
+            let est = h * self.error_estimate(&self.k.0, i);
+            let (a, b) = (self.y.0[i].abs(), y_new[i].abs());
             let sk = o.atol[i] + o.rtol[i] * if a > b { a } else { b };
             q[i] = est / sk;
         }
@@ -186,13 +190,13 @@ where
     /// per unit step (`e₂ = 0`).
     #[inline(always)]
     fn error_estimate<const L: usize>(&self, k: &[SVector<T, L>; 7], i: usize) -> T {
-        let e = &self.coef.e;
-        e[0] * k[0][i]
-            + e[2] * k[2][i]
-            + e[3] * k[3][i]
-            + e[4] * k[4][i]
-            + e[5] * k[5][i]
-            + e[6] * k[6][i]
+        let e = |j: usize| -> T { nalgebra::convert(E[j]) };
+        e(0) * k[0][i]
+            + e(2) * k[2][i]
+            + e(3) * k[3][i]
+            + e(4) * k[4][i]
+            + e(5) * k[5][i]
+            + e(6) * k[6][i]
     }
 
     /// Passes the new state through `after_step` and refreshes `f` if it changed.
@@ -200,18 +204,18 @@ where
         let t = self.t;
         // The step left `y == y_raw`; `after_step` works on `y` in place (no copy out and
         // back), and `y_raw` is what it is restored to if anything fails.
-        if let Err(source) = self.system.after_step(t, &mut self.y) {
-            self.y = self.y_raw;
+        if let Err(source) = self.system.after_step(t, &mut self.y.0) {
+            self.y.0 = self.y_raw.0;
             return Err(IntegrationError::System {
                 t,
-                y: self.y_raw,
+                y: self.y_raw.0,
                 source,
             });
         }
-        self.projected = !same(&self.y, &self.y_raw);
+        self.projected = !same(&self.y.0, &self.y_raw.0);
         if self.projected {
-            let y = self.y;
-            self.y = self.y_raw;
+            let y = self.y.0;
+            self.y.0 = self.y_raw.0;
             self.set_state(y)?;
         }
         Ok(())
@@ -223,7 +227,7 @@ where
         if !is_finite(&y) {
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
         }
-        self.y = y;
+        self.y.0 = y;
         let mut f = SVector::zeros();
         let z = self.z;
         eval(
@@ -239,24 +243,28 @@ where
         if !is_finite(&f) {
             return Err(IntegrationError::NonFinite { t, h: T::zero(), y });
         }
-        self.f = f;
+        self.f.0 = f;
         Ok(())
     }
 }
 
-/// `y + h Σ_{j<S} a_j k_j`, summed in the order of `dopri5.f`.
+/// `y + h Σ_{j<S} a_j k_j`, summed in the order of `dopri5.f`. The coefficients are the
+/// tableau's `f64` constants converted here (for `f64` the conversion is the identity and the
+/// products take them as constants: no loads and shuffles of a runtime copy).
 #[inline(always)]
 fn trial_state<T: RealField + Copy, const N: usize, const S: usize>(
     y: &SVector<T, N>,
     h: T,
-    a: &[T; 6],
+    a: &[f64; 6],
     k: &[SVector<T, N>; 7],
 ) -> SVector<T, N> {
+    let a = |j: usize| -> T { nalgebra::convert(a[j]) };
     let mut out = *y;
     for i in 0..N {
-        let mut acc = a[0] * k[0][i];
+        let mut acc = a(0) * k[0][i];
+        #[allow(clippy::needless_range_loop)] // reason: `j` picks both a coefficient and a stage
         for j in 1..S {
-            acc += a[j] * k[j][i];
+            acc += a(j) * k[j][i];
         }
         out[i] = y[i] + h * acc;
     }
