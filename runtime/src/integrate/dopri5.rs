@@ -499,9 +499,9 @@ where
         Some(StepStages::new(
             self.t_old,
             self.h_last,
-            &self.y_old,
-            &self.y_raw,
-            &self.k,
+            &self.y_old.0,
+            &self.y_raw.0,
+            &self.k.0,
             d,
         ))
     }
