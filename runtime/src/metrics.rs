@@ -256,16 +256,16 @@ impl<T: RealField + Copy> Metrics<T> {
             inv_r: dynamics.inv_r(),
         };
         let tau = [torque.at(ta, &ya), torque.at(tb, &yb)];
-        let nodes = pair::pair(&model, [&ya, &yb], tau);
-        let na = nodes.node(0, ta, self.start.swing);
-        let nb = nodes.node(1, tb, na.swing);
+        let pr = pair::pair(&model, [&ya, &yb], tau);
+        let swing_a = pr.swing(0, self.start.swing);
+        let swing_b = pr.swing(1, swing_a);
         let (n, mu, energy) = Node::at_end(
             &mut self.end,
             dynamics,
             t,
             y,
             &terms,
-            Some(nb.swing),
+            Some(swing_b),
             torque.at(t, y),
             self.axial,
         );
@@ -273,20 +273,31 @@ impl<T: RealField + Copy> Metrics<T> {
             &self.start_integrals,
             h,
             &self.start.rates,
-            &na.rates,
-            &nb.rates,
+            &pr.rates(0),
+            &pr.rates(1),
             &self.end.rates,
         );
 
-        for node in [&na, &nb, &self.end] {
-            self.sin_roll.add(node.sin_roll);
-            self.swing.add(node.swing);
-            if node.rates.distance > self.max_speed {
-                self.max_speed = node.rates.distance;
+        // The tracked values at the four nodes (the interior ones from the pair's lanes).
+        let (start, end) = (&self.start, &self.end);
+        let roll = [start.sin_roll, pr.sin_roll[0], pr.sin_roll[1], end.sin_roll];
+        let swing = [start.swing, swing_a, swing_b, end.swing];
+        let speed = [
+            start.rates.distance,
+            pr.speed[0],
+            pr.speed[1],
+            end.rates.distance,
+        ];
+        for k in 1..4 {
+            self.sin_roll.add(roll[k]);
+            self.swing.add(swing[k]);
+            if speed[k] > self.max_speed {
+                self.max_speed = speed[k];
             }
         }
-        if !self.extremes_clear(&[&self.start, &na, &nb, &self.end]) {
+        if !self.extremes_clear(&roll, &swing, &speed) {
             let (start, end) = (self.start, self.end);
+            let (na, nb) = (pr.node(0, ta, swing_a), pr.node(1, tb, swing_b));
             self.refine_extremes(dynamics, dense, &[&start, &na, &nb, &end]);
         }
         self.contact(dynamics, Some(dense), t, n, mu);

@@ -43,31 +43,13 @@ impl<T: RealField + Copy> Range<T> {
 
 impl<T: RealField + Copy> Metrics<T> {
     /// Whether no cubic through the step's four node values of the roll term, the swing or
-    /// the speed can reach a new extreme: each quantity's values stay the margins of
+    /// the speed (`roll`, `swing`, `speed`) can reach a new extreme: each quantity's values stay the margins of
     /// [`refine_at`](Self::refine_at) inside its range (most steps), so no cubic is formed.
     #[inline(always)]
-    pub(super) fn extremes_clear(&self, nodes: &[&Node<T>; 4]) -> bool {
-        let roll = [
-            nodes[0].sin_roll,
-            nodes[1].sin_roll,
-            nodes[2].sin_roll,
-            nodes[3].sin_roll,
-        ];
-        let swing = [
-            nodes[0].swing,
-            nodes[1].swing,
-            nodes[2].swing,
-            nodes[3].swing,
-        ];
-        let speed = [
-            nodes[0].rates.distance,
-            nodes[1].rates.distance,
-            nodes[2].rates.distance,
-            nodes[3].rates.distance,
-        ];
-        let (hi, _, spread) = spread(&speed);
-        well_inside(&roll, &self.sin_roll, lit(1.5))
-            && well_inside(&swing, &self.swing, lit(3.0))
+    pub(super) fn extremes_clear(&self, roll: &[T; 4], swing: &[T; 4], speed: &[T; 4]) -> bool {
+        let (hi, _, spread) = spread(speed);
+        well_inside(roll, &self.sin_roll, lit(1.5))
+            && well_inside(swing, &self.swing, lit(3.0))
             && hi + spread * lit(1.5) <= self.max_speed
     }
 

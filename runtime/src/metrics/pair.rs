@@ -17,18 +17,18 @@ use super::node::{unwrap, Node};
 /// What [`pair`] computes at two states, lane `l` for state `l`.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Pair<T> {
-    harvested: [T; 2],
-    dissipated: [T; 2],
-    wind_work: [T; 2],
-    motor_work: [T; 2],
-    motor_spent: [T; 2],
-    speed: [T; 2],
-    theta_dot: [T; 2],
-    sin_roll: [T; 2],
+    pub(super) harvested: [T; 2],
+    pub(super) dissipated: [T; 2],
+    pub(super) wind_work: [T; 2],
+    pub(super) motor_work: [T; 2],
+    pub(super) motor_spent: [T; 2],
+    pub(super) speed: [T; 2],
+    pub(super) theta_dot: [T; 2],
+    pub(super) sin_roll: [T; 2],
     /// `u = C_pi e3`'s first and third components (the swing's pseudo-angle is taken from
     /// them lane by lane, [`Pair::node`]).
-    up_x: [T; 2],
-    up_z: [T; 2],
+    pub(super) up_x: [T; 2],
+    pub(super) up_z: [T; 2],
 }
 
 /// The model's numbers [`pair`] reads.
@@ -119,22 +119,34 @@ fn map2<T, F: Fn(usize) -> T>(f: F) -> [T; 2] {
 }
 
 impl<T: RealField + Copy> Pair<T> {
-    /// Lane `l`'s node at time `t`, its swing unwrapped next to `last`.
+    /// Lane `l`'s integrands.
     #[inline(always)]
-    pub(super) fn node(&self, l: usize, t: T, last: T) -> Node<T> {
+    pub(super) fn rates(&self, l: usize) -> Integrals<T> {
+        Integrals {
+            harvested: self.harvested[l],
+            dissipated: self.dissipated[l],
+            wind_work: self.wind_work[l],
+            motor_work: self.motor_work[l],
+            motor_spent: self.motor_spent[l],
+            distance: self.speed[l],
+        }
+    }
+
+    /// Lane `l`'s swing pseudo-angle, unwrapped next to `last`.
+    #[inline(always)]
+    pub(super) fn swing(&self, l: usize, last: T) -> T {
+        unwrap(angle::pseudo(self.up_x[l], self.up_z[l]), last)
+    }
+
+    /// Lane `l`'s node at time `t` with its unwrapped swing `swing` ([`swing`](Self::swing)).
+    #[inline(always)]
+    pub(super) fn node(&self, l: usize, t: T, swing: T) -> Node<T> {
         Node {
             t,
-            rates: Integrals {
-                harvested: self.harvested[l],
-                dissipated: self.dissipated[l],
-                wind_work: self.wind_work[l],
-                motor_work: self.motor_work[l],
-                motor_spent: self.motor_spent[l],
-                distance: self.speed[l],
-            },
+            rates: self.rates(l),
             theta_dot: self.theta_dot[l],
             sin_roll: self.sin_roll[l],
-            swing: unwrap(angle::pseudo(self.up_x[l], self.up_z[l]), last),
+            swing,
         }
     }
 }
@@ -192,8 +204,9 @@ mod tests {
             let pr = pair(&model, [&ya, &yb], tau);
             let na = Node::interpolated(&dynamics, 1.0, &ya, 0.3, tau[0]);
             let nb = Node::interpolated(&dynamics, 2.0, &yb, na.swing, tau[1]);
-            assert_eq!(pr.node(0, 1.0, 0.3), na, "{s}");
-            assert_eq!(pr.node(1, 2.0, na.swing), nb, "{s}");
+            let swing_a = pr.swing(0, 0.3);
+            assert_eq!(pr.node(0, 1.0, swing_a), na, "{s}");
+            assert_eq!(pr.node(1, 2.0, pr.swing(1, swing_a)), nb, "{s}");
         }
     }
 }
