@@ -283,6 +283,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         self.interpret(reason)
     }
 
+    #[inline(always)]
     fn observe(&mut self, metrics: &mut Metrics<T>, t: T) -> Result<(), SimError<T>> {
         // The controller's memory over the step (continuous control with memory only).
         let dense_z = if C::STATES > 0 {
