@@ -68,7 +68,7 @@ impl<T: RealField + Copy> Node<T> {
 
     /// At a step end, from the right-hand side's terms there, into `node`; returns `N`,
     /// `μ_req` and `E`.
-    #[inline]
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)] // reason: the step end's parts, passed by reference
     pub(super) fn at_end<S: Surface<T>>(
         node: &mut Self,
