@@ -7,7 +7,7 @@ use nalgebra::{RealField, SVector};
 use crate::control::{ControlLoop, Controller, NoController};
 use crate::diagnostics::Residuals;
 use crate::dynamics::{ContactTerms, Dynamics, DynamicsError, Terms};
-use crate::integrate::{same, Aux, OdeSystem};
+use crate::integrate::{same, Aux, OdeSystem, A16};
 use crate::kinematics::lit;
 use crate::projection::{project_from, residuals_from};
 use crate::state::STATE_LEN;
@@ -33,9 +33,10 @@ pub struct RoverSystem<T: RealField + Copy, S, C = NoController> {
     /// (residuals, the lost-contact event, the metrics) see that state next, so the normal
     /// force, the residuals and the metrics' terms cost no second right-hand side or surface
     /// evaluation. Plain fields rather than an `Option` of the pair, so that the last stage
-    /// writes its terms straight into them.
+    /// writes its terms straight into them; the state 16-byte aligned, so that the
+    /// comparisons with it take it from memory as operands.
     cached: bool,
-    cache_y: SVector<T, STATE_LEN>,
+    cache_y: A16<SVector<T, STATE_LEN>>,
     cache_terms: ContactTerms<T>,
 }
 
@@ -70,7 +71,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
             },
             projections: 0,
             cached: false,
-            cache_y: SVector::zeros(),
+            cache_y: A16(SVector::zeros()),
             cache_terms: ContactTerms::zeros(),
         }
     }
@@ -78,10 +79,11 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
     /// The terms of the last endpoint evaluation, if it was at `y`.
     #[inline]
     fn cache_at(&self, y: &SVector<T, STATE_LEN>) -> Option<&ContactTerms<T>> {
-        (self.cached && same(&self.cache_y, y)).then_some(&self.cache_terms)
+        (self.cached && same(&self.cache_y.0, y)).then_some(&self.cache_terms)
     }
 
     /// The normal force at `y`, from the last right-hand side if it was evaluated at `y`.
+    #[inline]
     pub fn normal_force(&self, y: &SVector<T, STATE_LEN>) -> Result<T, DynamicsError<T>> {
         match self.cache_at(y) {
             Some(k) => Ok(self.dynamics.normal_force_of(k)),
@@ -166,12 +168,25 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
             self.aux_rate = control.before_rhs(&mut self.dynamics, t, y, &self.aux)?;
         }
         self.cache_terms = self.dynamics.rhs_contact(y, dydt)?;
-        self.cache_y = *y;
+        self.cache_y.0 = *y;
         self.cached = true;
         Ok(())
     }
 
-    fn after_step(&mut self, _t: T, y: &mut SVector<T, STATE_LEN>) -> Result<(), Self::Error> {
+    #[inline]
+    fn after_step(&mut self, t: T, y: &mut SVector<T, STATE_LEN>) -> Result<(), Self::Error> {
+        self.after_step_kept(t, y).map(|_| ())
+    }
+
+    /// Records the residuals of `y` (from the last stage's terms when they are `y`'s) and
+    /// projects when one exceeds the tolerance; `Ok(true)` when it did not (`y` untouched).
+    /// Inline: once per step, and the projection itself is out of line.
+    #[inline]
+    fn after_step_kept(
+        &mut self,
+        _t: T,
+        y: &mut SVector<T, STATE_LEN>,
+    ) -> Result<bool, Self::Error> {
         let r = self.dynamics.rover().params().r;
         let tol = if self.projection {
             self.projection_tolerance
@@ -183,10 +198,22 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
             Some(k) => residuals_from(y, r, k.f, &k.n),
             None => crate::diagnostics::residuals(self.dynamics.surface(), r, y),
         };
-        self.max_residuals = self.max_residuals.max(&res);
-        if project_from(self.dynamics.surface(), r, y, tol, &res)? {
+        // `Residuals::max` with plain comparisons: the kept maxima are never NaN, and a NaN
+        // residual is not taken, as `max` does not take it.
+        let m = &mut self.max_residuals;
+        if res.quaternion > m.quaternion {
+            m.quaternion = res.quaternion;
+        }
+        if res.surface > m.surface {
+            m.surface = res.surface;
+        }
+        if res.offset > m.offset {
+            m.offset = res.offset;
+        }
+        let projected = project_from(self.dynamics.surface(), r, y, tol, &res)?;
+        if projected {
             self.projections += 1;
         }
-        Ok(())
+        Ok(!projected)
     }
 }
