@@ -12,16 +12,18 @@ uptime
 # round rather than shifting every figure; each round prints its 2-job speed-up.
 for round in 1 2 3; do
   for jobs in 1 2; do
-    start=$(date +%s.%N)
-    "$tw" study run studies/bench-crater-runs.toml --out "$tmp/j$jobs" --jobs "$jobs" --quiet --no-report >/dev/null
-    end=$(date +%s.%N)
-    wall=$(echo "$end - $start" | bc -l)
+    # Wall and CPU seconds of the study (CPU ÷ wall is how many cores it really had: with
+    # 2 jobs it is below 2 when other work holds a core, and then the speed-up says nothing).
+    /usr/bin/time -f "%e %U %S" -o "$tmp/t" \
+      "$tw" study run studies/bench-crater-runs.toml --out "$tmp/j$jobs" --jobs "$jobs" --quiet --no-report >/dev/null
+    read -r wall user sys < "$tmp/t"
+    cores=$(echo "($user + $sys) / $wall" | bc -l | cut -c1-4)
     eval "wall$jobs=$wall"
     # Mean integration time of a run (the rows' wall_time_s: Simulation stepping and metrics).
     mean=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_time_s") c = i; next }
                     { s += $c; n++ } END { printf "%.6f", s / n }' "$tmp/j$jobs/results.csv")
     runs=$(($(wc -l < "$tmp/j$jobs/results.csv") - 1))
-    echo "round=$round jobs=$jobs runs=$runs wall_s=$wall per_run_ms=$(echo "1000 * $wall * $jobs / $runs" | bc -l | cut -c1-6) mean_integration_ms=$(echo "1000 * $mean" | bc -l | cut -c1-6)"
+    echo "round=$round jobs=$jobs runs=$runs wall_s=$wall cores_used=$cores load=$(cut -d' ' -f1 /proc/loadavg) per_run_ms=$(echo "1000 * $wall * $jobs / $runs" | bc -l | cut -c1-6) mean_integration_ms=$(echo "1000 * $mean" | bc -l | cut -c1-6)"
     rm -rf "$tmp/j$jobs"
   done
   echo "round=$round speed-up with 2 jobs: $(echo "$wall1 / $wall2" | bc -l | cut -c1-5)x"
