@@ -28,12 +28,16 @@
 //! [`Terms`], the same numbers), and between step ends where the cubic through the last four
 //! step ends' values has a new extreme inside the last step (a right-hand side on the dense
 //! output there). The parts: `integrals` (the quadratures and their rule), `node` (one node's
-//! integrands and tracked values), `step_end` (`N`, `μ_req`, `E` from the step end's terms),
-//! `extremes` and `contact` (the extremes between nodes and between step ends), `torque`.
+//! integrands and tracked values), `pair` (both interior nodes at once), `interp` (the step's
+//! interpolant as the metrics read it: a built [`DenseStep`] or the integrator's stages in
+//! place), `step_end` (`N`, `μ_req`, `E` from the step end's terms), `extremes` and `contact`
+//! (the extremes between nodes and between step ends), `torque`.
 //!
 //! **Cost** (issue 7's bar: a run with every metric ≤ 1.25× the bare run): per accepted step
-//! two interpolated states (one pass over the dense output's coefficients, built in place by
-//! the integrator) and their integrands, one pass over the step end's terms for its node,
+//! two interpolated states (one pass over the integrator's stages, the interpolant's
+//! coefficients kept in registers: no interpolant is built unless an extreme between nodes
+//! needs it) and their integrands in one two-lane pass (module `pair`), one pass over the
+//! step end's terms for its node,
 //! `N`, `μ_req` and `E` (`C_pi = C_ps C_si` applied factor by factor), a pseudo-angle for the
 //! swing at each node (one division; the angle itself only for the extremes reported, module
 //! `angle`), and cubics only where a bound on them says a new extreme is possible.

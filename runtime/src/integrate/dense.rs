@@ -171,7 +171,7 @@ impl<T: RealField + Copy, const N: usize> DenseStep<T, N> {
 /// for an observer that needs the interpolant at two symmetric fractions of every step and
 /// the whole interpolant only now and then. [`eval_symmetric`](Self::eval_symmetric)
 /// takes the coefficients of the module documentation in registers instead of storing them,
-/// with the same operations in the same order as [`DenseStep::rebuild`] followed by
+/// with the same operations in the same order as `DenseStep::rebuild` followed by
 /// [`DenseStep::eval_symmetric`]: the same numbers, bit for bit.
 #[derive(Clone, Copy, Debug)]
 pub struct StepStages<'a, T, const N: usize> {
