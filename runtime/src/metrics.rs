@@ -28,12 +28,16 @@
 //! [`Terms`], the same numbers), and between step ends where the cubic through the last four
 //! step ends' values has a new extreme inside the last step (a right-hand side on the dense
 //! output there). The parts: `integrals` (the quadratures and their rule), `node` (one node's
-//! integrands and tracked values), `step_end` (`N`, `μ_req`, `E` from the step end's terms),
-//! `extremes` and `contact` (the extremes between nodes and between step ends), `torque`.
+//! integrands and tracked values), `pair` (both interior nodes at once), `interp` (the step's
+//! interpolant as the metrics read it: a built [`DenseStep`] or the integrator's stages in
+//! place), `step_end` (`N`, `μ_req`, `E` from the step end's terms), `extremes` and `contact`
+//! (the extremes between nodes and between step ends), `torque`.
 //!
 //! **Cost** (issue 7's bar: a run with every metric ≤ 1.25× the bare run): per accepted step
-//! two interpolated states (one pass over the dense output's coefficients, built in place by
-//! the integrator) and their integrands, one pass over the step end's terms for its node,
+//! two interpolated states (one pass over the integrator's stages, the interpolant's
+//! coefficients kept in registers: no interpolant is built unless an extreme between nodes
+//! needs it) and their integrands in one two-lane pass (module `pair`), one pass over the
+//! step end's terms for its node,
 //! `N`, `μ_req` and `E` (`C_pi = C_ps C_si` applied factor by factor), a pseudo-angle for the
 //! swing at each node (one division; the angle itself only for the extremes reported, module
 //! `angle`), and cubics only where a bound on them says a new extreme is possible.
@@ -56,11 +60,14 @@ mod contact;
 mod cubic;
 mod extremes;
 mod integrals;
+mod interp;
 mod node;
+mod pair;
 mod step_end;
 mod torque;
 
 pub use integrals::{rates, Integrals};
+pub use interp::Interpolant;
 pub use step_end::EndTerms;
 pub use torque::{Held, MotorTorque};
 
@@ -96,6 +103,8 @@ pub struct Metrics<T: RealField + Copy> {
     /// Whether the rover is axial ([`is_axial`]): the step ends' `N`, `μ_req` and `E` then
     /// take the axial form.
     axial: bool,
+    /// The swing's range (pseudo-angles) last converted to angles, and those angles.
+    swing_angle_cache: (Range<T>, Range<T>),
 }
 
 /// A finished run's metrics, in the units of the summary.
@@ -143,7 +152,9 @@ impl<T: RealField + Copy> Metrics<T> {
         terms: EndTerms<'_, T>,
     ) -> Self {
         let axial = is_axial(dynamics.rover().params());
-        let (node, n, mu, e0) = Node::at_end(
+        let mut node = Node::placeholder(t0);
+        let (n, mu, e0) = Node::at_end(
+            &mut node,
             dynamics,
             t0,
             y0,
@@ -160,7 +171,7 @@ impl<T: RealField + Copy> Metrics<T> {
             start: node,
             sin_roll: Range::new(node.sin_roll),
             swing: Range::new(node.swing),
-            max_speed: node.speed,
+            max_speed: node.rates.distance,
             min_normal_force: T::max_value().unwrap_or_else(|| lit(f64::MAX)),
             max_mu_req: T::zero(),
             contact_ends: [(t0, T::zero(), T::zero()); 4],
@@ -170,8 +181,9 @@ impl<T: RealField + Copy> Metrics<T> {
             steps: 0,
             cubic: LobattoCubic::new(a, b),
             axial,
+            swing_angle_cache: (Range::new(node.swing), Range::new(angle::angle(node.swing))),
         };
-        m.contact(dynamics, None, t0, n, mu);
+        m.contact::<S, DenseStep<T, STATE_LEN>>(dynamics, None, t0, n, mu);
         m
     }
 
@@ -206,25 +218,30 @@ impl<T: RealField + Copy> Metrics<T> {
 
     /// As [`accept_driven`](Self::accept_driven), from the terms at `y` that the metrics
     /// read ([`EndTerms`], e.g. the integration's cached
-    /// [`ContactTerms`](crate::dynamics::ContactTerms)).
-    pub fn accept_end<S: Surface<T>, M: MotorTorque<T>>(
+    /// [`ContactTerms`](crate::dynamics::ContactTerms)), and the step's interpolant as a
+    /// [`DenseStep`] or as the integrator's stages in place
+    /// ([`StepStages`](crate::integrate::StepStages), [`Interpolant`]: the same numbers;
+    /// from the stages, the interpolant is built only on the few steps that need it).
+    pub fn accept_end<S: Surface<T>, M: MotorTorque<T>, I: Interpolant<T>>(
         &mut self,
         dynamics: &Dynamics<T, S>,
-        dense: &DenseStep<T, STATE_LEN>,
+        dense: &I,
         t: T,
         y: &SVector<T, STATE_LEN>,
         terms: EndTerms<'_, T>,
         torque: &M,
     ) {
-        let mut start = self.end;
+        // The last step end is this step's start (copied in place, no temporary).
+        self.start = self.end;
         if let Some(tau) = torque.held() {
             // A held torque may have jumped at the step's start: its rate there is the new one.
+            let start = &mut self.start;
             let motor = tau * start.theta_dot;
             start.rates.motor_work = motor;
             start.rates.motor_spent = if motor > T::zero() { motor } else { T::zero() };
         }
         self.start_integrals = self.integrals;
-        let t0 = start.t;
+        let t0 = self.start.t;
         let h = t - t0;
         let (a, b) = lobatto::<T>();
         let (ta, tb) = (t0 + a * h, t0 + b * h);
@@ -233,41 +250,60 @@ impl<T: RealField + Copy> Metrics<T> {
         let (ya, yb) = if dense.t_start() == t0 && dense.t_end() == t {
             dense.eval_symmetric(a)
         } else {
-            dense.eval2(ta, tb)
+            dense.dense().eval2(ta, tb)
         };
-        let na = Node::interpolated(dynamics, ta, &ya, start.swing, torque.at(ta, &ya));
-        let nb = Node::interpolated(dynamics, tb, &yb, na.swing, torque.at(tb, &yb));
-        let (end, n, mu, energy) = Node::at_end(
+        // Both interior nodes in one pass (module `pair`: `Node::interpolated`'s numbers).
+        let model = pair::Model {
+            p: dynamics.rover().params(),
+            wind: dynamics.environment().wind,
+            drag: dynamics.drag_factor(),
+            inv_r: dynamics.inv_r(),
+        };
+        let tau = [torque.at(ta, &ya), torque.at(tb, &yb)];
+        let pr = pair::pair(&model, [&ya, &yb], tau);
+        let swing_a = pr.swing(0, self.start.swing);
+        let swing_b = pr.swing(1, swing_a);
+        let (n, mu, energy) = Node::at_end(
+            &mut self.end,
             dynamics,
             t,
             y,
             &terms,
-            Some(nb.swing),
+            Some(swing_b),
             torque.at(t, y),
             self.axial,
         );
         self.integrals = lobatto_sum(
             &self.start_integrals,
             h,
-            &start.rates,
-            &na.rates,
-            &nb.rates,
-            &end.rates,
+            &self.start.rates,
+            &pr.rates(0),
+            &pr.rates(1),
+            &self.end.rates,
         );
-        self.end = end;
 
-        for node in [&na, &nb, &end] {
-            self.sin_roll.add(node.sin_roll);
-            self.swing.add(node.swing);
-            if node.speed > self.max_speed {
-                self.max_speed = node.speed;
+        // The tracked values at the four nodes (the interior ones from the pair's lanes).
+        let (start, end) = (&self.start, &self.end);
+        let roll = [start.sin_roll, pr.sin_roll[0], pr.sin_roll[1], end.sin_roll];
+        let swing = [start.swing, swing_a, swing_b, end.swing];
+        let speed = [
+            start.rates.distance,
+            pr.speed[0],
+            pr.speed[1],
+            end.rates.distance,
+        ];
+        for k in 1..4 {
+            self.sin_roll.add(roll[k]);
+            self.swing.add(swing[k]);
+            if speed[k] > self.max_speed {
+                self.max_speed = speed[k];
             }
         }
-        let nodes = [&start, &na, &nb, &end];
-        if !self.extremes_clear(&nodes) {
-            self.refine_extremes(dynamics, dense, &nodes);
+        if !self.extremes_clear(&roll, &swing, &speed) {
+            let (start, end) = (self.start, self.end);
+            let (na, nb) = (pr.node(0, ta, swing_a), pr.node(1, tb, swing_b));
+            self.refine_extremes(dynamics, dense, &[&start, &na, &nb, &end]);
         }
-        self.start = start;
         self.contact(dynamics, Some(dense), t, n, mu);
         self.energy = energy;
         let i = &self.integrals;

@@ -247,48 +247,61 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
             return over.map(Progress::Finished);
         }
         loop {
-            let result = self.solver.step();
-            // As in `step`: a plain step without a controller is answered in place.
-            if let Ok(StopReason::Stepped { t }) = &result {
-                let t = *t;
-                if self.solver.system().control.is_none() {
-                    self.observe(metrics, t)?;
-                    return Ok(Progress::Stepped { t });
-                }
-            }
-            let reason = result.map_err(SimError::from_integration)?;
-            let t = match &reason {
-                StopReason::Event(_) => None,
-                StopReason::Stepped { t } | StopReason::ReachedEnd { t } => Some(*t),
-                StopReason::TerminalEvent(hit) => Some(hit.t),
-            };
-            if let Some(t) = t {
-                self.observe(metrics, t)?;
-            }
-            // Without a controller there is nothing to do (and no 160-byte reason to move).
-            let reason = if self.solver.system().control.is_some() {
-                self.control_step(reason)?
-            } else {
-                reason
-            };
-            match self.interpret(reason)? {
-                Some(p) => return Ok(p),
-                None => continue,
+            if let Some(p) = self.attempt_observed(metrics)? {
+                return Ok(p);
             }
         }
     }
 
-    /// Runs to the end feeding `metrics` ([`step_observed`](Self::step_observed)).
+    /// Runs to the end feeding `metrics` ([`step_observed`](Self::step_observed)), in one
+    /// loop (no per-step result to hand back).
     pub fn run_observed(&mut self, metrics: &mut Metrics<T>) -> Result<Finish<T>, SimError<T>> {
+        if let Some(over) = self.over_at_start {
+            return over;
+        }
         loop {
-            if let Progress::Finished(f) = self.step_observed(metrics)? {
+            if let Some(Progress::Finished(f)) = self.attempt_observed(metrics)? {
                 return Ok(f);
             }
         }
     }
 
+    /// One step attempt of [`step_observed`](Self::step_observed): the progress if it
+    /// accepted a step, `None` after an event that does not stop.
+    #[inline(always)]
+    fn attempt_observed(
+        &mut self,
+        metrics: &mut Metrics<T>,
+    ) -> Result<Option<Progress<T>>, SimError<T>> {
+        let result = self.solver.step();
+        // As in `step`: a plain step without a controller is answered in place.
+        if let Ok(StopReason::Stepped { t }) = &result {
+            let t = *t;
+            if self.solver.system().control.is_none() {
+                self.observe(metrics, t)?;
+                return Ok(Some(Progress::Stepped { t }));
+            }
+        }
+        let reason = result.map_err(SimError::from_integration)?;
+        let t = match &reason {
+            StopReason::Event(_) => None,
+            StopReason::Stepped { t } | StopReason::ReachedEnd { t } => Some(*t),
+            StopReason::TerminalEvent(hit) => Some(hit.t),
+        };
+        if let Some(t) = t {
+            self.observe(metrics, t)?;
+        }
+        // Without a controller there is nothing to do (and no 160-byte reason to move).
+        let reason = if self.solver.system().control.is_some() {
+            self.control_step(reason)?
+        } else {
+            reason
+        };
+        self.interpret(reason)
+    }
+
+    #[inline(always)]
     fn observe(&mut self, metrics: &mut Metrics<T>, t: T) -> Result<(), SimError<T>> {
-        let y = *self.solver.y();
         // The controller's memory over the step (continuous control with memory only).
         let dense_z = if C::STATES > 0 {
             self.solver.dense_output();
@@ -296,19 +309,23 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         } else {
             None
         };
-        let Some((dense, system)) = self.solver.dense_output_with_system() else {
+        let y = self.solver.y();
+        // The step's stages in place: the metrics build its interpolant only on the few
+        // steps that need it (`metrics::Interpolant`).
+        let Some(dense) = self.solver.last_step() else {
             return Ok(());
         };
+        let system = self.solver.system();
         let fresh;
-        let terms: EndTerms<'_, T> = match system.cached_terms(&y) {
+        let terms: EndTerms<'_, T> = match system.cached_terms(y) {
             Some(k) => k.into(),
             None => {
                 fresh = system
                     .dynamics()
-                    .terms(&y)
+                    .terms(y)
                     .map_err(|source| SimError::Dynamics {
                         t,
-                        state: State(y),
+                        state: State(*y),
                         source,
                     })?;
                 (&fresh).into()
@@ -318,12 +335,12 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
         match system.control() {
             None => {
                 let held = Held(dynamics.motor_torque());
-                metrics.accept_end(dynamics, dense, t, &y, terms, &held)
+                metrics.accept_end(dynamics, &dense, t, y, terms, &held)
             }
             // Observed before `control_step`: the torque held now is the step's.
             Some(c) => match c.rate() {
                 Rate::Sampled { .. } => {
-                    metrics.accept_end(dynamics, dense, t, &y, terms, &Held(c.torque()))
+                    metrics.accept_end(dynamics, &dense, t, y, terms, &Held(c.torque()))
                 }
                 // Before the commit: the law with the memory the step's stages used.
                 Rate::Continuous => {
@@ -333,7 +350,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> Simulation<T, S, C> {
                             .and_then(|m| c.limited(&m, &zn))
                             .unwrap_or_else(|_| T::zero() / T::zero())
                     };
-                    metrics.accept_end(dynamics, dense, t, &y, terms, &law)
+                    metrics.accept_end(dynamics, &dense, t, y, terms, &law)
                 }
             },
         }

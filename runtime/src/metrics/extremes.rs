@@ -14,6 +14,7 @@ use crate::surface::Surface;
 
 use super::angle;
 use super::cubic::LobattoCubic;
+use super::interp::Interpolant;
 use super::node::Node;
 use super::Metrics;
 
@@ -42,31 +43,13 @@ impl<T: RealField + Copy> Range<T> {
 
 impl<T: RealField + Copy> Metrics<T> {
     /// Whether no cubic through the step's four node values of the roll term, the swing or
-    /// the speed can reach a new extreme: each quantity's values stay the margins of
+    /// the speed (`roll`, `swing`, `speed`) can reach a new extreme: each quantity's values stay the margins of
     /// [`refine_at`](Self::refine_at) inside its range (most steps), so no cubic is formed.
     #[inline(always)]
-    pub(super) fn extremes_clear(&self, nodes: &[&Node<T>; 4]) -> bool {
-        let roll = [
-            nodes[0].sin_roll,
-            nodes[1].sin_roll,
-            nodes[2].sin_roll,
-            nodes[3].sin_roll,
-        ];
-        let swing = [
-            nodes[0].swing,
-            nodes[1].swing,
-            nodes[2].swing,
-            nodes[3].swing,
-        ];
-        let speed = [
-            nodes[0].speed,
-            nodes[1].speed,
-            nodes[2].speed,
-            nodes[3].speed,
-        ];
-        let (hi, _, spread) = spread(&speed);
-        well_inside(&roll, &self.sin_roll, lit(1.5))
-            && well_inside(&swing, &self.swing, lit(3.0))
+    pub(super) fn extremes_clear(&self, roll: &[T; 4], swing: &[T; 4], speed: &[T; 4]) -> bool {
+        let (hi, _, spread) = spread(speed);
+        well_inside(roll, &self.sin_roll, lit(1.5))
+            && well_inside(swing, &self.swing, lit(3.0))
             && hi + spread * lit(1.5) <= self.max_speed
     }
 
@@ -74,15 +57,15 @@ impl<T: RealField + Copy> Metrics<T> {
     /// could not rule out ([`refine_at`](Self::refine_at), [`refine`](Self::refine)).
     #[cold]
     #[inline(never)]
-    pub(super) fn refine_extremes<S: Surface<T>>(
+    pub(super) fn refine_extremes<S: Surface<T>, I: Interpolant<T>>(
         &mut self,
         dynamics: &Dynamics<T, S>,
-        dense: &DenseStep<T, STATE_LEN>,
+        dense: &I,
         nodes: &[&Node<T>; 4],
     ) {
         let refined = self.refine_at(nodes);
         if refined != [[None; 2]; 3] {
-            self.refine(dynamics, dense, nodes, &refined);
+            self.refine(dynamics, &dense.dense(), nodes, &refined);
         }
     }
 
@@ -92,10 +75,10 @@ impl<T: RealField + Copy> Metrics<T> {
     /// is evaluated there ([`refine`](Self::refine)). These are those points (`θ` in the
     /// step) for the roll term, the swing and the speed.
     #[inline]
-    pub(super) fn refine_at(&self, nodes: &[&Node<T>; 4]) -> [[Option<T>; 2]; 3] {
+    pub(super) fn refine_at(&mut self, nodes: &[&Node<T>; 4]) -> [[Option<T>; 2]; 3] {
         let roll = nodes.map(|n| n.sin_roll);
         let swing = nodes.map(|n| n.swing);
-        let speed = nodes.map(|n| n.speed);
+        let speed = nodes.map(|n| n.rates.distance);
         let speed_range = Range {
             min: T::min_value().unwrap_or_else(|| lit(f64::MIN)),
             max: self.max_speed,
@@ -106,10 +89,7 @@ impl<T: RealField + Copy> Metrics<T> {
         let swing = if well_inside(&swing, &self.swing, lit(3.0)) {
             [None, None]
         } else {
-            let range = Range {
-                min: angle::angle(self.swing.min),
-                max: angle::angle(self.swing.max),
-            };
+            let range = self.swing_angles();
             critical_candidates(&self.cubic, &swing.map(angle::angle), &range)
         };
         [
@@ -117,6 +97,21 @@ impl<T: RealField + Copy> Metrics<T> {
             swing,
             critical_candidates(&self.cubic, &speed, &speed_range),
         ]
+    }
+
+    /// The swing's range as angles: the pseudo-angles' (module `angle`), converted once for
+    /// each range (it rarely changes between the steps that ask).
+    fn swing_angles(&mut self) -> Range<T> {
+        let (p, angles) = self.swing_angle_cache;
+        if p == self.swing {
+            return angles;
+        }
+        let angles = Range {
+            min: angle::angle(self.swing.min),
+            max: angle::angle(self.swing.max),
+        };
+        self.swing_angle_cache = (self.swing, angles);
+        angles
     }
 
     /// The dense output at the points of [`refine_at`](Self::refine_at), into the extremes.
@@ -148,8 +143,8 @@ impl<T: RealField + Copy> Metrics<T> {
                     0 => self.sin_roll.add(n.sin_roll),
                     1 => self.swing.add(n.swing),
                     _ => {
-                        if n.speed > self.max_speed {
-                            self.max_speed = n.speed;
+                        if n.rates.distance > self.max_speed {
+                            self.max_speed = n.rates.distance;
                         }
                     }
                 }
