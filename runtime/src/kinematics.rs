@@ -195,6 +195,18 @@ pub(crate) fn curvature_margin_parts<T: RealField + Copy>(
     (s, disc)
 }
 
+/// Whether `1 + r κ_min ≥ threshold` from `s = tr Q = r (κ1 + κ2)` and
+/// `det(1 + Q) = (1 + r κ1)(1 + r κ2)`: with `c = 1 − threshold`, both `r κ_i + c ≥ 0` exactly
+/// when their sum `s + 2c` and their product `(det − 1 − s) + c (s + c)` are `≥ 0` (false on
+/// NaN). As [`margin_at_least`], it can differ from comparing the rounded margin only within
+/// rounding of the threshold.
+#[inline(always)]
+pub(crate) fn margin_at_least_of_det<T: RealField + Copy>(s: T, det: T, threshold: T) -> bool {
+    let c = T::one() - threshold;
+    let zero = T::zero();
+    (s + (c + c) >= zero) & ((det - T::one() - s) + c * (s + c) >= zero)
+}
+
 /// `1 + r κ_min = 1 + (s − √disc)/2` from [`curvature_margin_parts`].
 #[inline(always)]
 pub(crate) fn margin_of_parts<T: RealField + Copy>(s: T, disc: T) -> T {
@@ -251,6 +263,39 @@ pub fn pi_dot<T: RealField + Copy>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The square-root-free checks agree with comparing the margin, away from the threshold:
+    /// on a grid of principal curvatures `r κ1, r κ2` and thresholds (`H` diagonal, `n = e3`,
+    /// `ρ = 1`, so `K = H`, `s = tr H`, `det(1 + Q) = (1 + h1)(1 + h2)`).
+    #[test]
+    fn margin_checks_agree_with_the_margin() {
+        let grid = [-1.5, -0.9, -0.5, -0.1, 0.0, 0.2, 0.7, 1.3];
+        for &h1 in &grid {
+            for &h2 in &grid {
+                let h = Matrix3::new(h1, 0.0, 0.0, 0.0, h2, 0.0, 0.0, 0.0, 0.0);
+                let (n, hn) = (Vector3::z(), Vector3::zeros());
+                let margin = curvature_margin(&h, &n, &hn, 1.0);
+                assert!((margin - (1.0 + f64::min(h1, h2))).abs() < 1e-15);
+                let (s, disc) = curvature_margin_parts_of(&h, &n, &hn, 1.0);
+                let det = (1.0 + h1) * (1.0 + h2);
+                for thr in [0.05, 0.25, 0.45, 0.65] {
+                    if (margin - thr).abs() < 1e-9 {
+                        continue;
+                    }
+                    let expected = margin >= thr;
+                    assert_eq!(margin_at_least(s, disc, thr), expected, "{h1} {h2} {thr}");
+                    assert_eq!(
+                        margin_at_least_of_det(s, det, thr),
+                        expected,
+                        "{h1} {h2} {thr}"
+                    );
+                }
+            }
+        }
+        assert!(!margin_at_least(f64::NAN, 0.0, 0.1));
+        assert!(!margin_at_least_of_det(f64::NAN, 1.0, 0.1));
+        assert!(!margin_at_least_of_det(0.0, f64::NAN, 0.1));
+    }
 
     #[test]
     fn dcm_matches_its_definition() {

@@ -25,7 +25,7 @@ use super::{Dynamics, DynamicsError};
 use crate::environment::Environment;
 use crate::kinematics::{
     curvature_margin, curvature_margin_parts, curvature_margin_parts_of, dcm, lit, margin_at_least,
-    margin_of_parts,
+    margin_at_least_of_det, margin_of_parts,
 };
 use crate::rover::RoverParams;
 use crate::state::STATE_LEN;
@@ -355,10 +355,10 @@ pub(crate) fn evaluate_as<
     } else {
         eval.grad.norm_squared()
     };
-    // `‖∇f‖ > ε²` and finite, checked on `‖∇f‖²` (`> ε⁴`), so that the check does not wait for
-    // the square root; `!(x > tiny)` also catches NaN.
+    // `‖∇f‖ > ε²` and finite, checked on `‖∇f‖²` (`ε⁴ < ‖∇f‖² ≤ max`, two comparisons, both
+    // false on NaN), so that the check does not wait for the square root.
     let tiny = T::default_epsilon() * T::default_epsilon();
-    if !(grad_norm2 > tiny * tiny) || !grad_norm2.is_finite() {
+    if !(grad_norm2 > tiny * tiny && grad_norm2 <= lit::<T>(f64::MAX)) {
         return Err(DynamicsError::bad_gradient(grad_norm2.sqrt(), &r_w));
     }
     let grad_norm = grad_norm2.sqrt();
@@ -382,7 +382,7 @@ pub(crate) fn evaluate_as<
         margin: curvature_margin(h, &n, &hn, rho),
         threshold: dynamics.curvature_threshold,
     };
-    let margin = if CHECK_CURVATURE {
+    let (margin, margin_ok) = if CHECK_CURVATURE {
         let (s, disc) = if hf {
             let (hxx, hxy, hyy) = (h[(0, 0)], h[(0, 1)], h[(1, 1)]);
             curvature_margin_parts(
@@ -396,13 +396,14 @@ pub(crate) fn evaluate_as<
             curvature_margin_parts_of(h, &n, &hn, rho)
         };
         // The check without the margin's square root (only a caller that keeps the margin
-        // computes it); false on NaN.
-        if !margin_at_least(s, disc, dynamics.curvature_threshold) {
-            return Err(too_curved());
-        }
-        margin_of_parts(s, disc)
+        // computes it; false on NaN), tested with `det(1 + Q) > 0` below (the same error); a
+        // height field's from `det(1 + Q)` itself (below).
+        (
+            margin_of_parts(s, disc),
+            hf || margin_at_least(s, disc, dynamics.curvature_threshold),
+        )
     } else {
-        T::zero() / T::zero()
+        (T::zero() / T::zero(), true)
     };
     // ṙ_s = r (C_siᵀ ω_s) × n.
     let c_si = dcm(&q);
@@ -418,7 +419,13 @@ pub(crate) fn evaluate_as<
         let a11 = T::one() + rho * (hyy - n.y * hn.y);
         let rnz = rho * n.z;
         let det = a00 * a11 - a01 * a10;
-        if !(det > T::zero()) {
+        // tr Q = (a00 − 1) + (a11 − 1) and det(1 + Q) = (1 + r κ1)(1 + r κ2) give the margin's
+        // check in a few operations (`margin_ok` is true here).
+        let curved_ok = !CHECK_CURVATURE || {
+            let one = T::one();
+            margin_at_least_of_det((a00 - one) + (a11 - one), det, dynamics.curvature_threshold)
+        };
+        if !(margin_ok & curved_ok & (det > T::zero())) {
             return Err(too_curved());
         }
         let d_inv = T::one() / det;
@@ -434,7 +441,7 @@ pub(crate) fn evaluate_as<
         let a3r = a.row(2).transpose();
         let c23 = a2r.cross(&a3r);
         let det = a1r.dot(&c23);
-        if !(det > T::zero()) {
+        if !(margin_ok & (det > T::zero())) {
             return Err(too_curved());
         }
         (c23 * r_s_dot.x + a3r.cross(&a1r) * r_s_dot.y + a1r.cross(&a2r) * r_s_dot.z)
