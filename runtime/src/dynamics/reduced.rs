@@ -355,10 +355,10 @@ pub(crate) fn evaluate_as<
     } else {
         eval.grad.norm_squared()
     };
-    // `‖∇f‖ > ε²` and finite, checked on `‖∇f‖²` (`ε⁴ < ‖∇f‖² ≤ max`, two comparisons, both
-    // false on NaN), so that the check does not wait for the square root.
+    // `‖∇f‖ > ε²` and finite, checked on `‖∇f‖²` (`> ε⁴`), so that the check does not wait for
+    // the square root; `!(x > tiny)` also catches NaN.
     let tiny = T::default_epsilon() * T::default_epsilon();
-    if !(grad_norm2 > tiny * tiny && grad_norm2 <= lit::<T>(f64::MAX)) {
+    if !(grad_norm2 > tiny * tiny) || !grad_norm2.is_finite() {
         return Err(DynamicsError::bad_gradient(grad_norm2.sqrt(), &r_w));
     }
     let grad_norm = grad_norm2.sqrt();
