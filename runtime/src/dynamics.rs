@@ -343,7 +343,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), DynamicsError<T>> {
-        reduced::evaluate::<T, S, true>(self, y, dydt)?;
+        reduced::evaluate::<T, S, true, false>(self, y, dydt)?;
         Ok(())
     }
 
@@ -357,7 +357,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), DynamicsError<T>> {
-        reduced::evaluate::<T, S, false>(self, y, dydt)?;
+        reduced::evaluate::<T, S, false, false>(self, y, dydt)?;
         Ok(())
     }
 
@@ -369,7 +369,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<ContactTerms<T>, DynamicsError<T>> {
-        let k = reduced::evaluate::<T, S, true>(self, y, dydt)?;
+        let k = reduced::evaluate::<T, S, true, true>(self, y, dydt)?;
         Ok(ContactTerms::from_reduced(&k))
     }
 
@@ -413,7 +413,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<Terms<T>, DynamicsError<T>> {
-        let k = reduced::evaluate::<T, S, true>(self, y, dydt)?;
+        let k = reduced::evaluate::<T, S, true, true>(self, y, dydt)?;
         Ok(Terms::from_reduced(y, &k))
     }
 
@@ -421,7 +421,8 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
     #[inline(always)]
     pub fn terms(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
         let mut dydt = SVector::zeros();
-        reduced::evaluate::<T, S, true>(self, y, &mut dydt).map(|k| Terms::from_reduced(y, &k))
+        reduced::evaluate::<T, S, true, true>(self, y, &mut dydt)
+            .map(|k| Terms::from_reduced(y, &k))
     }
 
     /// `M̂` alone (for tests and diagnostics), by the same formula the right-hand side uses

@@ -298,26 +298,36 @@ fn j_mul<T: RealField + Copy, const AXIAL: bool>(j: &Matrix3<T>, v: &Vector3<T>)
 /// of `det(1 + Q)` is (a trial stage, whose step end is checked; `margin` is then NaN).
 /// `dydt` is written only on success.
 #[inline(always)]
-pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE: bool>(
+pub(crate) fn evaluate<
+    T: RealField + Copy,
+    S: Surface<T>,
+    const CHECK_CURVATURE: bool,
+    const KEEP_MARGIN: bool,
+>(
     dynamics: &Dynamics<T, S>,
     y: &SVector<T, STATE_LEN>,
     dydt: &mut SVector<T, STATE_LEN>,
 ) -> Result<Reduced<T>, DynamicsError<T>> {
     if dynamics.constants.axial {
-        evaluate_as::<T, S, CHECK_CURVATURE, true>(dynamics, y, dydt)
+        evaluate_as::<T, S, CHECK_CURVATURE, true, KEEP_MARGIN>(dynamics, y, dydt)
     } else {
-        evaluate_general::<T, S, CHECK_CURVATURE>(dynamics, y, dydt)
+        evaluate_general::<T, S, CHECK_CURVATURE, KEEP_MARGIN>(dynamics, y, dydt)
     }
 }
 
 /// [`evaluate`] for a rover that is not axial (out of line: it is not the common case).
 #[inline(never)]
-fn evaluate_general<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE: bool>(
+fn evaluate_general<
+    T: RealField + Copy,
+    S: Surface<T>,
+    const CHECK_CURVATURE: bool,
+    const KEEP_MARGIN: bool,
+>(
     dynamics: &Dynamics<T, S>,
     y: &SVector<T, STATE_LEN>,
     dydt: &mut SVector<T, STATE_LEN>,
 ) -> Result<Reduced<T>, DynamicsError<T>> {
-    evaluate_as::<T, S, CHECK_CURVATURE, false>(dynamics, y, dydt)
+    evaluate_as::<T, S, CHECK_CURVATURE, false, KEEP_MARGIN>(dynamics, y, dydt)
 }
 
 /// [`evaluate`] in the general (`AXIAL = false`) or the axial form.
@@ -327,6 +337,7 @@ pub(crate) fn evaluate_as<
     S: Surface<T>,
     const CHECK_CURVATURE: bool,
     const AXIAL: bool,
+    const KEEP_MARGIN: bool,
 >(
     dynamics: &Dynamics<T, S>,
     y: &SVector<T, STATE_LEN>,
@@ -398,10 +409,15 @@ pub(crate) fn evaluate_as<
         // The check without the margin's square root (only a caller that keeps the margin
         // computes it; false on NaN), tested with `det(1 + Q) > 0` below (the same error); a
         // height field's from `det(1 + Q)` itself (below).
-        (
-            margin_of_parts(s, disc),
-            hf || margin_at_least(s, disc, dynamics.curvature_threshold),
-        )
+        let margin = margin_of_parts(s, disc);
+        // A caller that keeps the margin (`KEEP_MARGIN`) has its square root anyway and
+        // compares the margin itself (`!(a >= b)` stops on NaN).
+        let ok = if KEEP_MARGIN {
+            margin >= dynamics.curvature_threshold
+        } else {
+            hf || margin_at_least(s, disc, dynamics.curvature_threshold)
+        };
+        (margin, ok)
     } else {
         (T::zero() / T::zero(), true)
     };
@@ -421,7 +437,7 @@ pub(crate) fn evaluate_as<
         let det = a00 * a11 - a01 * a10;
         // tr Q = (a00 − 1) + (a11 − 1) and det(1 + Q) = (1 + r κ1)(1 + r κ2) give the margin's
         // check in a few operations (`margin_ok` is true here).
-        let curved_ok = !CHECK_CURVATURE || {
+        let curved_ok = !CHECK_CURVATURE || KEEP_MARGIN || {
             let one = T::one();
             margin_at_least_of_det((a00 - one) + (a11 - one), det, dynamics.curvature_threshold)
         };
@@ -644,15 +660,16 @@ mod tests {
             y[11] = (th / 2.0).cos();
             y[15] = uniform(&mut seed, -5.0, 5.0);
             let (mut axial, mut general) = (SVector::zeros(), SVector::zeros());
-            let ka = evaluate_as::<f64, Saddle, true, true>(&d, &y, &mut axial).unwrap();
-            let kg = evaluate_as::<f64, Saddle, true, false>(&d, &y, &mut general).unwrap();
+            let ka = evaluate_as::<f64, Saddle, true, true, true>(&d, &y, &mut axial).unwrap();
+            let kg = evaluate_as::<f64, Saddle, true, false, true>(&d, &y, &mut general).unwrap();
             assert_eq!(axial, general, "at {y}");
             assert_eq!(ka.force, kg.force);
             assert_eq!(ka.a1, kg.a1);
             // The height-field form of the contact geometry: the same to rounding.
             let hd = Dynamics::new(HeightSaddle, rover, Environment::paper(1.0)).unwrap();
             let mut height = SVector::zeros();
-            let kh = evaluate_as::<f64, HeightSaddle, true, true>(&hd, &y, &mut height).unwrap();
+            let kh =
+                evaluate_as::<f64, HeightSaddle, true, true, true>(&hd, &y, &mut height).unwrap();
             let rel = (height - general).norm() / general.norm();
             assert!(rel < 1e-14, "height field {height} vs {general}: {rel:e}");
             assert!((kh.margin - kg.margin).abs() < 1e-14 * kg.margin.abs());
