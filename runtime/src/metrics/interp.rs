@@ -4,8 +4,6 @@
 //! cent of them): from a built [`DenseStep`], or from the integrator's stages in place
 //! ([`StepStages`]), which then builds no interpolant on most steps.
 
-use std::borrow::Cow;
-
 use nalgebra::{RealField, SVector};
 
 use crate::integrate::{DenseStep, StepStages};
@@ -21,8 +19,10 @@ pub trait Interpolant<T: RealField + Copy> {
     /// The states at the fractions `a` and `1 − a` of the step
     /// ([`DenseStep::eval_symmetric`]).
     fn eval_symmetric(&self, a: T) -> (SVector<T, STATE_LEN>, SVector<T, STATE_LEN>);
-    /// The interpolant itself.
-    fn dense(&self) -> Cow<'_, DenseStep<T, STATE_LEN>>;
+    /// The interpolant itself, by value (it is `Copy`; asked for only on the few steps that
+    /// refine an extreme, so the copy from a built [`DenseStep`] costs nothing that matters,
+    /// and the crate needs no allocator for a `Cow`).
+    fn dense(&self) -> DenseStep<T, STATE_LEN>;
 }
 
 impl<T: RealField + Copy> Interpolant<T> for DenseStep<T, STATE_LEN> {
@@ -38,8 +38,8 @@ impl<T: RealField + Copy> Interpolant<T> for DenseStep<T, STATE_LEN> {
     fn eval_symmetric(&self, a: T) -> (SVector<T, STATE_LEN>, SVector<T, STATE_LEN>) {
         DenseStep::eval_symmetric(self, a)
     }
-    fn dense(&self) -> Cow<'_, DenseStep<T, STATE_LEN>> {
-        Cow::Borrowed(self)
+    fn dense(&self) -> DenseStep<T, STATE_LEN> {
+        *self
     }
 }
 
@@ -58,7 +58,7 @@ impl<T: RealField + Copy> Interpolant<T> for StepStages<'_, T, STATE_LEN> {
     }
     #[cold]
     #[inline(never)]
-    fn dense(&self) -> Cow<'_, DenseStep<T, STATE_LEN>> {
-        Cow::Owned(StepStages::dense(self))
+    fn dense(&self) -> DenseStep<T, STATE_LEN> {
+        StepStages::dense(self)
     }
 }
