@@ -300,9 +300,7 @@ impl<T: RealField + Copy> Metrics<T> {
             }
         }
         if !self.extremes_clear(&roll, &swing, &speed) {
-            let (start, end) = (self.start, self.end);
-            let (na, nb) = (pr.node(0, ta, swing_a), pr.node(1, tb, swing_b));
-            self.refine_extremes(dynamics, dense, &[&start, &na, &nb, &end]);
+            self.refine_extremes(dynamics, dense, &[roll, swing, speed]);
         }
         self.contact(dynamics, Some(dense), t, n, mu);
         self.energy = energy;

@@ -13,6 +13,8 @@ use nalgebra::RealField;
 
 use crate::kinematics::lit;
 
+use super::extremes::{spread, Range};
+
 /// `P(y, x)` (module documentation); `0` at the origin, as `atan2(0, 0)`.
 #[inline(always)]
 pub(super) fn pseudo<T: RealField + Copy>(y: T, x: T) -> T {
@@ -59,9 +61,147 @@ pub(super) fn angle<T: RealField + Copy>(p: T) -> T {
     (if negative { -a } else { a }) + turns * T::two_pi()
 }
 
+/// Whether the angles of the pseudo-angles `p` stay 1.5 of their spreads inside the angles
+/// of `range` (the test `critical_candidates` starts with), from the pseudo-angles alone.
+/// The angle is `A(P)` with `A' = 1/(1 + s²)`, `s` the distance from `P` to the nearest
+/// even number (`A = atan P` on `[0, 1]`, `π/2 − atan(2 − P)` on `[1, 2]`, and so on), so
+/// on an interval `A'` lies between `1/(1 + s_max²)` and `1/(1 + s_min²)` (`s_max = 1`
+/// with an odd number inside, `s_min = 0` with an even one, else `s` at an end). So the
+/// angles' gap to the range's end is at least `G/(1 + s²_max)` (`G` the pseudo-angles'
+/// gap, `s_max` on it) and their spread at most `W/(1 + s²_min)` (`W` the pseudo-angles'
+/// spread, `s_min` on it); the test asks for the gap to hold 1.5 spreads and a margin `δ`
+/// far above the rounding of the angles, without dividing:
+/// `G (1 + s²_min) ≥ (1 + s²_max)(1.5 W + 2δ)`. The cheap bound `G ≥ 3 W` (`1/2 ≤ A' ≤ 1`)
+/// comes first.
+#[inline]
+pub(super) fn well_inside<T: RealField + Copy>(p: &[T; 4], range: &Range<T>) -> bool {
+    let (hi, lo, w) = spread(p);
+    let three = lit::<T>(3.0);
+    let (gap_hi, gap_lo) = (range.max - hi, lo - range.min);
+    if w * three <= gap_hi && w * three <= gap_lo {
+        return true;
+    }
+    // Within `|P| < 1/(16 ε)` (far more turns than any run makes) `nearest_even` rounds
+    // exactly; NaN fails here too. The range holds the values `p`.
+    let limit = lit::<T>(0.0625) / T::default_epsilon();
+    if !(range.max.abs() < limit && range.min.abs() < limit) {
+        return false;
+    }
+    let one = T::one();
+    let s = s_min(lo, hi);
+    let spread_factor = one + s * s;
+    let delta = T::default_epsilon() * lit(256.0) * (range.max.abs() + range.min.abs() + lit(8.0));
+    let reach = lit::<T>(1.5) * w + lit::<T>(2.0) * delta;
+    let fits = |a: T, b: T, gap: T| {
+        let s = s_max(a, b);
+        gap * spread_factor >= (one + s * s) * reach
+    };
+    fits(hi, range.max, gap_hi) && fits(range.min, lo, gap_lo)
+}
+
+/// The even number nearest to `x` (`|x| < 1/(16 ε)`): `2 round(x/2)`, rounded by adding and
+/// taking away `1.5/ε` (to nearest, without a library call).
+#[inline(always)]
+fn nearest_even<T: RealField + Copy>(x: T) -> T {
+    let magic = lit::<T>(1.5) / T::default_epsilon();
+    let two = lit::<T>(2.0);
+    ((x / two + magic) - magic) * two
+}
+
+/// The distance from `x` to the nearest even number, in `[0, 1]`.
+#[inline(always)]
+fn to_even<T: RealField + Copy>(x: T) -> T {
+    (x - nearest_even(x)).abs()
+}
+
+/// The least distance to an even number on `[a, b]`: `0` with one inside, else at an end.
+#[inline(always)]
+fn s_min<T: RealField + Copy>(a: T, b: T) -> T {
+    let two = lit::<T>(2.0);
+    let e = nearest_even(a);
+    let e = if e < a { e + two } else { e };
+    let (sa, sb) = (to_even(a), to_even(b));
+    if e <= b {
+        T::zero()
+    } else if sa < sb {
+        sa
+    } else {
+        sb
+    }
+}
+
+/// The largest distance to an even number on `[a, b]`: `1` with an odd number inside, else
+/// at an end.
+#[inline(always)]
+fn s_max<T: RealField + Copy>(a: T, b: T) -> T {
+    let (one, two) = (T::one(), lit::<T>(2.0));
+    let o = nearest_even(a - one) + one;
+    let o = if o < a { o + two } else { o };
+    let (sa, sb) = (to_even(a), to_even(b));
+    if o <= b {
+        one
+    } else if sa > sb {
+        sa
+    } else {
+        sb
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{angle, pseudo};
+    use super::super::extremes::{well_inside as values_well_inside, Range};
+    use super::{angle, pseudo, s_max, s_min, well_inside};
+
+    /// `well_inside` on pseudo-angles implies the angles' own test, over random swings.
+    #[test]
+    fn pseudo_angles_well_inside_imply_the_angles_are() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut passed, mut tight, mut total) = (0, 0, 0);
+        for _ in 0..400_000 {
+            let centre = 16.0 * next() - 8.0 + if next() < 0.1 { 800.0 } else { 0.0 };
+            let w = 10f64.powf(-1.0 - 9.0 * next());
+            let p = [0.0, 0.3, 0.7, 1.0]
+                .map(|t: f64| centre + w * ((t - next() * 0.5) * (1.0 + next())));
+            let hi = p.iter().copied().fold(f64::MIN, f64::max);
+            let lo = p.iter().copied().fold(f64::MAX, f64::min);
+            let s = hi - lo;
+            let range = Range {
+                min: lo - s * 4.0 * next(),
+                max: hi + s * 4.0 * next(),
+            };
+            total += 1;
+            if well_inside(&p, &range) {
+                passed += 1;
+                tight += usize::from(!values_well_inside(&p, &range, 3.0));
+                let angles = Range {
+                    min: angle(range.min),
+                    max: angle(range.max),
+                };
+                assert!(
+                    values_well_inside(&p.map(angle), &angles, 1.5),
+                    "{p:?} {range:?}"
+                );
+            }
+        }
+        assert!(
+            passed > total / 4 && tight > total / 20,
+            "{passed}, {tight} of {total}"
+        );
+        assert_eq!(
+            (s_min(0.5, 0.7), s_min(1.5, 2.5), s_min(-3.5, -3.0)),
+            (0.5, 0.0, 0.5)
+        );
+        assert_eq!(
+            (s_max(0.25, 0.5), s_max(0.5, 1.5), s_max(-1.75, -1.5)),
+            (0.5, 1.0, 0.5)
+        );
+    }
 
     #[test]
     fn increases_with_the_angle_and_maps_back_to_it() {

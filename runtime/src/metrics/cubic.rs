@@ -66,10 +66,13 @@ impl<T: RealField + Copy> Cubic<T> {
 }
 
 /// The cubic through values at a step's Lobatto nodes `0, a, b, 1`: row `k` of `m` gives
-/// `(A, B, C)[k]` as a combination of the four values (the Lagrange basis differentiated).
+/// `(A, B, C)[k]` as a combination of the four values (the Lagrange basis differentiated);
+/// row `k` of `bernstein` gives the cubic's inner Bernstein coefficient `β_{k+1}`
+/// ([`bernstein`](Self::bernstein)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct LobattoCubic<T> {
     m: [[T; 4]; 3],
+    bernstein: [[T; 4]; 2],
 }
 
 impl<T: RealField + Copy> LobattoCubic<T> {
@@ -87,7 +90,41 @@ impl<T: RealField + Copy> LobattoCubic<T> {
             m[1][i] = lit::<T>(-2.0) * s1 / d;
             m[2][i] = s2 / d;
         }
-        LobattoCubic { m }
+        // p(x) = Σ β_k B_k(x), B = ((1−x)³, 3x(1−x)², 3x²(1−x), x³): β₀ = g₀, β₃ = g₃, and
+        // the interior nodes give two equations for β₁, β₂ (Cramer's rule).
+        let three = lit::<T>(3.0);
+        let basis = |x: T| {
+            let u = T::one() - x;
+            [u * u * u, three * x * u * u, three * x * x * u, x * x * x]
+        };
+        let (ba, bb) = (basis(a), basis(b));
+        let det = ba[1] * bb[2] - ba[2] * bb[1];
+        let bernstein = [
+            [
+                (ba[2] * bb[0] - bb[2] * ba[0]) / det,
+                bb[2] / det,
+                -ba[2] / det,
+                (ba[2] * bb[3] - bb[2] * ba[3]) / det,
+            ],
+            [
+                (bb[1] * ba[0] - ba[1] * bb[0]) / det,
+                -bb[1] / det,
+                ba[1] / det,
+                (bb[1] * ba[3] - ba[1] * bb[3]) / det,
+            ],
+        ];
+        LobattoCubic { m, bernstein }
+    }
+
+    /// The inner Bernstein coefficients `β₁, β₂` of the cubic through `g` at the nodes:
+    /// `p(x) = g₀ (1−x)³ + 3 β₁ x(1−x)² + 3 β₂ x²(1−x) + g₃ x³`. On `[0, 1]` the cubic lies
+    /// within the hull of `g₀, β₁, β₂, g₃` and its derivative
+    /// `p' = 3 (d₀ (1−x)² + 2 d₁ x(1−x) + d₂ x²)`, `d = (β₁ − g₀, β₂ − β₁, g₃ − β₂)`, within
+    /// that of `3 d` (Bernstein weights are non-negative and sum to one).
+    #[inline]
+    pub fn bernstein(&self, g: &[T; 4]) -> [T; 2] {
+        let row = |r: &[T; 4]| r[0] * g[0] + r[1] * g[1] + r[2] * g[2] + r[3] * g[3];
+        [row(&self.bernstein[0]), row(&self.bernstein[1])]
     }
 
     /// The cubic through `g` at the nodes.
@@ -161,6 +198,39 @@ mod tests {
         let mut v: Vec<f64> = r.into_iter().flatten().collect();
         v.sort_by(f64::total_cmp);
         v
+    }
+
+    /// The Bernstein form through the Lobatto nodes is the cubic `through` gives.
+    #[test]
+    fn bernstein_coefficients_give_the_same_cubic() {
+        let (a, b) = (0.276_393_202_250_021, 0.723_606_797_749_979);
+        let lob = LobattoCubic::new(a, b);
+        let x = [0.0, a, b, 1.0];
+        for (k, f) in [
+            (|v: f64| 1.0 + 0.0 * v) as fn(f64) -> f64,
+            |v| 2.0 * v - 1.0,
+            |v| (v - 0.4) * (v - 0.4),
+            |v| 3.0 * v.powi(3) - 2.0 * v * v + 0.5,
+        ]
+        .iter()
+        .enumerate()
+        {
+            let g = x.map(f);
+            let [b1, b2] = lob.bernstein(&g);
+            let cubic = lob.through(&g);
+            for i in 0..=100 {
+                let t = f64::from(i) / 100.0;
+                let u = 1.0 - t;
+                let p = g[0] * u * u * u
+                    + 3.0 * b1 * t * u * u
+                    + 3.0 * b2 * t * t * u
+                    + g[3] * t * t * t;
+                assert!(
+                    (p - cubic.at(t)).abs() < 1e-13 && (p - f(t)).abs() < 1e-13,
+                    "{k} {t}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -54,18 +54,52 @@ impl<T: RealField + Copy> Metrics<T> {
     }
 
     /// The extremes between the nodes of a step that [`extremes_clear`](Self::extremes_clear)
-    /// could not rule out ([`refine_at`](Self::refine_at), [`refine`](Self::refine)).
-    #[cold]
+    /// could not rule out, from the four node values of the roll term, the swing and the
+    /// speed (`values`); the step runs from the last step end's start to its end. First the
+    /// exact tests that need no cubic ([`ruled_out`], [`angle::well_inside`]: about 9 in 10
+    /// of these steps on the crater end there), then [`refine_at`](Self::refine_at) and
+    /// [`refine`](Self::refine).
     #[inline(never)]
     pub(super) fn refine_extremes<S: Surface<T>, I: Interpolant<T>>(
         &mut self,
         dynamics: &Dynamics<T, S>,
         dense: &I,
-        nodes: &[&Node<T>; 4],
+        values: &[[T; 4]; 3],
     ) {
-        let refined = self.refine_at(nodes);
-        if refined != [[None; 2]; 3] {
-            self.refine(dynamics, &dense.dense(), nodes, &refined);
+        let [roll, swing, speed] = values;
+        let clear = |g: &[T; 4], range: &Range<T>| {
+            well_inside(g, range, lit(1.5)) || ruled_out(&self.cubic, g, range)
+        };
+        if clear(roll, &self.sin_roll)
+            && angle::well_inside(swing, &self.swing)
+            && clear(speed, &self.speed_range())
+        {
+            return;
+        }
+        self.refine_cubics(dynamics, dense, values);
+    }
+
+    /// [`refine_at`](Self::refine_at) and [`refine`](Self::refine), for
+    /// [`refine_extremes`](Self::refine_extremes).
+    #[cold]
+    #[inline(never)]
+    fn refine_cubics<S: Surface<T>, I: Interpolant<T>>(
+        &mut self,
+        dynamics: &Dynamics<T, S>,
+        dense: &I,
+        values: &[[T; 4]; 3],
+    ) {
+        let refined = self.refine_at(values);
+        if refined.iter().flatten().any(Option::is_some) {
+            self.refine(dynamics, &dense.dense(), &values[1], &refined);
+        }
+    }
+
+    /// The speed's range as the extremes track it: its largest value only.
+    fn speed_range(&self) -> Range<T> {
+        Range {
+            min: T::min_value().unwrap_or_else(|| lit(f64::MIN)),
+            max: self.max_speed,
         }
     }
 
@@ -73,29 +107,25 @@ impl<T: RealField + Copy> Metrics<T> {
     /// a quantity has a critical point inside the step whose value could be a new extreme
     /// (it comes within the spread of the four values of the running one), the dense output
     /// is evaluated there ([`refine`](Self::refine)). These are those points (`θ` in the
-    /// step) for the roll term, the swing and the speed.
+    /// step) for the roll term, the swing and the speed (`[roll, swing, speed]`, their
+    /// values at the four nodes).
     #[inline]
-    pub(super) fn refine_at(&mut self, nodes: &[&Node<T>; 4]) -> [[Option<T>; 2]; 3] {
-        let roll = nodes.map(|n| n.sin_roll);
-        let swing = nodes.map(|n| n.swing);
-        let speed = nodes.map(|n| n.rates.distance);
-        let speed_range = Range {
-            min: T::min_value().unwrap_or_else(|| lit(f64::MIN)),
-            max: self.max_speed,
-        };
-        // The swing's cubic is the angle's, as the extremes reported are: the pseudo-angle
-        // `P` grows 1 to 2 times as fast as the angle, so values 3 spreads of `P` inside its
-        // range are 1.5 spreads of the angle inside the angle's, where no cubic is needed.
-        let swing = if well_inside(&swing, &self.swing, lit(3.0)) {
+    pub(super) fn refine_at(&mut self, values: &[[T; 4]; 3]) -> [[Option<T>; 2]; 3] {
+        let [roll, swing, speed] = values;
+        let speed_range = self.speed_range();
+        // The swing's cubic is the angle's, as the extremes reported are; no cubic is needed
+        // where the pseudo-angles show that the angles stay 1.5 spreads inside their range
+        // ([`angle::well_inside`]).
+        let swing = if angle::well_inside(swing, &self.swing) {
             [None, None]
         } else {
             let range = self.swing_angles();
             critical_candidates(&self.cubic, &swing.map(angle::angle), &range)
         };
         [
-            critical_candidates(&self.cubic, &roll, &self.sin_roll),
+            critical_candidates(&self.cubic, roll, &self.sin_roll),
             swing,
-            critical_candidates(&self.cubic, &speed, &speed_range),
+            critical_candidates(&self.cubic, speed, &speed_range),
         ]
     }
 
@@ -116,15 +146,17 @@ impl<T: RealField + Copy> Metrics<T> {
 
     /// The dense output at the points of [`refine_at`](Self::refine_at), into the extremes.
     #[cold]
+    /// `swing` holds the swing at the step's four nodes (the interior ones are the references
+    /// for unwrapping).
     pub(super) fn refine<S: Surface<T>>(
         &mut self,
         dynamics: &Dynamics<T, S>,
         dense: &DenseStep<T, STATE_LEN>,
-        nodes: &[&Node<T>; 4],
+        swing: &[T; 4],
         at: &[[Option<T>; 2]; 3],
     ) {
-        let t0 = nodes[0].t;
-        let h = nodes[3].t - t0;
+        let t0 = self.start.t;
+        let h = self.end.t - t0;
         if !(h > T::zero()) {
             return;
         }
@@ -133,9 +165,9 @@ impl<T: RealField + Copy> Metrics<T> {
                 let t = t0 + *theta * h;
                 // The nearest node's swing is the reference for unwrapping.
                 let near = if *theta < lit(0.5) {
-                    nodes[1].swing
+                    swing[1]
                 } else {
-                    nodes[2].swing
+                    swing[2]
                 };
                 // Only the extremes are read here, not the rates: no torque needed.
                 let n = Node::interpolated(dynamics, t, &dense.eval(t), near, T::zero());
@@ -157,16 +189,64 @@ impl<T: RealField + Copy> Metrics<T> {
 /// be new extremes of `range`: maxima within the values' spread below its max, minima within
 /// the spread above its min. No value of that cubic lies further than `(Λ − 1)/2` spreads
 /// beyond the node values (`Λ < 2`, the Lebesgue constant of the nodes: the test below), so
-/// when the node values stay `1.5` spreads inside the range, no cubic is formed at all.
+/// when the node values stay `1.5` spreads inside the range, no cubic is formed at all; nor
+/// when its Bernstein coefficients rule every candidate out ([`ruled_out`]).
 #[inline]
 pub(super) fn critical_candidates<T: RealField + Copy>(
     nodes: &LobattoCubic<T>,
     g: &[T; 4],
     range: &Range<T>,
 ) -> [Option<T>; 2] {
-    if well_inside(g, range, lit(1.5)) {
+    if well_inside(g, range, lit(1.5)) || ruled_out(nodes, g, range) {
         return [None, None];
     }
+    candidates_of_cubic(nodes, g, range)
+}
+
+/// Whether the cubic through the node values `g` has no critical point that
+/// [`candidates_of_cubic`] could keep, by its Bernstein coefficients
+/// ([`LobattoCubic::bernstein`], `g₀, β₁, β₂, g₃`), without forming it:
+/// - its values stay within their hull, so if the hull stays a spread inside `range`, no
+///   value at a critical point comes within a spread of the range's ends;
+/// - `p'` stays within the hull of `3 (β₁ − g₀, β₂ − β₁, g₃ − β₂)`: all of one sign, the
+///   cubic is monotone on the step and has no critical point there (most steps that reach a
+///   new extreme at their end).
+///
+/// Both with a margin `τ = 2¹⁸ ε` times the largest coefficient, far above the rounding of
+/// the cubic's coefficients, of its values and of its derivative's roots (a few thousand
+/// `ε` at most: the Lobatto rows reach ±34), so that the cubic as computed agrees.
+#[inline]
+pub(super) fn ruled_out<T: RealField + Copy>(
+    nodes: &LobattoCubic<T>,
+    g: &[T; 4],
+    range: &Range<T>,
+) -> bool {
+    let [b1, b2] = nodes.bernstein(g);
+    let (hi, lo, spread) = spread(g);
+    let top = if b1 > hi { b1 } else { hi };
+    let top = if b2 > top { b2 } else { top };
+    let bottom = if b1 < lo { b1 } else { lo };
+    let bottom = if b2 < bottom { b2 } else { bottom };
+    let size = if top.abs() > bottom.abs() {
+        top.abs()
+    } else {
+        bottom.abs()
+    };
+    let tau = size * T::default_epsilon() * lit(262_144.0);
+    let hull_inside = top + spread + tau <= range.max && bottom - spread - tau >= range.min;
+    let (d0, d1, d2) = (b1 - g[0], b2 - b1, g[3] - b2);
+    let monotone = (d0 > tau && d1 > tau && d2 > tau) || (d0 < -tau && d1 < -tau && d2 < -tau);
+    hull_inside || monotone
+}
+
+/// [`critical_candidates`] from the cubic itself: its critical points inside the step, kept
+/// where its value there comes within the values' spread of the range's ends.
+#[inline]
+pub(super) fn candidates_of_cubic<T: RealField + Copy>(
+    nodes: &LobattoCubic<T>,
+    g: &[T; 4],
+    range: &Range<T>,
+) -> [Option<T>; 2] {
     let spread = spread(g).2;
     let cubic = nodes.through(g);
     cubic.critical_points().map(|r| {
@@ -201,7 +281,57 @@ pub(super) fn well_inside<T: RealField + Copy>(g: &[T; 4], range: &Range<T>, mar
 
 #[cfg(test)]
 mod tests {
+    use super::{candidates_of_cubic, ruled_out, Range};
+    use crate::metrics::cubic::LobattoCubic;
     use crate::metrics::integrals::lobatto;
+
+    /// What `ruled_out` rules out, the cubic would not have kept: random node values (smooth
+    /// steps, monotone ones with tiny slopes, steps through a peak, noise) against ranges
+    /// near their values.
+    #[test]
+    fn ruled_out_steps_have_no_candidates() {
+        let (a, b) = lobatto::<f64>();
+        let nodes = LobattoCubic::new(a, b);
+        let x = [0.0, a, b, 1.0];
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut ruled, mut total) = (0, 0);
+        for _ in 0..400_000 {
+            let (c0, c1, c2, c3) = (next() - 0.5, next() - 0.5, next() - 0.5, next() - 0.5);
+            let scale = 10f64.powf(-12.0 * next());
+            let kind = (next() * 4.0) as u32;
+            let g = x.map(|t: f64| match kind {
+                0 => c0 + scale * (c1 * t + c2 * t * t + c3 * t * t * t),
+                1 => c0 + scale * (t + 1e-9 * c1 * (t - 0.5).powi(2)),
+                2 => c0 - scale * (t - 0.5 - 0.5 * c1).powi(2),
+                _ => c0 + scale * (next() - 0.5),
+            });
+            let (hi, lo) = (
+                g.iter().copied().fold(f64::MIN, f64::max),
+                g.iter().copied().fold(f64::MAX, f64::min),
+            );
+            let s = hi - lo;
+            let range = Range {
+                min: lo - s * 3.0 * next(),
+                max: hi + s * 3.0 * next(),
+            };
+            total += 1;
+            if ruled_out(&nodes, &g, &range) {
+                ruled += 1;
+                assert_eq!(
+                    candidates_of_cubic(&nodes, &g, &range),
+                    [None, None],
+                    "{g:?} {range:?}"
+                );
+            }
+        }
+        assert!(ruled > total / 4, "{ruled} of {total}");
+    }
 
     /// The bound `critical_candidates` skips by: the Lebesgue function of the Lobatto nodes
     /// (`Σ |L_i|`, the largest factor a cubic through them can reach beyond its values)

@@ -138,7 +138,9 @@ impl<T: RealField + Copy> Pair<T> {
         unwrap(angle::pseudo(self.up_x[l], self.up_z[l]), last)
     }
 
-    /// Lane `l`'s node at time `t` with its unwrapped swing `swing` ([`swing`](Self::swing)).
+    /// Lane `l`'s node at time `t` with its unwrapped swing `swing` ([`swing`](Self::swing)):
+    /// the test's comparison with [`Node::interpolated`] (the extremes read the lanes).
+    #[cfg_attr(not(test), allow(dead_code))] // reason: only the test builds the nodes
     #[inline(always)]
     pub(super) fn node(&self, l: usize, t: T, swing: T) -> Node<T> {
         Node {
