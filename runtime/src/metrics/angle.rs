@@ -13,6 +13,7 @@ use nalgebra::RealField;
 
 use crate::kinematics::lit;
 
+use super::cubic::LobattoCubic;
 use super::extremes::{spread, Range};
 
 /// `P(y, x)` (module documentation); `0` at the origin, as `atan2(0, 0)`.
@@ -99,6 +100,52 @@ pub(super) fn well_inside<T: RealField + Copy>(p: &[T; 4], range: &Range<T>) -> 
     fits(hi, range.max, gap_hi) && fits(range.min, lo, gap_lo)
 }
 
+/// Whether the cubic through the angles of the pseudo-angles `p` at a step's Lobatto nodes is
+/// monotone as [`ruled_out`](super::extremes::ruled_out) tests it (its Bernstein slopes
+/// `d_k`, [`LobattoCubic::slope_rows`], all beyond its margin on one side of zero), from the
+/// pseudo-angles alone. With `A'` between `m` and `M` on the values' interval
+/// ([`well_inside`]), `A(p_i) − A(p_0) = A'(ξ_i)(p_i − p_0)`, so each term `c_ki (A_i − A_0)`
+/// of `d_k` lies between `m` and `M` times `c_ki (p_i − p_0)`: bounds on every `d_k` (scaled
+/// by `(1 + s²_min)(1 + s²_max)`, without dividing). The margin `2²⁰ ε (max |p| + 1)` covers
+/// that of the angles' own test (`|A| ≤ |P|`) and their rounding.
+#[inline]
+pub(super) fn monotone<T: RealField + Copy>(nodes: &LobattoCubic<T>, p: &[T; 4]) -> bool {
+    let (hi, lo, _) = spread(p);
+    let limit = lit::<T>(0.0625) / T::default_epsilon();
+    if !(hi.abs() < limit && lo.abs() < limit) {
+        return false;
+    }
+    let one = T::one();
+    let (s_lo, s_hi) = (s_min(lo, hi), s_max(lo, hi));
+    // A' scaled by (1 + s_lo²)(1 + s_hi²): between `small` and `large`.
+    let (small, large) = (one + s_lo * s_lo, one + s_hi * s_hi);
+    let size = if hi.abs() > lo.abs() {
+        hi.abs()
+    } else {
+        lo.abs()
+    };
+    let tau = (size + one) * T::default_epsilon() * lit(4_194_304.0);
+    let delta = [p[1] - p[0], p[2] - p[0], p[3] - p[0]];
+    let (mut rising, mut falling) = (true, true);
+    for row in &nodes.slope_rows() {
+        let (mut low, mut high) = (T::zero(), T::zero());
+        for (c, d) in row.iter().zip(&delta) {
+            let x = *c * *d;
+            let (a, b) = (x * small, x * large);
+            if x >= T::zero() {
+                low += a;
+                high += b;
+            } else {
+                low += b;
+                high += a;
+            }
+        }
+        rising = rising && low > tau;
+        falling = falling && high < -tau;
+    }
+    rising || falling
+}
+
 /// The even number nearest to `x` (`|x| < 1/(16 ε)`): `2 round(x/2)`, rounded by adding and
 /// taking away `1.5/ε` (to nearest, without a library call).
 #[inline(always)]
@@ -151,6 +198,44 @@ fn s_max<T: RealField + Copy>(a: T, b: T) -> T {
 mod tests {
     use super::super::extremes::{well_inside as values_well_inside, Range};
     use super::{angle, pseudo, s_max, s_min, well_inside};
+
+    /// `monotone` on pseudo-angles implies the angles' own monotone test, over random
+    /// swings (smooth, through a turn, across octants and turns).
+    #[test]
+    fn pseudo_angles_monotone_imply_the_angles_are() {
+        use super::super::cubic::LobattoCubic;
+        use super::super::extremes::ruled_out;
+        use super::monotone;
+        use crate::metrics::integrals::lobatto;
+        let (a, b) = lobatto::<f64>();
+        let nodes = LobattoCubic::new(a, b);
+        let x = [0.0, a, b, 1.0];
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut passed, mut total) = (0, 0);
+        for _ in 0..400_000 {
+            let centre = 16.0 * next() - 8.0 + if next() < 0.1 { -800.0 } else { 0.0 };
+            let w = 10f64.powf(-9.0 * next());
+            let (c1, c2) = (next() - 0.5, next() - 0.5);
+            let p = x.map(|t: f64| centre + w * (t + c1 * t * t + c2 * t * t * t));
+            total += 1;
+            if monotone(&nodes, &p) {
+                passed += 1;
+                // The angles' test with a range that its hull test cannot pass.
+                let g = p.map(angle);
+                let hi = g.iter().copied().fold(f64::MIN, f64::max);
+                let lo = g.iter().copied().fold(f64::MAX, f64::min);
+                let range = Range { min: lo, max: hi };
+                assert!(ruled_out(&nodes, &g, &range), "{p:?}");
+            }
+        }
+        assert!(passed > total / 2, "{passed} of {total}");
+    }
 
     /// `well_inside` on pseudo-angles implies the angles' own test, over random swings.
     #[test]

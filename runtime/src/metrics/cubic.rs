@@ -127,6 +127,19 @@ impl<T: RealField + Copy> LobattoCubic<T> {
         [row(&self.bernstein[0]), row(&self.bernstein[1])]
     }
 
+    /// Row `k` gives [`bernstein`](Self::bernstein)'s `d_k` (`β₁ − g₀`, `β₂ − β₁`,
+    /// `g₃ − β₂`) as a combination of the differences `g₁ − g₀, g₂ − g₀, g₃ − g₀` (each row of
+    /// the Bernstein map sums to one, so the `d_k` do not see `g₀`).
+    pub fn slope_rows(&self) -> [[T; 3]; 3] {
+        let [w1, w2] = self.bernstein;
+        let one = T::one();
+        [
+            [w1[1], w1[2], w1[3]],
+            [w2[1] - w1[1], w2[2] - w1[2], w2[3] - w1[3]],
+            [-w2[1], -w2[2], one - w2[3]],
+        ]
+    }
+
     /// The cubic through `g` at the nodes.
     #[inline]
     pub fn through(&self, g: &[T; 4]) -> Cubic<T> {

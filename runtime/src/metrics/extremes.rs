@@ -56,8 +56,8 @@ impl<T: RealField + Copy> Metrics<T> {
     /// The extremes between the nodes of a step that [`extremes_clear`](Self::extremes_clear)
     /// could not rule out, from the four node values of the roll term, the swing and the
     /// speed (`values`); the step runs from the last step end's start to its end. First the
-    /// exact tests that need no cubic ([`ruled_out`], [`angle::well_inside`]: about 9 in 10
-    /// of these steps on the crater end there), then [`refine_at`](Self::refine_at) and
+    /// exact tests that need no cubic ([`ruled_out`], [`angle::well_inside`],
+    /// [`angle::monotone`]: most of these steps end there), then [`refine_at`](Self::refine_at) and
     /// [`refine`](Self::refine).
     #[inline(never)]
     pub(super) fn refine_extremes<S: Surface<T>, I: Interpolant<T>>(
@@ -71,7 +71,7 @@ impl<T: RealField + Copy> Metrics<T> {
             well_inside(g, range, lit(1.5)) || ruled_out(&self.cubic, g, range)
         };
         if clear(roll, &self.sin_roll)
-            && angle::well_inside(swing, &self.swing)
+            && (angle::well_inside(swing, &self.swing) || angle::monotone(&self.cubic, swing))
             && clear(speed, &self.speed_range())
         {
             return;
@@ -113,10 +113,11 @@ impl<T: RealField + Copy> Metrics<T> {
     pub(super) fn refine_at(&mut self, values: &[[T; 4]; 3]) -> [[Option<T>; 2]; 3] {
         let [roll, swing, speed] = values;
         let speed_range = self.speed_range();
-        // The swing's cubic is the angle's, as the extremes reported are; no cubic is needed
+        // The swing's cubic is the angle's, as the extremes reported are; no angle is taken
         // where the pseudo-angles show that the angles stay 1.5 spreads inside their range
-        // ([`angle::well_inside`]).
-        let swing = if angle::well_inside(swing, &self.swing) {
+        // or that the angles' cubic is monotone ([`angle::well_inside`], [`angle::monotone`]).
+        let swing = if angle::well_inside(swing, &self.swing) || angle::monotone(&self.cubic, swing)
+        {
             [None, None]
         } else {
             let range = self.swing_angles();
@@ -233,10 +234,9 @@ pub(super) fn ruled_out<T: RealField + Copy>(
         bottom.abs()
     };
     let tau = size * T::default_epsilon() * lit(262_144.0);
-    let hull_inside = top + spread + tau <= range.max && bottom - spread - tau >= range.min;
     let (d0, d1, d2) = (b1 - g[0], b2 - b1, g[3] - b2);
     let monotone = (d0 > tau && d1 > tau && d2 > tau) || (d0 < -tau && d1 < -tau && d2 < -tau);
-    hull_inside || monotone
+    monotone || (top + spread + tau <= range.max && bottom - spread - tau >= range.min)
 }
 
 /// [`critical_candidates`] from the cubic itself: its critical points inside the step, kept
