@@ -43,7 +43,7 @@ use nalgebra::{Matrix3, Matrix4, RealField, SVector, Vector3, Vector4};
 mod reduced;
 
 use crate::environment::Environment;
-use crate::kinematics::{dcm, hinge_dcm, lit, ContactGeometry};
+use crate::kinematics::{dcm, hinge_dcm, lit, ContactGeometry, MarginInputs};
 use crate::rover::{ParamError, Rover};
 use crate::state::{State, STATE_LEN};
 use crate::surface::Surface;
@@ -142,7 +142,8 @@ impl<T: RealField + Copy> DynamicsError<T> {
 /// The terms of one evaluation that the end-of-step checks need, kept by the integration
 /// between the last (FSAL) stage of a step and its end: the normal force
 /// ([`Dynamics::normal_force_of`]), the constraint residuals, and the full [`Terms`] of the
-/// metrics ([`Terms::from_contact`]), which add only the attitudes rebuilt from the state.
+/// metrics ([`Dynamics::terms_of_contact`]), which add only the attitudes rebuilt from the
+/// state, and the curvature margin ([`Dynamics::margin_of`]).
 /// Frames as in [`Terms`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactTerms<T: RealField + Copy> {
@@ -172,8 +173,10 @@ pub struct ContactTerms<T: RealField + Copy> {
     pub f_w: Vector3<T>,
     /// `ω̂̇`.
     pub omega_hat_dot: Vector4<T>,
-    /// `1 + r κ_min`, the conditioning of `1 + Q`.
-    pub margin: T,
+    /// What `1 + r κ_min`, the conditioning of `1 + Q`, is computed from
+    /// ([`Dynamics::margin_of`]): the evaluation keeps its inputs, and the square root is
+    /// taken only when the margin is read.
+    margin: MarginInputs<T>,
 }
 
 impl<T: RealField + Copy> ContactTerms<T> {
@@ -194,7 +197,7 @@ impl<T: RealField + Copy> ContactTerms<T> {
             force: z,
             f_w: z,
             omega_hat_dot: Vector4::zeros(),
-            margin: T::zero(),
+            margin: MarginInputs::parts_of(T::zero(), T::zero()),
         }
     }
 
@@ -343,7 +346,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), DynamicsError<T>> {
-        reduced::evaluate::<T, S, true, false>(self, y, dydt)?;
+        reduced::evaluate::<T, S, true>(self, y, dydt)?;
         Ok(())
     }
 
@@ -357,7 +360,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<(), DynamicsError<T>> {
-        reduced::evaluate::<T, S, false, false>(self, y, dydt)?;
+        reduced::evaluate::<T, S, false>(self, y, dydt)?;
         Ok(())
     }
 
@@ -369,7 +372,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<ContactTerms<T>, DynamicsError<T>> {
-        let k = reduced::evaluate::<T, S, true, true>(self, y, dydt)?;
+        let k = reduced::evaluate::<T, S, true>(self, y, dydt)?;
         Ok(ContactTerms::from_reduced(&k))
     }
 
@@ -406,6 +409,22 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         m * k.n.dot(&k.a1) + n_p.dot(&rot) + m * self.env.g * k.n.z - k.n.dot(&k.force)
     }
 
+    /// The curvature margin `1 + r κ_min` of the evaluation that kept `k` (its square root
+    /// taken here: the evaluation keeps only what it is computed from); the same number as
+    /// [`Terms::margin`] of that evaluation, bit for bit.
+    #[inline]
+    pub fn margin_of(&self, k: &ContactTerms<T>) -> T {
+        k.margin.margin(&k.n, S::HEIGHT_FIELD)
+    }
+
+    /// The full terms of an evaluation at `y` from its [`ContactTerms`] (the attitudes
+    /// `C_si`, `C_ps` rebuilt from `y`, the margin from its inputs): equal, bit for bit, to
+    /// [`Dynamics::terms`] at `y`.
+    #[inline(always)]
+    pub fn terms_of_contact(&self, y: &SVector<T, STATE_LEN>, k: &ContactTerms<T>) -> Terms<T> {
+        Terms::from_contact(y, k, self.margin_of(k))
+    }
+
     /// As [`Dynamics::rhs`], also returning the intermediate [`Terms`].
     #[inline(always)]
     pub fn rhs_terms(
@@ -413,16 +432,16 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         y: &SVector<T, STATE_LEN>,
         dydt: &mut SVector<T, STATE_LEN>,
     ) -> Result<Terms<T>, DynamicsError<T>> {
-        let k = reduced::evaluate::<T, S, true, true>(self, y, dydt)?;
-        Ok(Terms::from_reduced(y, &k))
+        let k = reduced::evaluate::<T, S, true>(self, y, dydt)?;
+        Ok(self.terms_of_contact(y, &ContactTerms::from_reduced(&k)))
     }
 
     /// Everything one right-hand side computes, from one surface evaluation.
     #[inline(always)]
     pub fn terms(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
         let mut dydt = SVector::zeros();
-        reduced::evaluate::<T, S, true, true>(self, y, &mut dydt)
-            .map(|k| Terms::from_reduced(y, &k))
+        reduced::evaluate::<T, S, true>(self, y, &mut dydt)
+            .map(|k| self.terms_of_contact(y, &ContactTerms::from_reduced(&k)))
     }
 
     /// `M̂` alone (for tests and diagnostics), by the same formula the right-hand side uses
@@ -462,10 +481,10 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
 }
 
 impl<T: RealField + Copy> Terms<T> {
-    /// The full terms of an evaluation at `y` from its [`ContactTerms`] (the attitudes
-    /// `C_si`, `C_ps` rebuilt from `y`): equal, bit for bit, to [`Dynamics::terms`] at `y`.
+    /// The terms of an evaluation at `y` from its [`ContactTerms`] and its `margin`
+    /// ([`Dynamics::terms_of_contact`]).
     #[inline(always)]
-    pub fn from_contact(y: &SVector<T, STATE_LEN>, k: &ContactTerms<T>) -> Self {
+    fn from_contact(y: &SVector<T, STATE_LEN>, k: &ContactTerms<T>, margin: T) -> Self {
         let s = State(*y);
         Terms {
             c_si: dcm(&s.q_si()),
@@ -480,14 +499,8 @@ impl<T: RealField + Copy> Terms<T> {
             force: k.force,
             f_w: k.f_w,
             omega_hat_dot: k.omega_hat_dot,
-            margin: k.margin,
+            margin,
         }
-    }
-
-    /// The public terms from what one evaluation computed.
-    #[inline(always)]
-    fn from_reduced(y: &SVector<T, STATE_LEN>, k: &reduced::Reduced<T>) -> Self {
-        Terms::from_contact(y, &ContactTerms::from_reduced(k))
     }
 }
 

@@ -207,6 +207,59 @@ pub(crate) fn margin_at_least_of_det<T: RealField + Copy>(s: T, det: T, threshol
     (s + (c + c) >= zero) & ((det - T::one() - s) + c * (s + c) >= zero)
 }
 
+/// What the curvature margin `1 + r κ_min` of an evaluation is computed from, kept so that
+/// the square root (and, for a height field, the margin's parts) is taken only when a caller
+/// reads the margin ([`MarginInputs::margin`]): the same operations on the same numbers as
+/// [`curvature_margin`], so the same margin, bit for bit. For a height field (`H`'s third
+/// row and column zero) `[hxx, hxy, hyy, (H n)_x, (H n)_y, ρ]` (`n` is the evaluation's own),
+/// else `[s, disc, 0, 0, 0, 0]`, the parts of [`curvature_margin_parts`]. Which of the two
+/// is the surface's to say ([`crate::Surface::HEIGHT_FIELD`]): a plain array, not an enum,
+/// so that keeping it costs the stores of its numbers and nothing else.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct MarginInputs<T>(pub [T; 6]);
+
+impl<T: RealField + Copy> MarginInputs<T> {
+    /// A height field's inputs.
+    #[inline(always)]
+    pub(crate) fn height_field(hxx: T, hxy: T, hyy: T, hn_x: T, hn_y: T, rho: T) -> Self {
+        MarginInputs([hxx, hxy, hyy, hn_x, hn_y, rho])
+    }
+
+    /// Any surface's: the parts `(s, disc)` themselves.
+    #[inline(always)]
+    pub(crate) fn parts_of(s: T, disc: T) -> Self {
+        let z = T::zero();
+        MarginInputs([s, disc, z, z, z, z])
+    }
+
+    /// The parts `(s, disc)` of the margin ([`curvature_margin_parts`]), `n` the normal of
+    /// the evaluation that kept these inputs, `height_field` its surface's
+    /// [`crate::Surface::HEIGHT_FIELD`].
+    #[inline(always)]
+    pub(crate) fn parts(&self, n: &Vector3<T>, height_field: bool) -> (T, T) {
+        let [a, b, c, hn_x, hn_y, rho] = self.0;
+        if height_field {
+            let (hxx, hxy, hyy) = (a, b, c);
+            curvature_margin_parts(
+                hxx + hyy,
+                hxx * hxx + hxy * hxy + hxy * hxy + hyy * hyy,
+                n.x * hn_x + n.y * hn_y,
+                hn_x * hn_x + hn_y * hn_y,
+                rho,
+            )
+        } else {
+            (a, b)
+        }
+    }
+
+    /// `1 + r κ_min` ([`curvature_margin`]); arguments as [`MarginInputs::parts`].
+    #[inline]
+    pub(crate) fn margin(&self, n: &Vector3<T>, height_field: bool) -> T {
+        let (s, disc) = self.parts(n, height_field);
+        margin_of_parts(s, disc)
+    }
+}
+
 /// `1 + r κ_min = 1 + (s − √disc)/2` from [`curvature_margin_parts`].
 #[inline(always)]
 pub(crate) fn margin_of_parts<T: RealField + Copy>(s: T, disc: T) -> T {

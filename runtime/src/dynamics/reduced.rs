@@ -24,8 +24,8 @@ use nalgebra::{Matrix3, RealField, SVector, Vector3, Vector4};
 use super::{Dynamics, DynamicsError};
 use crate::environment::Environment;
 use crate::kinematics::{
-    curvature_margin, curvature_margin_parts, curvature_margin_parts_of, dcm, lit, margin_at_least,
-    margin_at_least_of_det, margin_of_parts,
+    curvature_margin, curvature_margin_parts_of, dcm, lit, margin_at_least, margin_at_least_of_det,
+    MarginInputs,
 };
 use crate::rover::RoverParams;
 use crate::state::STATE_LEN;
@@ -135,7 +135,9 @@ pub(crate) struct Reduced<T: RealField + Copy> {
     pub a3: Vector3<T>,
     pub force: Vector3<T>,
     pub f_w: Vector3<T>,
-    pub margin: T,
+    /// What the margin `1 + r κ_min` is computed from ([`MarginInputs::margin`], with the
+    /// surface's `HEIGHT_FIELD`).
+    pub margin: MarginInputs<T>,
     pub hinge: Hinge<T>,
 }
 
@@ -293,41 +295,33 @@ fn j_mul<T: RealField + Copy, const AXIAL: bool>(j: &Matrix3<T>, v: &Vector3<T>)
 
 /// Eq. 28 at `y` into `dydt`, with the terms of [`Reduced`], for the rover's structure
 /// ([`Constants::axial`] picks the specialised form, inlined; the general form is a call).
-/// With `CHECK_CURVATURE`, the conditioning `1 + r κ_min` of `1 + Q` is computed and
-/// checked against the threshold (and kept in [`Reduced::margin`]); without, only the sign
-/// of `det(1 + Q)` is (a trial stage, whose step end is checked; `margin` is then NaN).
-/// `dydt` is written only on success.
+/// With `CHECK_CURVATURE`, the conditioning `1 + r κ_min` of `1 + Q` is checked against the
+/// threshold without its square root (for a height field from `det(1 + Q)` and `tr Q`,
+/// [`margin_at_least_of_det`]; else [`margin_at_least`]), and what it is computed from is kept
+/// in [`Reduced::margin`], so that only a caller that reads the margin takes the square root;
+/// without, only the sign of `det(1 + Q)` is checked (a trial stage, whose step end is
+/// checked; `margin` is then NaN). `dydt` is written only on success.
 #[inline(always)]
-pub(crate) fn evaluate<
-    T: RealField + Copy,
-    S: Surface<T>,
-    const CHECK_CURVATURE: bool,
-    const KEEP_MARGIN: bool,
->(
+pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE: bool>(
     dynamics: &Dynamics<T, S>,
     y: &SVector<T, STATE_LEN>,
     dydt: &mut SVector<T, STATE_LEN>,
 ) -> Result<Reduced<T>, DynamicsError<T>> {
     if dynamics.constants.axial {
-        evaluate_as::<T, S, CHECK_CURVATURE, true, KEEP_MARGIN>(dynamics, y, dydt)
+        evaluate_as::<T, S, CHECK_CURVATURE, true>(dynamics, y, dydt)
     } else {
-        evaluate_general::<T, S, CHECK_CURVATURE, KEEP_MARGIN>(dynamics, y, dydt)
+        evaluate_general::<T, S, CHECK_CURVATURE>(dynamics, y, dydt)
     }
 }
 
 /// [`evaluate`] for a rover that is not axial (out of line: it is not the common case).
 #[inline(never)]
-fn evaluate_general<
-    T: RealField + Copy,
-    S: Surface<T>,
-    const CHECK_CURVATURE: bool,
-    const KEEP_MARGIN: bool,
->(
+fn evaluate_general<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE: bool>(
     dynamics: &Dynamics<T, S>,
     y: &SVector<T, STATE_LEN>,
     dydt: &mut SVector<T, STATE_LEN>,
 ) -> Result<Reduced<T>, DynamicsError<T>> {
-    evaluate_as::<T, S, CHECK_CURVATURE, false, KEEP_MARGIN>(dynamics, y, dydt)
+    evaluate_as::<T, S, CHECK_CURVATURE, false>(dynamics, y, dydt)
 }
 
 /// [`evaluate`] in the general (`AXIAL = false`) or the axial form.
@@ -337,7 +331,6 @@ pub(crate) fn evaluate_as<
     S: Surface<T>,
     const CHECK_CURVATURE: bool,
     const AXIAL: bool,
-    const KEEP_MARGIN: bool,
 >(
     dynamics: &Dynamics<T, S>,
     y: &SVector<T, STATE_LEN>,
@@ -393,33 +386,22 @@ pub(crate) fn evaluate_as<
         margin: curvature_margin(h, &n, &hn, rho),
         threshold: dynamics.curvature_threshold,
     };
-    let (margin, margin_ok) = if CHECK_CURVATURE {
-        let (s, disc) = if hf {
-            let (hxx, hxy, hyy) = (h[(0, 0)], h[(0, 1)], h[(1, 1)]);
-            curvature_margin_parts(
-                hxx + hyy,
-                hxx * hxx + hxy * hxy + hxy * hxy + hyy * hyy,
-                n.x * hn.x + n.y * hn.y,
-                hn.x * hn.x + hn.y * hn.y,
-                rho,
-            )
-        } else {
-            curvature_margin_parts_of(h, &n, &hn, rho)
-        };
-        // The check without the margin's square root (only a caller that keeps the margin
-        // computes it; false on NaN), tested with `det(1 + Q) > 0` below (the same error); a
-        // height field's from `det(1 + Q)` itself (below).
-        let margin = margin_of_parts(s, disc);
-        // A caller that keeps the margin (`KEEP_MARGIN`) has its square root anyway and
-        // compares the margin itself (`!(a >= b)` stops on NaN).
-        let ok = if KEEP_MARGIN {
-            margin >= dynamics.curvature_threshold
-        } else {
-            hf || margin_at_least(s, disc, dynamics.curvature_threshold)
-        };
-        (margin, ok)
+    // The margin's inputs (its square root only where a caller reads it) and, for a surface
+    // that is not a height field, its check without the square root (false on NaN), tested
+    // with `det(1 + Q) > 0` below (the same error); a height field's from `det(1 + Q)` itself.
+    let (margin, margin_ok) = if !CHECK_CURVATURE {
+        let nan = T::zero() / T::zero();
+        (MarginInputs::parts_of(nan, nan), true)
+    } else if hf {
+        let (hxx, hxy, hyy) = (h[(0, 0)], h[(0, 1)], h[(1, 1)]);
+        (
+            MarginInputs::height_field(hxx, hxy, hyy, hn.x, hn.y, rho),
+            true,
+        )
     } else {
-        (T::zero() / T::zero(), true)
+        let (s, disc) = curvature_margin_parts_of(h, &n, &hn, rho);
+        let ok = margin_at_least(s, disc, dynamics.curvature_threshold);
+        (MarginInputs::parts_of(s, disc), ok)
     };
     // ṙ_s = r (C_siᵀ ω_s) × n.
     let c_si = dcm(&q);
@@ -437,7 +419,7 @@ pub(crate) fn evaluate_as<
         let det = a00 * a11 - a01 * a10;
         // tr Q = (a00 − 1) + (a11 − 1) and det(1 + Q) = (1 + r κ1)(1 + r κ2) give the margin's
         // check in a few operations (`margin_ok` is true here).
-        let curved_ok = !CHECK_CURVATURE || KEEP_MARGIN || {
+        let curved_ok = !CHECK_CURVATURE || {
             let one = T::one();
             margin_at_least_of_det((a00 - one) + (a11 - one), det, dynamics.curvature_threshold)
         };
@@ -660,19 +642,29 @@ mod tests {
             y[11] = (th / 2.0).cos();
             y[15] = uniform(&mut seed, -5.0, 5.0);
             let (mut axial, mut general) = (SVector::zeros(), SVector::zeros());
-            let ka = evaluate_as::<f64, Saddle, true, true, true>(&d, &y, &mut axial).unwrap();
-            let kg = evaluate_as::<f64, Saddle, true, false, true>(&d, &y, &mut general).unwrap();
+            let ka = evaluate_as::<f64, Saddle, true, true>(&d, &y, &mut axial).unwrap();
+            let kg = evaluate_as::<f64, Saddle, true, false>(&d, &y, &mut general).unwrap();
             assert_eq!(axial, general, "at {y}");
             assert_eq!(ka.force, kg.force);
             assert_eq!(ka.a1, kg.a1);
             // The height-field form of the contact geometry: the same to rounding.
             let hd = Dynamics::new(HeightSaddle, rover, Environment::paper(1.0)).unwrap();
             let mut height = SVector::zeros();
-            let kh =
-                evaluate_as::<f64, HeightSaddle, true, true, true>(&hd, &y, &mut height).unwrap();
+            let kh = evaluate_as::<f64, HeightSaddle, true, true>(&hd, &y, &mut height).unwrap();
             let rel = (height - general).norm() / general.norm();
             assert!(rel < 1e-14, "height field {height} vs {general}: {rel:e}");
-            assert!((kh.margin - kg.margin).abs() < 1e-14 * kg.margin.abs());
+            let (mh, mg) = (
+                kh.margin.margin(&kh.n, true),
+                kg.margin.margin(&kg.n, false),
+            );
+            assert!((mh - mg).abs() < 1e-14 * mg.abs());
+            // The kept inputs give the margin of the full formula, bit for bit.
+            let inv = 1.0 / e.grad.norm_squared().sqrt();
+            let (n, r) = (e.grad * inv, rover.params().r);
+            assert_eq!(
+                mg,
+                curvature_margin(&e.hessian, &n, &(e.hessian * n), r * inv)
+            );
             assert!((kh.r_w_dot - kg.r_w_dot).norm() < 1e-14 * kg.r_w_dot.norm());
         }
     }

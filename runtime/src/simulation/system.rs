@@ -95,7 +95,7 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> RoverSystem<T, S, C> 
     /// after a projection), else one evaluation of the terms. The same numbers either way.
     pub fn terms_at(&self, y: &SVector<T, STATE_LEN>) -> Result<Terms<T>, DynamicsError<T>> {
         match self.cache_at(y) {
-            Some(k) => Ok(Terms::from_contact(y, k)),
+            Some(k) => Ok(self.dynamics.terms_of_contact(y, k)),
             None => self.dynamics.terms(y),
         }
     }
