@@ -21,10 +21,34 @@ pub(crate) struct Plan {
 impl Plan {
     /// The plan of `outputs` (an output listed twice counts as two uses).
     pub fn new(g: &Graph, outputs: &[Id]) -> Self {
-        let order = g.cone(outputs);
+        Plan::with_leaves(g, outputs, &[])
+    }
+
+    /// The plan of `outputs` where the nodes `leaves` are given (their operands are not
+    /// needed for them; they are in `order`, and never paired as calls).
+    pub fn with_leaves(g: &Graph, outputs: &[Id], leaves: &[Id]) -> Self {
+        let mut leaf = vec![false; g.len()];
+        for l in leaves {
+            leaf[l.index()] = true;
+        }
+        let mut seen = vec![false; g.len()];
+        let mut stack: Vec<Id> = outputs.to_vec();
+        while let Some(id) = stack.pop() {
+            if std::mem::replace(&mut seen[id.index()], true) || leaf[id.index()] {
+                continue;
+            }
+            stack.extend(g.node(id).children());
+        }
+        let order: Vec<Id> = (0..g.len())
+            .filter(|&i| seen[i])
+            .map(|i| Id(i as u32))
+            .collect();
         let mut uses = vec![0u32; g.len()];
         let mut calls: HashMap<(Func, Id), Id> = HashMap::new();
         for &id in &order {
+            if leaf[id.index()] {
+                continue;
+            }
             let node = g.node(id);
             for c in node.children() {
                 uses[c.index()] += 1;

@@ -66,6 +66,7 @@ fn check_surface<S: Surface<f64> + SurfaceParams>(generated: &S, ir: &SurfaceIr)
         .collect();
     let mut rng = Rng(0x5eed ^ ir.name.len() as u64);
     let dom = domain(&ir.name);
+    let prepared = generated.prepare();
     for _ in 0..200 {
         let p = Vector3::from_fn(|i, _| rng.uniform(dom[i].0, dom[i].1));
         let e = generated.eval(&p);
@@ -79,6 +80,15 @@ fn check_surface<S: Surface<f64> + SurfaceParams>(generated: &S, ir: &SurfaceIr)
             generated.value(&p).to_bits(),
             e.f.to_bits(),
             "{} value",
+            ir.name
+        );
+        // `eval_prepared` is `eval` with its parameter-only values computed once: the same
+        // operations on the same numbers.
+        let ep = all(&generated.eval_prepared(&prepared, &p));
+        assert_eq!(
+            ep.map(f64::to_bits),
+            got.map(f64::to_bits),
+            "{} eval_prepared",
             ir.name
         );
 
@@ -243,6 +253,11 @@ fn parameters() {
     assert_eq!(interp.param_value(0), 2.5);
     let after = s.eval(&p);
     assert!(after.f != before);
+    // Prepared again after the change, `eval_prepared` follows it.
+    assert_eq!(
+        all(&s.eval_prepared(&s.prepare(), &p)).map(f64::to_bits),
+        all(&after).map(f64::to_bits)
+    );
     // f = z + exp(depth (1 - (x² + y²)/r²)) at the new depth.
     let expected = 0.5 + (2.5 * (1.0 - 25.0 / 900.0f64)).exp();
     assert!((after.f - expected).abs() < 1e-14 * expected);

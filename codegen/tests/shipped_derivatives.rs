@@ -130,6 +130,7 @@ where
     let interp = InterpretedSurface::new(ir);
     let params: Vec<f64> = (0..s.param_count()).map(|i| s.param_value(i)).collect();
     let mut rng = Rng(0x9e4);
+    let prepared = s.prepare();
     let mut checked = 0;
     for _ in 0..300 {
         let p = Vector3::new(
@@ -151,6 +152,10 @@ where
             "{} value at {p:?}",
             ir.name
         );
+        // `eval_prepared` is `eval` with its parameter-only values computed once: bit for bit.
+        let ep = outputs(&s.eval_prepared(&prepared, &p));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&ep), bits(&got), "{} eval_prepared at {p:?}", ir.name);
         for (k, (a, b)) in got.iter().zip(outputs(&interp.eval(&p))).enumerate() {
             assert!(
                 (a - b).abs() <= 1e-14 * a.abs().max(b.abs()),

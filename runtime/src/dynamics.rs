@@ -46,7 +46,7 @@ use crate::environment::Environment;
 use crate::kinematics::{dcm, hinge_dcm, lit, ContactGeometry, MarginInputs};
 use crate::rover::{ParamError, Rover};
 use crate::state::{State, STATE_LEN};
-use crate::surface::Surface;
+use crate::surface::{Prepared, Surface};
 
 /// Default threshold on the smallest principal factor `1 + r κ_min` of `1 + Q`.
 ///
@@ -233,6 +233,9 @@ pub struct Dynamics<T: RealField + Copy, S> {
     motor_torque: T,
     /// Derived from `rover` and `env` (both fixed after construction).
     constants: reduced::Constants<T>,
+    /// The surface's parameter-only values ([`Surface::prepare`]; the surface is fixed after
+    /// construction too).
+    prepared: Prepared<T>,
 }
 
 /// The intermediate quantities of one right-hand-side evaluation (for diagnostics).
@@ -270,6 +273,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
     /// Checks the environment (the rover is validated by its type).
     pub fn new(surface: S, rover: Rover<T>, env: Environment<T>) -> Result<Self, ParamError> {
         env.validate()?;
+        let prepared = surface.prepare();
         Ok(Dynamics {
             surface,
             rover,
@@ -277,6 +281,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
             curvature_threshold: lit(DEFAULT_CURVATURE_THRESHOLD),
             motor_torque: T::zero(),
             constants: reduced::Constants::new(rover.params(), &env),
+            prepared,
         })
     }
 

@@ -32,4 +32,4 @@ pub use simulation::{
     Simulation, SimulationOptions,
 };
 pub use state::{InitialState, State, StateError, STATE_LEN};
-pub use surface::{Domain, Surface, SurfaceEval, SurfaceParams};
+pub use surface::{Domain, Prepared, Surface, SurfaceEval, SurfaceParams, PREPARED_LEN};

@@ -29,10 +29,57 @@ pub trait Surface<T: RealField + Copy> {
     /// `f(p)` alone, for projections and root finding where derivatives are not needed.
     fn value(&self, p: &Vector3<T>) -> T;
 
+    /// The values [`eval`](Self::eval) computes from the surface's parameters alone (a
+    /// reciprocal `1/radius`, a product of parameters), computed once, for
+    /// [`eval_prepared`](Self::eval_prepared). A surface whose parameters change must be
+    /// prepared again. By default none.
+    #[inline]
+    fn prepare(&self) -> Prepared<T> {
+        Prepared::none()
+    }
+
+    /// [`eval`](Self::eval) with the parameter-only values taken from `prepared` (from
+    /// [`prepare`](Self::prepare) of this surface with its current parameters) instead of
+    /// computed again: the same operations on the same numbers, so the same result, bit for
+    /// bit. The dynamics prepares its surface once and evaluates it this way. By default
+    /// [`eval`](Self::eval).
+    #[inline]
+    fn eval_prepared(&self, prepared: &Prepared<T>, p: &Vector3<T>) -> SurfaceEval<T> {
+        let _ = prepared;
+        self.eval(p)
+    }
+
     /// Where in the `x`–`y` plane the surface is defined (a terrain model's grid), or `None`
     /// for everywhere. A run stops when the contact point leaves it ("left the terrain").
     fn domain(&self) -> Option<Domain<T>> {
         None
+    }
+}
+
+/// How many parameter-only values [`Surface::prepare`] can keep (the terrain compiler hoists
+/// at most this many, the others stay in `eval`).
+pub const PREPARED_LEN: usize = 4;
+
+/// Parameter-only values of a surface's `eval`, computed once ([`Surface::prepare`]); the
+/// entries past the surface's own are zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prepared<T>(pub [T; PREPARED_LEN]);
+
+impl<T: RealField + Copy> Prepared<T> {
+    /// No values (all zero).
+    #[inline]
+    pub fn none() -> Self {
+        Prepared([T::zero(); PREPARED_LEN])
+    }
+
+    /// The first `values` (at most [`PREPARED_LEN`]; more are left out), the rest zero.
+    #[inline]
+    pub fn new(values: &[T]) -> Self {
+        let mut a = [T::zero(); PREPARED_LEN];
+        for (a, v) in a.iter_mut().zip(values) {
+            *a = *v;
+        }
+        Prepared(a)
     }
 }
 
@@ -86,6 +133,14 @@ impl<T: RealField + Copy, S: Surface<T> + ?Sized> Surface<T> for &S {
     #[inline]
     fn value(&self, p: &Vector3<T>) -> T {
         (**self).value(p)
+    }
+    #[inline]
+    fn prepare(&self) -> Prepared<T> {
+        (**self).prepare()
+    }
+    #[inline]
+    fn eval_prepared(&self, prepared: &Prepared<T>, p: &Vector3<T>) -> SurfaceEval<T> {
+        (**self).eval_prepared(prepared, p)
     }
     fn domain(&self) -> Option<Domain<T>> {
         (**self).domain()

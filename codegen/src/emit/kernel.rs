@@ -60,6 +60,54 @@ impl Ex {
 /// The deepest nesting of inlined operations in one emitted expression.
 const MAX_INLINE_DEPTH: u32 = 24;
 
+/// The nodes of `outputs`' kernel that depend on the parameters alone (no coordinate, no
+/// grid), are not a constant or a parameter themselves, and are read by a node that is not
+/// parameter-only (or are an output): what [`Surface::prepare`](tumbleweed_runtime::Surface)
+/// computes once and `eval_prepared` reads, at most `PREPARED_LEN` of them, divisions and
+/// calls first (the costliest), then in node order.
+pub(crate) fn parameter_only(g: &Graph, outputs: &[Id]) -> Vec<Id> {
+    let plan = Plan::new(g, outputs);
+    let mut only = vec![false; g.len()];
+    for &id in &plan.order {
+        only[id.index()] = match g.node(id) {
+            Node::Const(_) | Node::Param(_) => true,
+            Node::Var(_) | Node::Grid(..) => false,
+            node => node.children().all(|c| only[c.index()]),
+        };
+    }
+    let mut read_outside = vec![false; g.len()];
+    for &id in &plan.order {
+        if !only[id.index()] {
+            for c in g.node(id).children() {
+                read_outside[c.index()] = true;
+            }
+        }
+    }
+    for o in outputs {
+        read_outside[o.index()] = true;
+    }
+    let mut hoisted: Vec<Id> = plan
+        .order
+        .iter()
+        .copied()
+        .filter(|&id| {
+            only[id.index()]
+                && read_outside[id.index()]
+                && !matches!(g.node(id), Node::Const(_) | Node::Param(_))
+        })
+        .collect();
+    let costly = |id: Id| {
+        !matches!(
+            g.node(id),
+            Node::Div(..) | Node::Call(..) | Node::Powf(..) | Node::Powi(_, -1 | -2)
+        )
+    };
+    hoisted.sort_by_key(|&id| (costly(id), id.0));
+    hoisted.truncate(tumbleweed_runtime::PREPARED_LEN);
+    hoisted.sort_by_key(|id| id.0);
+    hoisted
+}
+
 /// Lowers `outputs` of `g`. `rt` is the path of the runtime crate; `params[i]` the field of
 /// parameter `i`, `grids[k]` the field holding grid `k`'s spline.
 pub(crate) fn lower(
@@ -69,7 +117,21 @@ pub(crate) fn lower(
     params: &[Ident],
     grids: &[Ident],
 ) -> Kernel {
-    let plan = Plan::new(g, outputs);
+    lower_prepared(g, outputs, rt, params, grids, &[])
+}
+
+/// [`lower`] with the nodes `hoisted` read as `prepared.0[i]` (`i` their position in
+/// `hoisted`) instead of computed ([`parameter_only`]).
+pub(crate) fn lower_prepared(
+    g: &Graph,
+    outputs: &[Id],
+    rt: &TokenStream,
+    params: &[Ident],
+    grids: &[Ident],
+    hoisted: &[Id],
+) -> Kernel {
+    let plan = Plan::with_leaves(g, outputs, hoisted);
+    let hoisted: HashMap<Id, usize> = hoisted.iter().enumerate().map(|(i, &id)| (id, i)).collect();
     // Per grid call: whether anything but `h` is needed (then one `eval` computes all six
     // outputs; otherwise the cheaper `value`).
     let mut derivatives_needed: HashMap<(u16, Id, Id), bool> = HashMap::new();
@@ -92,13 +154,16 @@ pub(crate) fn lower(
     let mut depth = vec![0u32; g.len()];
     for &id in &plan.order {
         let node = g.node(id);
-        if matches!(node, Node::Const(_) | Node::Var(_) | Node::Param(_)) {
+        if matches!(node, Node::Const(_) | Node::Var(_) | Node::Param(_))
+            || hoisted.contains_key(&id)
+        {
             continue;
         }
         let bound = |c: Id| {
             matches!(g.node(c), Node::Call(..) | Node::Grid(..))
                 || plan.uses[c.index()] > 1
                 || forced[c.index()]
+                || hoisted.contains_key(&c)
         };
         let d = 1 + node
             .children()
@@ -123,6 +188,7 @@ pub(crate) fn lower(
         grid_parts: HashMap::new(),
         plan,
         forced,
+        hoisted,
         names: HashMap::new(),
         consts: Vec::new(),
         const_names: HashMap::new(),
@@ -134,6 +200,7 @@ pub(crate) fn lower(
     for i in 0..l.plan.order.len() {
         let id = l.plan.order[i];
         match g.node(id) {
+            _ if l.hoisted.contains_key(&id) => {}
             Node::Var(v) => {
                 uses_point = true;
                 let (name, k) = (format_ident!("{}", v.name()), v as usize);
@@ -178,6 +245,8 @@ struct Lowerer<'a> {
     plan: Plan,
     /// Nodes that must be a name because their user reads them twice.
     forced: Vec<bool>,
+    /// Nodes read from `prepared` ([`lower_prepared`]): their position there.
+    hoisted: HashMap<Id, usize>,
     names: HashMap<Id, Ident>,
     consts: Vec<TokenStream>,
     const_names: HashMap<u64, Ident>,
@@ -295,6 +364,10 @@ impl Lowerer<'_> {
 
     /// `id` as an operand: its name, or its expression inlined.
     fn expr(&mut self, id: Id) -> Ex {
+        if let Some(&i) = self.hoisted.get(&id) {
+            let i = Literal::usize_unsuffixed(i);
+            return Ex::atom(quote!(prepared.0[#i]));
+        }
         match self.g.node(id) {
             Node::Var(v) => {
                 let n = format_ident!("{}", v.name());

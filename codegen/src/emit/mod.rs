@@ -3,7 +3,10 @@
 //! For each [`SurfaceIr`]: `pub struct Name<T>` with one public field per `param`, `Default`
 //! from the file's values, `impl<T: RealField + Copy> Surface<T>` whose `eval` returns f, ∇f
 //! and the Hessian together and whose `value` computes f alone (from f's own dependencies),
-//! and `impl SurfaceParams`. Math goes through the `RealField`/`ComplexField` methods only, so
+//! and `impl SurfaceParams`. When `eval` has values that depend on the parameters alone (a
+//! division by `radius`, a product of parameters), the impl also has `prepare`, which computes
+//! them once (at most `PREPARED_LEN`, divisions and calls first), and `eval_prepared`, `eval`
+//! reading them: the same operations on the same numbers (the dynamics evaluates this way). Math goes through the `RealField`/`ComplexField` methods only, so
 //! the code builds for `f32` and `f64` and under `#![no_std]`; literals are hoisted once per
 //! function as `let kN: T = convert(…f64);`.
 //!
@@ -91,6 +94,12 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
     // `f = z − h(x, y)` (Surface::HEIGHT_FIELD): the derivatives in z simplified to constants.
     let height_field = d.is_height_field(&graph);
     let ek = kernel::lower(&graph, &eval_outputs, rt, &fields, &grid_fields);
+    // `prepare` and `eval_prepared`: the parameter-only values of `eval`, computed once.
+    let hoisted = kernel::parameter_only(&graph, &eval_outputs);
+    let prepared = (!hoisted.is_empty()).then(|| Prepared {
+        prepare: kernel::lower(&graph, &hoisted, rt, &fields, &grid_fields),
+        eval: kernel::lower_prepared(&graph, &eval_outputs, rt, &fields, &grid_fields, &hoisted),
+    });
     let vk = kernel::lower(&graph, &[d.f], rt, &fields, &grid_fields);
     let domain_outputs: Vec<_> = calls.iter().flat_map(|c| c.nodes()).collect();
     let dk = kernel::lower(&graph, &domain_outputs, rt, &fields, &grid_fields);
@@ -110,7 +119,7 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
             calls: &calls,
             domain: &dk,
         };
-        let tokens = with_grids(&parts, &doc, &ek, &vk, height_field);
+        let tokens = with_grids(&parts, &doc, (&ek, prepared.as_ref(), &vk), height_field);
         return (tokens, counts);
     }
     let struct_def = if fields.is_empty() {
@@ -145,7 +154,14 @@ fn emit_with_counts(ir: &SurfaceIr, opts: &EmitOptions) -> (TokenStream, Surface
 
     let generics = quote!(<T: #rt::nalgebra::RealField + Copy>);
     let ty = quote!(#name<T>);
-    let surface_impl = surface_impl(rt, &generics, &ty, &ek, &vk, None, height_field);
+    let surface_impl = surface_impl(
+        rt,
+        &generics,
+        &ty,
+        (&ek, prepared.as_ref(), &vk),
+        None,
+        height_field,
+    );
     let params_impl = params_impl(ir, rt, &generics, &ty, &fields);
     let tokens = quote! {
         #struct_def
@@ -181,8 +197,7 @@ struct GridParts<'a> {
 fn with_grids(
     parts: &GridParts<'_>,
     doc: &[String],
-    ek: &kernel::Kernel,
-    vk: &kernel::Kernel,
+    (ek, prepared, vk): (&kernel::Kernel, Option<&Prepared>, &kernel::Kernel),
     height_field: bool,
 ) -> TokenStream {
     let GridParts {
@@ -234,7 +249,14 @@ fn with_grids(
                 }
             }
         });
-    let surface_impl = surface_impl(rt, &generics, &ty, ek, vk, domain_fn, height_field);
+    let surface_impl = surface_impl(
+        rt,
+        &generics,
+        &ty,
+        (ek, prepared, vk),
+        domain_fn,
+        height_field,
+    );
     let params_impl = params_impl(ir, rt, &generics, &ty, fields);
     let new_doc = format!(
         " `{}` with its parameters' defaults and the splines of its grids ({}).",
@@ -277,14 +299,21 @@ fn with_grids(
     }
 }
 
-/// `impl Surface<T>`: `eval` and `value` from their kernels, `domain` if given, and
-/// `HEIGHT_FIELD` when `f = z − h(x, y)`.
+/// The kernels of `prepare` (the parameter-only values of `eval`) and of `eval_prepared`
+/// (`eval` reading them).
+struct Prepared {
+    prepare: kernel::Kernel,
+    eval: kernel::Kernel,
+}
+
+/// `impl Surface<T>`: `eval`, `prepare` and `eval_prepared` (if `eval` has parameter-only
+/// values) and `value` from their kernels, `domain` if given, and `HEIGHT_FIELD` when
+/// `f = z − h(x, y)`.
 fn surface_impl(
     rt: &TokenStream,
     generics: &TokenStream,
     ty: &TokenStream,
-    ek: &kernel::Kernel,
-    vk: &kernel::Kernel,
+    (ek, pk, vk): (&kernel::Kernel, Option<&Prepared>, &kernel::Kernel),
     domain: Option<TokenStream>,
     height_field: bool,
 ) -> TokenStream {
@@ -299,6 +328,39 @@ fn surface_impl(
         unreachable!("eval has 13 outputs by construction")
     };
     let ep = point_ident(ek.uses_point);
+    let prepared = pk.map(|pk| {
+        let (p_stmts, p_out) = (&pk.prepare.stmts, &pk.prepare.outputs);
+        let (e_stmts, e_out) = (&pk.eval.stmts, &pk.eval.outputs);
+        let [ef, egx, egy, egz, m00, m01, m02, m10, m11, m12, m20, m21, m22] = &e_out[..] else {
+            unreachable!("eval has 13 outputs by construction")
+        };
+        let ep = point_ident(pk.eval.uses_point);
+        quote! {
+            /// `eval`'s values that depend on the parameters alone.
+            #[inline]
+            fn prepare(&self) -> #rt::Prepared<T> {
+                #(#p_stmts)*
+                #rt::Prepared::new(&[#(#p_out),*])
+            }
+
+            /// `eval` with its parameter-only values from `prepare`.
+            #[inline]
+            fn eval_prepared(
+                &self,
+                prepared: &#rt::Prepared<T>,
+                #ep: &#rt::nalgebra::Vector3<T>,
+            ) -> #rt::SurfaceEval<T> {
+                #(#e_stmts)*
+                #rt::SurfaceEval {
+                    f: #ef,
+                    grad: #rt::nalgebra::Vector3::new(#egx, #egy, #egz),
+                    hessian: #rt::nalgebra::Matrix3::new(
+                        #m00, #m01, #m02, #m10, #m11, #m12, #m20, #m21, #m22
+                    ),
+                }
+            }
+        }
+    });
     let (v_stmts, vf) = (&vk.stmts, &vk.outputs[0]);
     let vp = point_ident(vk.uses_point);
     quote! {
@@ -316,6 +378,8 @@ fn surface_impl(
                     ),
                 }
             }
+
+            #prepared
 
             #[inline]
             fn value(&self, #vp: &#rt::nalgebra::Vector3<T>) -> T {

@@ -72,6 +72,54 @@ impl<
             ),
         }
     }
+    /// `eval`'s values that depend on the parameters alone.
+    #[inline]
+    fn prepare(&self) -> ::tumbleweed_runtime::Prepared<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let v5 = k0 / self.radius;
+        ::tumbleweed_runtime::Prepared::new(&[v5, self.depth * (v5 * v5)])
+    }
+    /// `eval` with its parameter-only values from `prepare`.
+    #[inline]
+    fn eval_prepared(
+        &self,
+        prepared: &::tumbleweed_runtime::Prepared<T>,
+        p: &::tumbleweed_runtime::nalgebra::Vector3<T>,
+    ) -> ::tumbleweed_runtime::SurfaceEval<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(4f64);
+        let k2: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
+        let k3: T = ::tumbleweed_runtime::nalgebra::convert(0f64);
+        let z = p.z;
+        let x = p.x;
+        let v6 = x * prepared.0[0];
+        let y = p.y;
+        let v10 = prepared.0[0] * y;
+        let v14 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(
+            self.depth * (k0 - v6 * v6 - v10 * v10),
+        );
+        let v23 = self.depth * (v6 * prepared.0[0]);
+        let v25 = v23 * v14;
+        let v31 = self.depth * (v10 * prepared.0[0]);
+        let v33 = v31 * v14;
+        let v37 = v14 * prepared.0[1];
+        let v45 = k1 * (v23 * v33);
+        ::tumbleweed_runtime::SurfaceEval {
+            f: v14 + z,
+            grad: ::tumbleweed_runtime::nalgebra::Vector3::new(k2 * v25, k2 * v33, k0),
+            hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
+                k2 * (v37 + k2 * (v23 * v25)),
+                v45,
+                k3,
+                v45,
+                k2 * (k2 * (v31 * v33) + v37),
+                k3,
+                k3,
+                k3,
+                k3,
+            ),
+        }
+    }
     #[inline]
     fn value(&self, p: &::tumbleweed_runtime::nalgebra::Vector3<T>) -> T {
         let k0: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
@@ -542,6 +590,146 @@ impl<
                 k18,
                 k18,
                 k18,
+            ),
+        }
+    }
+    /// `eval`'s values that depend on the parameters alone.
+    #[inline]
+    fn prepare(&self) -> ::tumbleweed_runtime::Prepared<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(-1f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
+        ::tumbleweed_runtime::Prepared::new(&[k0 + self.b, k1 + self.b])
+    }
+    /// `eval` with its parameter-only values from `prepare`.
+    #[inline]
+    fn eval_prepared(
+        &self,
+        prepared: &::tumbleweed_runtime::Prepared<T>,
+        p: &::tumbleweed_runtime::nalgebra::Vector3<T>,
+    ) -> ::tumbleweed_runtime::SurfaceEval<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k2: T = ::tumbleweed_runtime::nalgebra::convert(0.2f64);
+        let k3: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k4: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
+        let k5: T = ::tumbleweed_runtime::nalgebra::convert(0.1f64);
+        let k6: T = ::tumbleweed_runtime::nalgebra::convert(0.25f64);
+        let k7: T = ::tumbleweed_runtime::nalgebra::convert(-0.1f64);
+        let k8: T = ::tumbleweed_runtime::nalgebra::convert(0.05f64);
+        let k9: T = ::tumbleweed_runtime::nalgebra::convert(0.01f64);
+        let k10: T = ::tumbleweed_runtime::nalgebra::convert(1.5f64);
+        let k11: T = ::tumbleweed_runtime::nalgebra::convert(-4f64);
+        let k12: T = ::tumbleweed_runtime::nalgebra::convert(3f64);
+        let k13: T = ::tumbleweed_runtime::nalgebra::convert(4f64);
+        let k14: T = ::tumbleweed_runtime::nalgebra::convert(0.0625f64);
+        let k15: T = ::tumbleweed_runtime::nalgebra::convert(0.020000000000000004f64);
+        let k16: T = ::tumbleweed_runtime::nalgebra::convert(0.08000000000000002f64);
+        let k17: T = ::tumbleweed_runtime::nalgebra::convert(0f64);
+        let z = p.z;
+        let x = p.x;
+        let v4 = x * x;
+        let v5 = k0 + v4;
+        let v6 = ::tumbleweed_runtime::nalgebra::ComplexField::ln(v5);
+        let y = p.y;
+        let v11 = y * y;
+        let v12 = k1 + v11;
+        let v13 = ::tumbleweed_runtime::nalgebra::ComplexField::sqrt(v12);
+        let (v15, v16) = ::tumbleweed_runtime::nalgebra::ComplexField::sin_cos(x);
+        let v17 = v16 * v15;
+        let v21 = ::tumbleweed_runtime::nalgebra::ComplexField::tan(k2 * x);
+        let v25 = self.b * x;
+        let a26 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v25);
+        let t26 = if a26 < k3 {
+            let m26 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k4 * a26);
+            -m26 / (m26 + k0)
+        } else {
+            let e26 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k4 * a26);
+            (k1 - e26) / (k1 + e26)
+        };
+        let v26 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t26, v25);
+        let v27 = ::tumbleweed_runtime::nalgebra::ComplexField::atan(y);
+        let v32 = k5 * x;
+        let v33 = ::tumbleweed_runtime::nalgebra::ComplexField::asin(v32);
+        let v34 = k5 * y;
+        let v35 = ::tumbleweed_runtime::nalgebra::ComplexField::acos(v34);
+        let v39 = k6 * x;
+        let a40 = v39;
+        let m40 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(
+            ::tumbleweed_runtime::nalgebra::ComplexField::abs(a40),
+        );
+        let e40 = m40 + k1;
+        let r40 = k1 / e40;
+        let v40 = ::tumbleweed_runtime::nalgebra::RealField::copysign(
+            k3 * (m40 * (k1 + r40)),
+            a40,
+        );
+        let v41 = k3 * (e40 + r40);
+        let v45 = k0 + v11;
+        let v48 = k1 + v4;
+        let v49 = v48 * v48;
+        let v50 = k1 / v49;
+        let v53 = ::tumbleweed_runtime::nalgebra::ComplexField::powi(x, 5i32);
+        let v59 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(-v11);
+        let v66 = x / v5;
+        let v76 = k1 + v21 * v21;
+        let v82 = self.b * (k1 - v26 * v26);
+        let v86 = ::tumbleweed_runtime::nalgebra::ComplexField::sqrt(k1 - v32 * v32);
+        let v87 = k5 / v86;
+        let v94 = v48 * x;
+        let v100 = v50 * v94 / v49;
+        let v103 = ::tumbleweed_runtime::nalgebra::ComplexField::powi(x, 4i32);
+        let v112 = self.b
+            * ::tumbleweed_runtime::nalgebra::ComplexField::powf(v48, prepared.0[0]);
+        let v118 = k0 * v13;
+        let v119 = y / v118;
+        let v121 = k1 / v12;
+        let v125 = ::tumbleweed_runtime::nalgebra::ComplexField::sqrt(k1 - v34 * v34);
+        let v129 = k7 / v125;
+        let v132 = ::tumbleweed_runtime::nalgebra::ComplexField::sqrt(v45);
+        let v141 = v59 * y;
+        let v191 = v94 * v100;
+        let v218 = k8 * v103;
+        ::tumbleweed_runtime::SurfaceEval {
+            f: ::tumbleweed_runtime::nalgebra::ComplexField::powf(v48, self.b)
+                + (v59 + k9 * (y * v53))
+                + (v41 + v40 + (v33 + v35)
+                    + (v26 + v27 + (self.a * v6 + z + v13 + (v17 + v21)))
+                    + (::tumbleweed_runtime::nalgebra::ComplexField::powf(v45, k10)
+                        + v50)),
+            grad: ::tumbleweed_runtime::nalgebra::Vector3::new(
+                v16 * v16 - v15 * v15 + k2 * v76 + k0 * (self.a * v66) + v82
+                    + (v87 + (k6 * v41 + k6 * v40)) + k11 * v100
+                    + (k0 * (x * v112) + k8 * (y * v103)),
+                k4 * v141 + k9 * v53 + (v121 + k0 * v119 + v129 + k12 * (v132 * y)),
+                k1,
+            ),
+            hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
+                k11 * (((v48 + k0 * v4) * v50 + k11 * v191 - k13 * v191) / v49)
+                    + (k14 * v41 + k14 * v40 + k15 * (v87 * (x / (k0 * v86)) / v86)
+                        + (k0 * (self.a * ((k1 - k0 * (x * v66)) / v5))
+                            + (k16 * (v76 * v21) + k11 * v17)
+                            + k4 * (self.b * (v26 * v82))))
+                    + (k0
+                        * (k0
+                            * (x
+                                * (self.b
+                                    * (x
+                                        * (prepared.0[0]
+                                            * ::tumbleweed_runtime::nalgebra::ComplexField::powf(
+                                                v48,
+                                                prepared.0[1],
+                                            ))))) + v112) + k2 * (x * x * x * y)),
+                v218,
+                k17,
+                v218,
+                k15 * (v129 * (y / (k0 * v125)) / v125)
+                    + (k4 * (v121 * y / v12) + k0 * ((k1 - k13 * (v119 * v119)) / v118))
+                    + k12 * (k0 * (y / (k0 * v132) * y) + v132)
+                    + k4 * (v59 + k4 * (v141 * y)),
+                k17,
+                k17,
+                k17,
+                k17,
             ),
         }
     }

@@ -67,6 +67,48 @@ impl<
             ),
         }
     }
+    /// `eval`'s values that depend on the parameters alone.
+    #[inline]
+    fn prepare(&self) -> ::tumbleweed_runtime::Prepared<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(-1f64);
+        ::tumbleweed_runtime::Prepared::new(
+            &[k0 / self.curvature_radius, k1 / self.curvature_radius],
+        )
+    }
+    /// `eval` with its parameter-only values from `prepare`.
+    #[inline]
+    fn eval_prepared(
+        &self,
+        prepared: &::tumbleweed_runtime::Prepared<T>,
+        p: &::tumbleweed_runtime::nalgebra::Vector3<T>,
+    ) -> ::tumbleweed_runtime::SurfaceEval<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k2: T = ::tumbleweed_runtime::nalgebra::convert(0f64);
+        let z = p.z;
+        let x = p.x;
+        let y = p.y;
+        ::tumbleweed_runtime::SurfaceEval {
+            f: z - (x * x + y * y) * prepared.0[0],
+            grad: ::tumbleweed_runtime::nalgebra::Vector3::new(
+                k0 * (x * prepared.0[0]),
+                k0 * (prepared.0[0] * y),
+                k1,
+            ),
+            hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
+                prepared.0[1],
+                k2,
+                k2,
+                k2,
+                prepared.0[1],
+                k2,
+                k2,
+                k2,
+                k2,
+            ),
+        }
+    }
     #[inline]
     fn value(&self, p: &::tumbleweed_runtime::nalgebra::Vector3<T>) -> T {
         let k0: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
@@ -171,6 +213,54 @@ impl<
         let v31 = self.depth * (v10 * v5);
         let v33 = v31 * v14;
         let v37 = v14 * (self.depth * (v5 * v5));
+        let v45 = k1 * (v23 * v33);
+        ::tumbleweed_runtime::SurfaceEval {
+            f: v14 + z,
+            grad: ::tumbleweed_runtime::nalgebra::Vector3::new(k2 * v25, k2 * v33, k0),
+            hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
+                k2 * (v37 + k2 * (v23 * v25)),
+                v45,
+                k3,
+                v45,
+                k2 * (k2 * (v31 * v33) + v37),
+                k3,
+                k3,
+                k3,
+                k3,
+            ),
+        }
+    }
+    /// `eval`'s values that depend on the parameters alone.
+    #[inline]
+    fn prepare(&self) -> ::tumbleweed_runtime::Prepared<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let v5 = k0 / self.radius;
+        ::tumbleweed_runtime::Prepared::new(&[v5, self.depth * (v5 * v5)])
+    }
+    /// `eval` with its parameter-only values from `prepare`.
+    #[inline]
+    fn eval_prepared(
+        &self,
+        prepared: &::tumbleweed_runtime::Prepared<T>,
+        p: &::tumbleweed_runtime::nalgebra::Vector3<T>,
+    ) -> ::tumbleweed_runtime::SurfaceEval<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(4f64);
+        let k2: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
+        let k3: T = ::tumbleweed_runtime::nalgebra::convert(0f64);
+        let z = p.z;
+        let x = p.x;
+        let v6 = x * prepared.0[0];
+        let y = p.y;
+        let v10 = prepared.0[0] * y;
+        let v14 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(
+            self.depth * (k0 - v6 * v6 - v10 * v10),
+        );
+        let v23 = self.depth * (v6 * prepared.0[0]);
+        let v25 = v23 * v14;
+        let v31 = self.depth * (v10 * prepared.0[0]);
+        let v33 = v31 * v14;
+        let v37 = v14 * prepared.0[1];
         let v45 = k1 * (v23 * v33);
         ::tumbleweed_runtime::SurfaceEval {
             f: v14 + z,
@@ -637,6 +727,76 @@ impl<
             ),
         }
     }
+    /// `eval`'s values that depend on the parameters alone.
+    #[inline]
+    fn prepare(&self) -> ::tumbleweed_runtime::Prepared<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(6.283185307179586f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(12.566370614359172f64);
+        let k2: T = ::tumbleweed_runtime::nalgebra::convert(3.141592653589793f64);
+        ::tumbleweed_runtime::Prepared::new(
+            &[k0 / self.wavelength, k1 / self.wavelength, k2 / self.wavelength],
+        )
+    }
+    /// `eval` with its parameter-only values from `prepare`.
+    #[inline]
+    fn eval_prepared(
+        &self,
+        prepared: &::tumbleweed_runtime::Prepared<T>,
+        p: &::tumbleweed_runtime::nalgebra::Vector3<T>,
+    ) -> ::tumbleweed_runtime::SurfaceEval<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(0.8f64);
+        let k2: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
+        let k3: T = ::tumbleweed_runtime::nalgebra::convert(-0.5f64);
+        let k4: T = ::tumbleweed_runtime::nalgebra::convert(-0.8f64);
+        let k5: T = ::tumbleweed_runtime::nalgebra::convert(-0.4f64);
+        let k6: T = ::tumbleweed_runtime::nalgebra::convert(0.25f64);
+        let k7: T = ::tumbleweed_runtime::nalgebra::convert(0.4f64);
+        let k8: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k9: T = ::tumbleweed_runtime::nalgebra::convert(-0.25f64);
+        let k10: T = ::tumbleweed_runtime::nalgebra::convert(0f64);
+        let k11: T = ::tumbleweed_runtime::nalgebra::convert(-1.6f64);
+        let x = p.x;
+        let y = p.y;
+        let v11 = k0 * (y * prepared.0[0]);
+        let (v12, v42) = ::tumbleweed_runtime::nalgebra::ComplexField::sin_cos(v11);
+        let v14 = k1 * v12 + x * prepared.0[0];
+        let z = p.z;
+        let (v18, v29) = ::tumbleweed_runtime::nalgebra::ComplexField::sin_cos(v14);
+        let v20 = k2 * v14;
+        let (v21, v33) = ::tumbleweed_runtime::nalgebra::ComplexField::sin_cos(v20);
+        let v43 = v42 * prepared.0[2];
+        let v76 = v43 * v18;
+        let v82 = v43 * v21;
+        let v92 = k3
+            * (self.height * (k4 * (v76 * prepared.0[0]) - k5 * (prepared.0[1] * v82)));
+        let v96 = v12 * prepared.0[2] * prepared.0[2];
+        ::tumbleweed_runtime::SurfaceEval {
+            f: z - k0 * (self.height * (v18 - k6 * v21)),
+            grad: ::tumbleweed_runtime::nalgebra::Vector3::new(
+                k3 * (self.height * (v29 * prepared.0[0] - k6 * (prepared.0[1] * v33))),
+                k3 * (self.height * (k1 * (v43 * v29) - k7 * (v43 * v33))),
+                k8,
+            ),
+            hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
+                k0
+                    * (self.height
+                        * (v18 * prepared.0[0] * prepared.0[0]
+                            + k9 * (prepared.0[1] * (prepared.0[1] * v21)))),
+                v92,
+                k10,
+                v92,
+                k3
+                    * (self.height
+                        * (k1 * (k4 * (v43 * v76) - v96 * v29)
+                            - k7 * (k11 * (v43 * v82) - v96 * v33))),
+                k10,
+                k10,
+                k10,
+                k10,
+            ),
+        }
+    }
     #[inline]
     fn value(&self, p: &::tumbleweed_runtime::nalgebra::Vector3<T>) -> T {
         let k0: T = ::tumbleweed_runtime::nalgebra::convert(6.283185307179586f64);
@@ -737,6 +897,40 @@ impl<
         ::tumbleweed_runtime::SurfaceEval {
             f: z + x * v3,
             grad: ::tumbleweed_runtime::nalgebra::Vector3::new(v3, k0, k1),
+            hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
+                k0,
+                k0,
+                k0,
+                k0,
+                k0,
+                k0,
+                k0,
+                k0,
+                k0,
+            ),
+        }
+    }
+    /// `eval`'s values that depend on the parameters alone.
+    #[inline]
+    fn prepare(&self) -> ::tumbleweed_runtime::Prepared<T> {
+        ::tumbleweed_runtime::Prepared::new(
+            &[::tumbleweed_runtime::nalgebra::ComplexField::tan(self.slope)],
+        )
+    }
+    /// `eval` with its parameter-only values from `prepare`.
+    #[inline]
+    fn eval_prepared(
+        &self,
+        prepared: &::tumbleweed_runtime::Prepared<T>,
+        p: &::tumbleweed_runtime::nalgebra::Vector3<T>,
+    ) -> ::tumbleweed_runtime::SurfaceEval<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(0f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let z = p.z;
+        let x = p.x;
+        ::tumbleweed_runtime::SurfaceEval {
+            f: z + x * prepared.0[0],
+            grad: ::tumbleweed_runtime::nalgebra::Vector3::new(prepared.0[0], k0, k1),
             hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
                 k0,
                 k0,
@@ -871,6 +1065,71 @@ impl<
                 self.height * v33,
                 self.height * v46,
                 k1,
+            ),
+            hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
+                self.height * (k4 * (v29 * (v33 * v20)) + v59),
+                v70,
+                k5,
+                v70,
+                self.height * (k4 * (v64 * v44) + v59),
+                k5,
+                k5,
+                k5,
+                k5,
+            ),
+        }
+    }
+    /// `eval`'s values that depend on the parameters alone.
+    #[inline]
+    fn prepare(&self) -> ::tumbleweed_runtime::Prepared<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let v12 = k0 / self.radius;
+        let v18 = k1 / self.cliff;
+        ::tumbleweed_runtime::Prepared::new(
+            &[self.radius * self.radius, v12, v18, v18 * v12],
+        )
+    }
+    /// `eval` with its parameter-only values from `prepare`.
+    #[inline]
+    fn eval_prepared(
+        &self,
+        prepared: &::tumbleweed_runtime::Prepared<T>,
+        p: &::tumbleweed_runtime::nalgebra::Vector3<T>,
+    ) -> ::tumbleweed_runtime::SurfaceEval<T> {
+        let k0: T = ::tumbleweed_runtime::nalgebra::convert(0.5f64);
+        let k1: T = ::tumbleweed_runtime::nalgebra::convert(-2f64);
+        let k2: T = ::tumbleweed_runtime::nalgebra::convert(1f64);
+        let k3: T = ::tumbleweed_runtime::nalgebra::convert(2f64);
+        let k4: T = ::tumbleweed_runtime::nalgebra::convert(-4f64);
+        let k5: T = ::tumbleweed_runtime::nalgebra::convert(0f64);
+        let x = p.x;
+        let y = p.y;
+        let z = p.z;
+        let v19 = prepared.0[1] * (x * x + y * y - prepared.0[0]) * prepared.0[2];
+        let a20 = ::tumbleweed_runtime::nalgebra::ComplexField::abs(v19);
+        let t20 = if a20 < k0 {
+            let m20 = ::tumbleweed_runtime::nalgebra::ComplexField::exp_m1(k1 * a20);
+            -m20 / (m20 + k3)
+        } else {
+            let e20 = ::tumbleweed_runtime::nalgebra::ComplexField::exp(k1 * a20);
+            (k2 - e20) / (k2 + e20)
+        };
+        let v20 = ::tumbleweed_runtime::nalgebra::RealField::copysign(t20, v19);
+        let v29 = x * prepared.0[1] * prepared.0[2];
+        let v32 = k2 - v20 * v20;
+        let v33 = v29 * v32;
+        let v44 = y * prepared.0[1] * prepared.0[2];
+        let v46 = v44 * v32;
+        let v59 = v32 * prepared.0[3];
+        let v64 = v20 * v46;
+        let v70 = k4 * (self.height * (v29 * v64));
+        ::tumbleweed_runtime::SurfaceEval {
+            f: z - k0 * (self.height * (k2 - v20)),
+            grad: ::tumbleweed_runtime::nalgebra::Vector3::new(
+                self.height * v33,
+                self.height * v46,
+                k2,
             ),
             hessian: ::tumbleweed_runtime::nalgebra::Matrix3::new(
                 self.height * (k4 * (v29 * (v33 * v20)) + v59),

@@ -346,7 +346,7 @@ pub(crate) fn evaluate_as<
     // Surface and contact geometry (SPEC 2 and 3); for a height field `∂f/∂z = 1` and `H`'s
     // third row and column are zero (`Surface::HEIGHT_FIELD`: those entries are not read).
     let hf = S::HEIGHT_FIELD;
-    let eval = dynamics.surface.eval(&r_w);
+    let eval = dynamics.surface.eval_prepared(&dynamics.prepared, &r_w);
     // The state's other components are read after the surface's call (fewer values live
     // across a libm call in the kernel).
     let q = Vector4::new(y[6], y[7], y[8], y[9]);
