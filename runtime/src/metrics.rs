@@ -72,7 +72,7 @@ pub use step_end::EndTerms;
 pub use torque::{Held, MotorTorque};
 
 use cubic::LobattoCubic;
-use extremes::Range;
+use extremes::{spread, Range};
 use integrals::{lobatto, lobatto_sum};
 use node::Node;
 use step_end::is_axial;
@@ -292,15 +292,16 @@ impl<T: RealField + Copy> Metrics<T> {
             pr.speed[1],
             end.rates.distance,
         ];
-        for k in 1..4 {
-            self.sin_roll.add(roll[k]);
-            self.swing.add(swing[k]);
-            if speed[k] > self.max_speed {
-                self.max_speed = speed[k];
-            }
+        // Each value's largest and smallest, into the ranges (the start's value is in them
+        // already: as adding the other three one by one) and for the test on the step.
+        let spreads = [spread(&roll), spread(&swing), spread(&speed)];
+        self.sin_roll.include(&spreads[0]);
+        self.swing.include(&spreads[1]);
+        if spreads[2].0 > self.max_speed {
+            self.max_speed = spreads[2].0;
         }
-        if !self.extremes_clear(&roll, &swing, &speed) {
-            self.refine_extremes(dynamics, dense, &[roll, swing, speed]);
+        if !self.extremes_clear(&spreads) {
+            self.refine_extremes(dynamics, dense, &[roll, swing, speed], &spreads);
         }
         self.contact(dynamics, Some(dense), t, n, mu);
         self.energy = energy;

@@ -14,7 +14,7 @@ use nalgebra::RealField;
 use crate::kinematics::lit;
 
 use super::cubic::LobattoCubic;
-use super::extremes::{spread, Range};
+use super::extremes::{spread, spread_inside, Range};
 
 /// `P(y, x)` (module documentation); `0` at the origin, as `atan2(0, 0)`.
 #[inline(always)]
@@ -62,8 +62,9 @@ pub(super) fn angle<T: RealField + Copy>(p: T) -> T {
     (if negative { -a } else { a }) + turns * T::two_pi()
 }
 
-/// Whether the angles of the pseudo-angles `p` stay 1.5 of their spreads inside the angles
-/// of `range` (the test `critical_candidates` starts with), from the pseudo-angles alone.
+/// Whether the angles of pseudo-angles stay 1.5 of their spreads inside the angles of
+/// `range` (the test `critical_candidates` starts with), from the pseudo-angles' [`spread`]
+/// `p` alone.
 /// The angle is `A(P)` with `A' = 1/(1 + s²)`, `s` the distance from `P` to the nearest
 /// even number (`A = atan P` on `[0, 1]`, `π/2 − atan(2 − P)` on `[1, 2]`, and so on), so
 /// on an interval `A'` lies between `1/(1 + s_max²)` and `1/(1 + s_min²)` (`s_max = 1`
@@ -75,13 +76,12 @@ pub(super) fn angle<T: RealField + Copy>(p: T) -> T {
 /// `G (1 + s²_min) ≥ (1 + s²_max)(1.5 W + 2δ)`. The cheap bound `G ≥ 3 W` (`1/2 ≤ A' ≤ 1`)
 /// comes first.
 #[inline]
-pub(super) fn well_inside<T: RealField + Copy>(p: &[T; 4], range: &Range<T>) -> bool {
-    let (hi, lo, w) = spread(p);
-    let three = lit::<T>(3.0);
-    let (gap_hi, gap_lo) = (range.max - hi, lo - range.min);
-    if w * three <= gap_hi && w * three <= gap_lo {
+pub(super) fn well_inside<T: RealField + Copy>(p: &(T, T, T), range: &Range<T>) -> bool {
+    if spread_inside(p, range, lit(3.0)) {
         return true;
     }
+    let &(hi, lo, w) = p;
+    let (gap_hi, gap_lo) = (range.max - hi, lo - range.min);
     // Within `|P| < 1/(16 ε)` (far more turns than any run makes) `nearest_even` rounds
     // exactly; NaN fails here too. The range holds the values `p`.
     let limit = lit::<T>(0.0625) / T::default_epsilon();
@@ -196,6 +196,7 @@ fn s_max<T: RealField + Copy>(a: T, b: T) -> T {
 
 #[cfg(test)]
 mod tests {
+    use super::super::extremes::spread;
     use super::super::extremes::{well_inside as values_well_inside, Range};
     use super::{angle, pseudo, s_max, s_min, well_inside};
 
@@ -204,7 +205,7 @@ mod tests {
     #[test]
     fn pseudo_angles_monotone_imply_the_angles_are() {
         use super::super::cubic::LobattoCubic;
-        use super::super::extremes::ruled_out;
+        use super::super::extremes::{ruled_out, spread};
         use super::monotone;
         use crate::metrics::integrals::lobatto;
         let (a, b) = lobatto::<f64>();
@@ -231,7 +232,7 @@ mod tests {
                 let hi = g.iter().copied().fold(f64::MIN, f64::max);
                 let lo = g.iter().copied().fold(f64::MAX, f64::min);
                 let range = Range { min: lo, max: hi };
-                assert!(ruled_out(&nodes, &g, &range), "{p:?}");
+                assert!(ruled_out(&nodes, &g, &spread(&g), &range), "{p:?}");
             }
         }
         assert!(passed > total / 2, "{passed} of {total}");
@@ -261,7 +262,7 @@ mod tests {
                 max: hi + s * 4.0 * next(),
             };
             total += 1;
-            if well_inside(&p, &range) {
+            if well_inside(&spread(&p), &range) {
                 passed += 1;
                 tight += usize::from(!values_well_inside(&p, &range, 3.0));
                 let angles = Range {

@@ -109,21 +109,26 @@ impl<T: RealField + Copy> Metrics<T> {
         let den = lit::<T>(4.0) * (x1 - x0) * (x2 - x1) * (x3 - x1);
         let num = (x3 - x0) * h * h * lit(1.01);
         let slack = T::default_epsilon() * lit(64.0);
-        let (mut lo_n, mut hi_n, mut lo_mu, mut hi_mu) =
-            (ends[0].1, ends[0].1, ends[0].2, ends[0].2);
+        // Two lanes, the same operations on `N` and on `−μ_req` (whose smallest is the
+        // negated largest `μ_req`: the same numbers as the test on `μ_req` itself, as
+        // negation, `a − b = −b + a` and the sum of two magnitudes are exact or commute).
+        let lane = |e: &(T, T, T)| [e.1, -e.2];
+        let (mut lo, mut hi) = (lane(&ends[0]), lane(&ends[0]));
         for e in &ends[1..] {
-            lo_n = if e.1 < lo_n { e.1 } else { lo_n };
-            hi_n = if e.1 > hi_n { e.1 } else { hi_n };
-            lo_mu = if e.2 < lo_mu { e.2 } else { lo_mu };
-            hi_mu = if e.2 > hi_mu { e.2 } else { hi_mu };
+            let v = lane(e);
+            for l in 0..2 {
+                lo[l] = if v[l] < lo[l] { v[l] } else { lo[l] };
+                hi[l] = if v[l] > hi[l] { v[l] } else { hi[l] };
+            }
         }
+        let floor = [self.min_normal_force, -self.max_mu_req];
         // Comparisons that fail on NaN or infinity (μ_req without contact): then the cubics
         // are formed and decide.
-        let n_clear = (lo_n - self.min_normal_force) * den
-            > ((hi_n - lo_n) * num + slack * (lo_n.abs() + hi_n.abs()) * den);
-        let mu_clear = (self.max_mu_req - hi_mu) * den
-            > ((hi_mu - lo_mu) * num + slack * (lo_mu.abs() + hi_mu.abs()) * den);
-        !(n_clear && mu_clear)
+        let clear = |l: usize| {
+            (lo[l] - floor[l]) * den
+                > ((hi[l] - lo[l]) * num + slack * (lo[l].abs() + hi[l].abs()) * den)
+        };
+        !(clear(0) && clear(1))
     }
 
     /// Two steps of parabolic interpolation for the minimum of `sign · N` (`sign = 1`) or

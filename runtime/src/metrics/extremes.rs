@@ -39,18 +39,28 @@ impl<T: RealField + Copy> Range<T> {
             self.min = v;
         }
     }
+
+    /// Widens the range to the largest and smallest of a step's values (`spread`'s first two),
+    /// as [`add`](Self::add) of each.
+    #[inline(always)]
+    pub(super) fn include(&mut self, (hi, lo, _): &(T, T, T)) {
+        self.add(*hi);
+        if *lo < self.min {
+            self.min = *lo;
+        }
+    }
 }
 
 impl<T: RealField + Copy> Metrics<T> {
     /// Whether no cubic through the step's four node values of the roll term, the swing or
-    /// the speed (`roll`, `swing`, `speed`) can reach a new extreme: each quantity's values stay the margins of
-    /// [`refine_at`](Self::refine_at) inside its range (most steps), so no cubic is formed.
+    /// the speed can reach a new extreme, from their [`spread`]s (`[roll, swing, speed]`):
+    /// each quantity's values stay the margins of [`refine_at`](Self::refine_at) inside its
+    /// range (most steps), so no cubic is formed.
     #[inline(always)]
-    pub(super) fn extremes_clear(&self, roll: &[T; 4], swing: &[T; 4], speed: &[T; 4]) -> bool {
-        let (hi, _, spread) = spread(speed);
-        well_inside(roll, &self.sin_roll, lit(1.5))
-            && well_inside(swing, &self.swing, lit(3.0))
-            && hi + spread * lit(1.5) <= self.max_speed
+    pub(super) fn extremes_clear(&self, [roll, swing, speed]: &[(T, T, T); 3]) -> bool {
+        spread_inside(roll, &self.sin_roll, lit(1.5))
+            && spread_inside(swing, &self.swing, lit(3.0))
+            && speed.0 + speed.2 * lit(1.5) <= self.max_speed
     }
 
     /// The extremes between the nodes of a step that [`extremes_clear`](Self::extremes_clear)
@@ -65,14 +75,15 @@ impl<T: RealField + Copy> Metrics<T> {
         dynamics: &Dynamics<T, S>,
         dense: &I,
         values: &[[T; 4]; 3],
+        spreads: &[(T, T, T); 3],
     ) {
         let [roll, swing, speed] = values;
-        let clear = |g: &[T; 4], range: &Range<T>| {
-            well_inside(g, range, lit(1.5)) || ruled_out(&self.cubic, g, range)
-        };
-        if clear(roll, &self.sin_roll)
-            && (angle::well_inside(swing, &self.swing) || angle::monotone(&self.cubic, swing))
-            && clear(speed, &self.speed_range())
+        let cubic = &self.cubic;
+        if (spread_inside(&spreads[0], &self.sin_roll, lit(1.5))
+            || ruled_out(cubic, roll, &spreads[0], &self.sin_roll))
+            && (angle::well_inside(&spreads[1], &self.swing) || angle::monotone(cubic, swing))
+            && (spreads[2].0 + spreads[2].2 * lit(1.5) <= self.max_speed
+                || ruled_out(cubic, speed, &spreads[2], &self.speed_range()))
         {
             return;
         }
@@ -116,7 +127,8 @@ impl<T: RealField + Copy> Metrics<T> {
         // The swing's cubic is the angle's, as the extremes reported are; no angle is taken
         // where the pseudo-angles show that the angles stay 1.5 spreads inside their range
         // or that the angles' cubic is monotone ([`angle::well_inside`], [`angle::monotone`]).
-        let swing = if angle::well_inside(swing, &self.swing) || angle::monotone(&self.cubic, swing)
+        let swing = if angle::well_inside(&spread(swing), &self.swing)
+            || angle::monotone(&self.cubic, swing)
         {
             [None, None]
         } else {
@@ -198,13 +210,14 @@ pub(super) fn critical_candidates<T: RealField + Copy>(
     g: &[T; 4],
     range: &Range<T>,
 ) -> [Option<T>; 2] {
-    if well_inside(g, range, lit(1.5)) || ruled_out(nodes, g, range) {
+    let spreads = spread(g);
+    if spread_inside(&spreads, range, lit(1.5)) || ruled_out(nodes, g, &spreads, range) {
         return [None, None];
     }
     candidates_of_cubic(nodes, g, range)
 }
 
-/// Whether the cubic through the node values `g` has no critical point that
+/// Whether the cubic through the node values `g` (their [`spread`] given) has no critical point that
 /// [`candidates_of_cubic`] could keep, by its Bernstein coefficients
 /// ([`LobattoCubic::bernstein`], `g₀, β₁, β₂, g₃`), without forming it:
 /// - its values stay within their hull, so if the hull stays a spread inside `range`, no
@@ -220,10 +233,10 @@ pub(super) fn critical_candidates<T: RealField + Copy>(
 pub(super) fn ruled_out<T: RealField + Copy>(
     nodes: &LobattoCubic<T>,
     g: &[T; 4],
+    &(hi, lo, spread): &(T, T, T),
     range: &Range<T>,
 ) -> bool {
     let [b1, b2] = nodes.bernstein(g);
-    let (hi, lo, spread) = spread(g);
     let top = if b1 > hi { b1 } else { hi };
     let top = if b2 > top { b2 } else { top };
     let bottom = if b1 < lo { b1 } else { lo };
@@ -271,12 +284,22 @@ pub(super) fn spread<T: RealField + Copy>(g: &[T; 4]) -> (T, T, T) {
     (hi, lo, hi - lo)
 }
 
-/// Whether the values `g` stay `margin` spreads inside `range`.
-#[inline(always)]
+/// Whether the values `g` stay `margin` spreads inside `range` (the tests' form of
+/// [`spread_inside`]).
+#[cfg(test)]
 pub(super) fn well_inside<T: RealField + Copy>(g: &[T; 4], range: &Range<T>, margin: T) -> bool {
-    let (hi, lo, spread) = spread(g);
-    let reach = spread * margin;
-    hi + reach <= range.max && lo - reach >= range.min
+    spread_inside(&spread(g), range, margin)
+}
+
+/// Whether values with the [`spread`] `(hi, lo, spread)` stay `margin` spreads inside `range`.
+#[inline(always)]
+pub(super) fn spread_inside<T: RealField + Copy>(
+    (hi, lo, spread): &(T, T, T),
+    range: &Range<T>,
+    margin: T,
+) -> bool {
+    let reach = *spread * margin;
+    *hi + reach <= range.max && *lo - reach >= range.min
 }
 
 #[cfg(test)]
@@ -321,7 +344,7 @@ mod tests {
                 max: hi + s * 3.0 * next(),
             };
             total += 1;
-            if ruled_out(&nodes, &g, &range) {
+            if ruled_out(&nodes, &g, &super::spread(&g), &range) {
                 ruled += 1;
                 assert_eq!(
                     candidates_of_cubic(&nodes, &g, &range),
