@@ -105,6 +105,8 @@ pub struct Metrics<T: RealField + Copy> {
     axial: bool,
     /// The swing's range (pseudo-angles) last converted to angles, and those angles.
     swing_angle_cache: (Range<T>, Range<T>),
+    /// The last step end's swing (pseudo-angle) whose angle the extremes took, and that angle.
+    swing_end_angle: (T, T),
 }
 
 /// A finished run's metrics, in the units of the summary.
@@ -182,6 +184,7 @@ impl<T: RealField + Copy> Metrics<T> {
             cubic: LobattoCubic::new(a, b),
             axial,
             swing_angle_cache: (Range::new(node.swing), Range::new(angle::angle(node.swing))),
+            swing_end_angle: (node.swing, angle::angle(node.swing)),
         };
         m.contact::<S, DenseStep<T, STATE_LEN>>(dynamics, None, t0, n, mu);
         m

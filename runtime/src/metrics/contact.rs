@@ -44,15 +44,17 @@ impl<T: RealField + Copy> Metrics<T> {
         if !(t - self.contact_ends[2].0 > T::zero()) {
             return;
         }
-        if self.contact_may_peak(&self.contact_ends) {
+        let lanes = self.contact_may_peak(&self.contact_ends);
+        if lanes[0] || lanes[1] {
             let ends = self.contact_ends;
-            self.contact_between(dynamics, dense, &ends);
+            self.contact_between(dynamics, dense, &ends, lanes);
         }
     }
 
-    /// The cubics through the last four step ends' `N` and `μ_req` (`ends`), when
-    /// [`contact_may_peak`](Self::contact_may_peak) says they may reach a new extreme inside
-    /// the last step: their critical points there, refined on the dense output.
+    /// The cubics through the last four step ends' `N` and `μ_req` (`ends`) that
+    /// [`contact_may_peak`](Self::contact_may_peak) says may reach a new extreme inside the
+    /// last step (`lanes`: `N`, `μ_req`; the other's cubic cannot): their critical points
+    /// there, refined on the dense output.
     #[cold]
     #[inline(never)]
     pub(super) fn contact_between<S: Surface<T>, I: Interpolant<T>>(
@@ -60,6 +62,7 @@ impl<T: RealField + Copy> Metrics<T> {
         dynamics: &Dynamics<T, S>,
         dense: &I,
         ends: &[(T, T, T); 4],
+        lanes: [bool; 2],
     ) {
         let t = ends[3].0;
         let (t1, h) = (ends[2].0, t - ends[2].0);
@@ -68,7 +71,17 @@ impl<T: RealField + Copy> Metrics<T> {
         let g_n = [ends[0].1, ends[1].1, ends[2].1, ends[3].1];
         let g_mu = [ends[0].2, ends[1].2, ends[2].2, ends[3].2];
         let (cubic_n, cubic_mu) = (x.through(&g_n), x.through(&g_mu));
-        let (at_n, at_mu) = (cubic_n.critical_points(), cubic_mu.critical_points());
+        let none = [None, None];
+        let at_n = if lanes[0] {
+            cubic_n.critical_points()
+        } else {
+            none
+        };
+        let at_mu = if lanes[1] {
+            cubic_mu.critical_points()
+        } else {
+            none
+        };
         if at_n == [None, None] && at_mu == [None, None] {
             return;
         }
@@ -96,14 +109,15 @@ impl<T: RealField + Copy> Metrics<T> {
         }
     }
 
-    /// Whether the cubic through the last four step ends' `N` (or `μ_req`) values can reach
-    /// below the smallest `N` (above the largest `μ_req`) seen inside the last step. On the
+    /// Whether the cubic through the last four step ends' `N` (and the one through their
+    /// `μ_req`) can reach below the smallest `N` (above the largest `μ_req`) seen inside the
+    /// last step: `[N's, μ_req's]`. On the
     /// last interval only the Lagrange basis function of the second end is negative, and
     /// `|L₁(x)| ≤ B = (x₃ − x₀) h² / (4 (x₁ − x₀)(x₂ − x₁)(x₃ − x₁))`, so the cubic stays
     /// within `B` spreads of the four values; the test is made without a division, with a
     /// margin for rounding. Most steps end here, before any cubic is formed.
     #[inline]
-    pub(super) fn contact_may_peak(&self, ends: &[(T, T, T); 4]) -> bool {
+    pub(super) fn contact_may_peak(&self, ends: &[(T, T, T); 4]) -> [bool; 2] {
         let [x0, x1, x2, x3] = ends.map(|e| e.0);
         let h = x3 - x2;
         let den = lit::<T>(4.0) * (x1 - x0) * (x2 - x1) * (x3 - x1);
@@ -128,7 +142,7 @@ impl<T: RealField + Copy> Metrics<T> {
             (lo[l] - floor[l]) * den
                 > ((hi[l] - lo[l]) * num + slack * (lo[l].abs() + hi[l].abs()) * den)
         };
-        !(clear(0) && clear(1))
+        [!clear(0), !clear(1)]
     }
 
     /// Two steps of parabolic interpolation for the minimum of `sign · N` (`sign = 1`) or

@@ -133,7 +133,21 @@ impl<T: RealField + Copy> Metrics<T> {
             [None, None]
         } else {
             let range = self.swing_angles();
-            critical_candidates(&self.cubic, &swing.map(angle::angle), &range)
+            // The step's start is the last step end: its angle may be the one kept last time.
+            let (p, a) = self.swing_end_angle;
+            let first = if p == swing[0] {
+                a
+            } else {
+                angle::angle(swing[0])
+            };
+            let angles = [
+                first,
+                angle::angle(swing[1]),
+                angle::angle(swing[2]),
+                angle::angle(swing[3]),
+            ];
+            self.swing_end_angle = (swing[3], angles[3]);
+            critical_candidates(&self.cubic, &angles, &range)
         };
         [
             critical_candidates(&self.cubic, roll, &self.sin_roll),
