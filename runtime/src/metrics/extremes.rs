@@ -65,7 +65,8 @@ impl<T: RealField + Copy> Metrics<T> {
 
     /// The extremes between the nodes of a step that [`extremes_clear`](Self::extremes_clear)
     /// could not rule out, from the four node values of the roll term, the swing and the
-    /// speed (`values`); the step runs from the last step end's start to its end. First the
+    /// speed (`values`, and their `spreads`); the step runs from the last step end's start to
+    /// its end. First the
     /// exact tests that need no cubic ([`ruled_out`], [`angle::well_inside`],
     /// [`angle::monotone`]: most of these steps end there), then [`refine_at`](Self::refine_at) and
     /// [`refine`](Self::refine).
@@ -79,19 +80,21 @@ impl<T: RealField + Copy> Metrics<T> {
     ) {
         let [roll, swing, speed] = values;
         let cubic = &self.cubic;
-        if (spread_inside(&spreads[0], &self.sin_roll, lit(1.5))
-            || ruled_out(cubic, roll, &spreads[0], &self.sin_roll))
-            && (angle::well_inside(&spreads[1], &self.swing) || angle::monotone(cubic, swing))
-            && (spreads[2].0 + spreads[2].2 * lit(1.5) <= self.max_speed
-                || ruled_out(cubic, speed, &spreads[2], &self.speed_range()))
-        {
-            return;
+        let clear = [
+            spread_inside(&spreads[0], &self.sin_roll, lit(1.5))
+                || ruled_out(cubic, roll, &spreads[0], &self.sin_roll),
+            angle::well_inside(&spreads[1], &self.swing) || angle::monotone(cubic, swing),
+            spreads[2].0 + spreads[2].2 * lit(1.5) <= self.max_speed
+                || ruled_out(cubic, speed, &spreads[2], &self.speed_range()),
+        ];
+        if clear != [true; 3] {
+            self.refine_cubics(dynamics, dense, values, clear);
         }
-        self.refine_cubics(dynamics, dense, values);
     }
 
     /// [`refine_at`](Self::refine_at) and [`refine`](Self::refine), for
-    /// [`refine_extremes`](Self::refine_extremes).
+    /// [`refine_extremes`](Self::refine_extremes): the quantities its tests cleared
+    /// (`clear`) have no candidates (the tests `refine_at` starts with).
     #[cold]
     #[inline(never)]
     fn refine_cubics<S: Surface<T>, I: Interpolant<T>>(
@@ -99,8 +102,9 @@ impl<T: RealField + Copy> Metrics<T> {
         dynamics: &Dynamics<T, S>,
         dense: &I,
         values: &[[T; 4]; 3],
+        clear: [bool; 3],
     ) {
-        let refined = self.refine_at(values);
+        let refined = self.refine_at(values, clear);
         if refined.iter().flatten().any(Option::is_some) {
             self.refine(dynamics, &dense.dense(), &values[1], &refined);
         }
@@ -119,18 +123,21 @@ impl<T: RealField + Copy> Metrics<T> {
     /// (it comes within the spread of the four values of the running one), the dense output
     /// is evaluated there ([`refine`](Self::refine)). These are those points (`θ` in the
     /// step) for the roll term, the swing and the speed (`[roll, swing, speed]`, their
-    /// values at the four nodes).
-    #[inline]
-    pub(super) fn refine_at(&mut self, values: &[[T; 4]; 3]) -> [[Option<T>; 2]; 3] {
+    /// values at the four nodes), but for those that
+    /// [`refine_extremes`](Self::refine_extremes)' tests cleared (`clear`): the tests
+    /// [`critical_candidates`] starts with, so the others go straight to their cubics.
+    pub(super) fn refine_at(
+        &mut self,
+        values: &[[T; 4]; 3],
+        clear: [bool; 3],
+    ) -> [[Option<T>; 2]; 3] {
         let [roll, swing, speed] = values;
-        let speed_range = self.speed_range();
-        // The swing's cubic is the angle's, as the extremes reported are; no angle is taken
+        let none = [None, None];
+        // The swing's cubic is the angle's, as the extremes reported are; no angle was taken
         // where the pseudo-angles show that the angles stay 1.5 spreads inside their range
         // or that the angles' cubic is monotone ([`angle::well_inside`], [`angle::monotone`]).
-        let swing = if angle::well_inside(&spread(swing), &self.swing)
-            || angle::monotone(&self.cubic, swing)
-        {
-            [None, None]
+        let swing = if clear[1] {
+            none
         } else {
             let range = self.swing_angles();
             // The step's start is the last step end: its angle may be the one kept last time.
@@ -150,9 +157,17 @@ impl<T: RealField + Copy> Metrics<T> {
             critical_candidates(&self.cubic, &angles, &range)
         };
         [
-            critical_candidates(&self.cubic, roll, &self.sin_roll),
+            if clear[0] {
+                none
+            } else {
+                candidates_of_cubic(&self.cubic, roll, &self.sin_roll)
+            },
             swing,
-            critical_candidates(&self.cubic, speed, &speed_range),
+            if clear[2] {
+                none
+            } else {
+                candidates_of_cubic(&self.cubic, speed, &self.speed_range())
+            },
         ]
     }
 
