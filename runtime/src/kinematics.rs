@@ -195,16 +195,25 @@ pub(crate) fn curvature_margin_parts<T: RealField + Copy>(
     (s, disc)
 }
 
-/// Whether `1 + r κ_min ≥ threshold` from `s = tr Q = r (κ1 + κ2)` and
-/// `det(1 + Q) = (1 + r κ1)(1 + r κ2)`: with `c = 1 − threshold`, both `r κ_i + c ≥ 0` exactly
-/// when their sum `s + 2c` and their product `(det − 1 − s) + c (s + c)` are `≥ 0` (false on
-/// NaN). As [`margin_at_least`], it can differ from comparing the rounded margin only within
-/// rounding of the threshold.
+/// Whether `1 + r κ_min ≥ threshold` for a height field, from the `x`–`y` block
+/// `A = [[a00, a01], [a10, a11]]` of `1 + Q` (its third column is `e3`, so `A`'s eigenvalues are
+/// `1 + r κ1` and `1 + r κ2`): both are `≥ t` (the threshold) exactly when the sum and the
+/// product of `λ_i − t`, i.e. `(a00 − t) + (a11 − t)` and the characteristic polynomial
+/// `det(A − t 1) = (a00 − t)(a11 − t) − a01 a10`, are `≥ 0` (false on NaN). Computed beside
+/// `det A`, not after it, so that the check resolves as soon as the determinant does. As
+/// [`margin_at_least`], it can differ from comparing the rounded margin only within rounding
+/// of the threshold.
 #[inline(always)]
-pub(crate) fn margin_at_least_of_det<T: RealField + Copy>(s: T, det: T, threshold: T) -> bool {
-    let c = T::one() - threshold;
+pub(crate) fn margin_at_least_of_block<T: RealField + Copy>(
+    a00: T,
+    a01: T,
+    a10: T,
+    a11: T,
+    threshold: T,
+) -> bool {
+    let (u, v) = (a00 - threshold, a11 - threshold);
     let zero = T::zero();
-    (s + (c + c) >= zero) & ((det - T::one() - s) + c * (s + c) >= zero)
+    (u + v >= zero) & (u * v - a01 * a10 >= zero)
 }
 
 /// What the curvature margin `1 + r κ_min` of an evaluation is computed from, kept so that
@@ -330,7 +339,7 @@ mod tests {
                 let margin = curvature_margin(&h, &n, &hn, 1.0);
                 assert!((margin - (1.0 + f64::min(h1, h2))).abs() < 1e-15);
                 let (s, disc) = curvature_margin_parts_of(&h, &n, &hn, 1.0);
-                let det = (1.0 + h1) * (1.0 + h2);
+                let (a00, a11) = (1.0 + h1, 1.0 + h2);
                 for thr in [0.05, 0.25, 0.45, 0.65] {
                     if (margin - thr).abs() < 1e-9 {
                         continue;
@@ -338,16 +347,28 @@ mod tests {
                     let expected = margin >= thr;
                     assert_eq!(margin_at_least(s, disc, thr), expected, "{h1} {h2} {thr}");
                     assert_eq!(
-                        margin_at_least_of_det(s, det, thr),
+                        margin_at_least_of_block(a00, 0.0, 0.0, a11, thr),
                         expected,
                         "{h1} {h2} {thr}"
                     );
+                    // A rotated block (the same eigenvalues), as a tilted tangent basis gives.
+                    let (c, sn) = (0.6, 0.8);
+                    let b00 = c * c * a00 + sn * sn * a11;
+                    let b11 = sn * sn * a00 + c * c * a11;
+                    let b01 = c * sn * (a11 - a00);
+                    if (margin - thr).abs() > 1e-6 {
+                        assert_eq!(
+                            margin_at_least_of_block(b00, b01, b01, b11, thr),
+                            expected,
+                            "rotated {h1} {h2} {thr}"
+                        );
+                    }
                 }
             }
         }
         assert!(!margin_at_least(f64::NAN, 0.0, 0.1));
-        assert!(!margin_at_least_of_det(f64::NAN, 1.0, 0.1));
-        assert!(!margin_at_least_of_det(0.0, f64::NAN, 0.1));
+        assert!(!margin_at_least_of_block(f64::NAN, 0.0, 0.0, 1.0, 0.1));
+        assert!(!margin_at_least_of_block(1.0, f64::NAN, 0.0, 1.0, 0.1));
     }
 
     #[test]

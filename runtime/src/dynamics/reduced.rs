@@ -24,8 +24,8 @@ use nalgebra::{Matrix3, RealField, SVector, Vector3, Vector4};
 use super::{Dynamics, DynamicsError};
 use crate::environment::Environment;
 use crate::kinematics::{
-    curvature_margin, curvature_margin_parts_of, dcm, lit, margin_at_least, margin_at_least_of_det,
-    MarginInputs,
+    curvature_margin, curvature_margin_parts_of, dcm, lit, margin_at_least,
+    margin_at_least_of_block, MarginInputs,
 };
 use crate::rover::RoverParams;
 use crate::state::STATE_LEN;
@@ -296,8 +296,8 @@ fn j_mul<T: RealField + Copy, const AXIAL: bool>(j: &Matrix3<T>, v: &Vector3<T>)
 /// Eq. 28 at `y` into `dydt`, with the terms of [`Reduced`], for the rover's structure
 /// ([`Constants::axial`] picks the specialised form, inlined; the general form is a call).
 /// With `CHECK_CURVATURE`, the conditioning `1 + r κ_min` of `1 + Q` is checked against the
-/// threshold without its square root (for a height field from `det(1 + Q)` and `tr Q`,
-/// [`margin_at_least_of_det`]; else [`margin_at_least`]), and what it is computed from is kept
+/// threshold without its square root (for a height field from the `x`–`y` block of `1 + Q`,
+/// [`margin_at_least_of_block`]; else [`margin_at_least`]), and what it is computed from is kept
 /// in [`Reduced::margin`], so that only a caller that reads the margin takes the square root;
 /// without, only the sign of `det(1 + Q)` is checked (a trial stage, whose step end is
 /// checked; `margin` is then NaN). `dydt` is written only on success.
@@ -417,12 +417,10 @@ pub(crate) fn evaluate_as<
         let a11 = T::one() + rho * (hyy - n.y * hn.y);
         let rnz = rho * n.z;
         let det = a00 * a11 - a01 * a10;
-        // tr Q = (a00 − 1) + (a11 − 1) and det(1 + Q) = (1 + r κ1)(1 + r κ2) give the margin's
-        // check in a few operations (`margin_ok` is true here).
-        let curved_ok = !CHECK_CURVATURE || {
-            let one = T::one();
-            margin_at_least_of_det((a00 - one) + (a11 - one), det, dynamics.curvature_threshold)
-        };
+        // The margin's check from the block's characteristic polynomial at the threshold, in
+        // parallel with `det` (`margin_ok` is true here).
+        let curved_ok = !CHECK_CURVATURE
+            || margin_at_least_of_block(a00, a01, a10, a11, dynamics.curvature_threshold);
         if !(margin_ok & curved_ok & (det > T::zero())) {
             return Err(too_curved());
         }
