@@ -73,6 +73,9 @@ pub struct PiController<T> {
     /// `ln err_{n−1}`, and the logarithm of its floor.
     ln_err_old: T,
     ln_err_floor: T,
+    /// The bounds of the step's divisor, `1/fac_min` and `1/fac_max` (computed once).
+    fac_hi: T,
+    fac_lo: T,
 }
 
 impl<T: RealField + Copy> PiController<T> {
@@ -89,6 +92,8 @@ impl<T: RealField + Copy> PiController<T> {
             alpha,
             ln_err_old: Self::err_floor().ln(),
             ln_err_floor: Self::err_floor().ln(),
+            fac_hi: T::one() / options.fac_min,
+            fac_lo: T::one() / options.fac_max,
         }
     }
 
@@ -107,7 +112,7 @@ impl<T: RealField + Copy> PiController<T> {
         // plain comparisons, which give what `min`/`max` give without their NaN handling.
         let ln_err = err.ln();
         let fac = (self.alpha * ln_err - o.beta * self.ln_err_old).exp() / o.safety;
-        let (hi, lo) = (T::one() / o.fac_min, T::one() / o.fac_max);
+        let (hi, lo) = (self.fac_hi, self.fac_lo);
         let fac = if fac > hi { hi } else { fac };
         let fac = if fac < lo { lo } else { fac };
         self.ln_err_old = if ln_err > self.ln_err_floor {
@@ -122,7 +127,7 @@ impl<T: RealField + Copy> PiController<T> {
     pub fn reject(&self, h: T, err: T) -> T {
         let o = &self.options;
         let fac11 = err.powf(self.alpha);
-        h / (T::one() / o.fac_min).min(fac11 / o.safety)
+        h / self.fac_hi.min(fac11 / o.safety)
     }
 }
 
