@@ -381,6 +381,40 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
         Ok(ContactTerms::from_reduced(&k))
     }
 
+    /// As [`Dynamics::rhs_contact`], the terms written into `terms` (untouched on an error).
+    /// Each form of the rover (axial, inlined; general, a call) stores its own terms there,
+    /// so the terms go from the registers straight to `terms`: a value returned from the two
+    /// forms would be merged in a temporary first and copied twice (about 40 instructions).
+    #[inline(always)]
+    pub fn rhs_contact_into(
+        &self,
+        y: &SVector<T, STATE_LEN>,
+        dydt: &mut SVector<T, STATE_LEN>,
+        terms: &mut ContactTerms<T>,
+    ) -> Result<(), DynamicsError<T>> {
+        if self.constants.axial {
+            let k = reduced::evaluate_as::<T, S, true, true>(self, y, dydt)?;
+            *terms = ContactTerms::from_reduced(&k);
+            Ok(())
+        } else {
+            self.rhs_contact_general(y, dydt, terms)
+        }
+    }
+
+    /// [`Dynamics::rhs_contact_into`] for a rover that is not axial (out of line: not the
+    /// common case).
+    #[inline(never)]
+    fn rhs_contact_general(
+        &self,
+        y: &SVector<T, STATE_LEN>,
+        dydt: &mut SVector<T, STATE_LEN>,
+        terms: &mut ContactTerms<T>,
+    ) -> Result<(), DynamicsError<T>> {
+        let k = reduced::evaluate_as::<T, S, true, false>(self, y, dydt)?;
+        *terms = ContactTerms::from_reduced(&k);
+        Ok(())
+    }
+
     /// The normal force `N = F_c·n` from the [`ContactTerms`] of an evaluation:
     /// `N = m n·a₁ + (C_ps n_s)·(ω̇_p × c_p + ω_p × (ω_p × c_p)) + m g n₃ − n·F`
     /// (`F_c` of the module [`crate::diagnostics`] dotted with `n`; its `r (C_siᵀ ω̇_s) × n`

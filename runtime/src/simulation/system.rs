@@ -167,7 +167,8 @@ impl<T: RealField + Copy, S: Surface<T>, C: Controller<T>> OdeSystem<T, STATE_LE
         if let Some(control) = &self.control {
             self.aux_rate = control.before_rhs(&mut self.dynamics, t, y, &self.aux)?;
         }
-        self.cache_terms = self.dynamics.rhs_contact(y, dydt)?;
+        self.dynamics
+            .rhs_contact_into(y, dydt, &mut self.cache_terms)?;
         self.cache_y.0 = *y;
         self.cached = true;
         Ok(())
