@@ -359,7 +359,10 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
     /// margin `1 + r κ_min` is neither computed nor compared with the threshold), only
     /// `det(1 + Q) > 0`. The integration checks the curvature at every step's last stage
     /// ([`Dynamics::rhs_contact`]), so a step whose end is too curved stops the run there.
-    #[inline]
+    /// Always inlined, as [`Dynamics::rhs_contact`] is: every integrator's evaluation goes
+    /// through one out-of-line function that holds it (left to the inliner, a larger program
+    /// compiled it out of line, a call per trial stage).
+    #[inline(always)]
     pub fn rhs_trial(
         &self,
         y: &SVector<T, STATE_LEN>,
@@ -418,8 +421,9 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
     /// The normal force `N = F_c·n` from the [`ContactTerms`] of an evaluation:
     /// `N = m n·a₁ + (C_ps n_s)·(ω̇_p × c_p + ω_p × (ω_p × c_p)) + m g n₃ − n·F`
     /// (`F_c` of the module [`crate::diagnostics`] dotted with `n`; its `r (C_siᵀ ω̇_s) × n`
-    /// part is normal to `n`), with `ω̇_p = a₃ + C_ps ω̇_s + e2 θ̈`.
-    #[inline]
+    /// part is normal to `n`), with `ω̇_p = a₃ + C_ps ω̇_s + e2 θ̈`. Always inlined (once per
+    /// step, a few dozen instructions; a call costs a fifth of that again).
+    #[inline(always)]
     pub fn normal_force_of(&self, k: &ContactTerms<T>) -> T {
         let p = self.rover.params();
         let m = p.m_s + p.m_p;
