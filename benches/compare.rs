@@ -6,7 +6,8 @@
 //! exactly one call of it and nothing of the setup:
 //!
 //! ```text
-//! compare kernel crater|wavefield CALLS          CALLS surface evaluations (f, ∇f, H)
+//! compare kernel crater|wavefield CALLS          CALLS surface evaluations (f, ∇f, H, as
+//!                                               the right-hand side makes them: prepared)
 //! compare rhs crater|wavefield PASSES STATES.bin  PASSES passes over the states in the file
 //! compare trial crater|wavefield PASSES STATES.bin  the same with `Dynamics::rhs_trial`
 //!                                               (a trial stage: no curvature margin)
@@ -43,8 +44,8 @@ use std::time::Instant;
 use tumbleweed::surfaces::{Crater, WaveField};
 use tumbleweed_runtime::nalgebra::{SVector, Vector3};
 use tumbleweed_runtime::{
-    Components, Dynamics, Environment, InitialState, Rover, Simulation, SimulationOptions, State,
-    Surface, SurfaceEval, STATE_LEN,
+    Components, Dynamics, Environment, InitialState, Prepared, Rover, Simulation,
+    SimulationOptions, State, Surface, SurfaceEval, STATE_LEN,
 };
 
 type Y = SVector<f64, STATE_LEN>;
@@ -91,16 +92,18 @@ fn outputs_sum(e: &SurfaceEval<f64>) -> f64 {
         + (h[(1, 2)] + h[(2, 2)])
 }
 
-/// One evaluation of the crater's kernel (f, ∇f, H); returns a sum so nothing is dropped.
+/// One evaluation of the crater's kernel (f, ∇f, H) as the right-hand side makes it, with
+/// its parameter-only values prepared once (`Surface::eval_prepared`; the anchor's kernels
+/// have the parameters folded in as literals); returns a sum so nothing is dropped.
 #[inline(never)]
-pub fn tw_probe_kernel_crater(s: &Crater<f64>, p: &Vector3<f64>) -> f64 {
-    outputs_sum(&s.eval(p))
+pub fn tw_probe_kernel_crater(s: &Crater<f64>, pre: &Prepared<f64>, p: &Vector3<f64>) -> f64 {
+    outputs_sum(&s.eval_prepared(pre, p))
 }
 
 /// One evaluation of the wavefield's kernel.
 #[inline(never)]
-pub fn tw_probe_kernel_wavefield(s: &WaveField<f64>, p: &Vector3<f64>) -> f64 {
-    outputs_sum(&s.eval(p))
+pub fn tw_probe_kernel_wavefield(s: &WaveField<f64>, pre: &Prepared<f64>, p: &Vector3<f64>) -> f64 {
+    outputs_sum(&s.eval_prepared(pre, p))
 }
 
 /// One whole 60 s crater run at 1e-6 with projection and the lost-contact event, as
@@ -249,14 +252,17 @@ fn time_chain(d: &Dynamics<f64, Crater<f64>>, ys: &[Y]) {
     );
 }
 
-fn time_kernel<S: Surface<f64>>(name: &str, s: &S, probe: fn(&S, &Vector3<f64>) -> f64) {
+type KernelProbe<S> = fn(&S, &Prepared<f64>, &Vector3<f64>) -> f64;
+
+fn time_kernel<S: Surface<f64>>(name: &str, s: &S, probe: KernelProbe<S>) {
     let ps = points(s, name);
+    let pre = s.prepare();
     let mut acc = 0.0;
     let (best, median) = best_median(400, || {
         let start = Instant::now();
         for _ in 0..20 {
             for p in &ps {
-                acc += probe(black_box(s), black_box(p));
+                acc += probe(black_box(s), black_box(&pre), black_box(p));
             }
         }
         start.elapsed().as_secs_f64() / (20 * ps.len()) as f64
@@ -289,11 +295,12 @@ fn main() {
                 "crater" => points(&crater, surf),
                 _ => points(&wave, surf),
             };
+            let (pc, pw) = (crater.prepare(), wave.prepare());
             for i in 0..n {
                 let p = black_box(&ps[i % ps.len()]);
                 acc += match surf {
-                    "crater" => tw_probe_kernel_crater(&crater, p),
-                    _ => tw_probe_kernel_wavefield(&wave, p),
+                    "crater" => tw_probe_kernel_crater(&crater, &pc, p),
+                    _ => tw_probe_kernel_wavefield(&wave, &pw, p),
                 };
             }
             println!("kernel calls {n} (sum {acc:.3e})");
@@ -435,8 +442,8 @@ fn main() {
             assert!(tw_probe_rhs_wavefield(&dynamics(wave), &yw.0, &mut out));
             assert!(tw_probe_trial_crater(&d, &y0.0, &mut out));
             assert!(tw_probe_trial_wavefield(&dynamics(wave), &yw.0, &mut out));
-            assert!(tw_probe_kernel_crater(&crater, &y0.r_w()).is_finite());
-            assert!(tw_probe_kernel_wavefield(&wave, &yw.r_w()).is_finite());
+            assert!(tw_probe_kernel_crater(&crater, &crater.prepare(), &y0.r_w()).is_finite());
+            assert!(tw_probe_kernel_wavefield(&wave, &wave.prepare(), &yw.r_w()).is_finite());
             let mut short = opts;
             short.t_end = 1.0;
             let (evals, steps) = tw_probe_run_crater(&d, &y0, &short);
