@@ -27,8 +27,9 @@
 //!                                               each input the last one moved by 1e-9 of its
 //!                                               derivative, as `compare-chain.c` times the
 //!                                               anchor)
-//! compare time run|metrics                      best and median ms per run (bare or with
-//!                                               the lean metrics), its counts
+//! compare time run|metrics [RUNS]               best, median and mean ms per run of RUNS
+//!                                               (101) runs, bare or with the lean
+//!                                               metrics, and its counts
 //! compare check crater|wavefield STATES.bin REF.bin
 //!                                               max relative difference of our rhs from the
 //!                                               anchor's reference values on its states
@@ -399,18 +400,23 @@ fn main() {
                 "run" => tw_probe_run_crater,
                 _ => tw_probe_metrics_crater,
             };
+            let reps = arg(2).and_then(|s| s.parse().ok()).unwrap_or(101).max(1);
             let mut counts = (0, 0);
-            let (best, median) = best_median(101, || {
+            let mut total = 0.0;
+            let (best, median) = best_median(reps, || {
                 let start = Instant::now();
                 counts = probe(black_box(&d), black_box(&y0), &opts);
-                start.elapsed().as_secs_f64()
+                let t = start.elapsed().as_secs_f64();
+                total += t;
+                t
             });
             println!(
-                "time {which} best_ms {:.4} median_ms {:.4} evaluations {} steps {}",
+                "time {which} best_ms {:.4} median_ms {:.4} evaluations {} steps {} mean_ms {:.4} runs {reps}",
                 best * 1e3,
                 median * 1e3,
                 counts.0,
-                counts.1
+                counts.1,
+                total / reps as f64 * 1e3
             );
         }
         (Some("check"), Some(surf), _) => {

@@ -10,8 +10,12 @@
 # A study run's time is the difference of two studies, ROUNDS times: (wall of K runs − wall of
 # one run) / (K − 1), so the process start and the study's setup cancel and what is left is the
 # cost of a run in a study — loading it, the integration with every metric, its row, its share
-# of writing results.parquet and results.csv. The bare run and the run with every metric alone
-# are the compare bench's best and median of 101 runs (`compare time run|metrics`).
+# of writing results.parquet and results.csv. In each round the bare run and the run with every
+# metric alone are timed over K runs too (`compare time run|metrics K`): the bar compares like
+# with like, the mean of K runs in a study against the mean of K bare runs of the same round
+# (the lowest and the median round of each). A mean over K runs takes in this VM's slow spells,
+# which the best single run of the bench leaves out, so a mean is never set against a best. The
+# best and median single runs of the bench are printed beside it.
 #
 #   sh benches/study-bar.sh      # from the workspace root, after `cargo build --release`; ~5 min
 #
@@ -26,7 +30,7 @@ tw=${CARGO_TARGET_DIR:-target}/release/tumbleweed
 BIN=${COMPARE_BIN:-$(cargo bench --bench compare --no-run 2>&1 | sed -n 's/.*Executable.*(\(.*\))$/\1/p' | tail -1)}
 [ -x "$BIN" ] && [ -x "$tw" ] || { echo "build first: cargo build --release; cargo bench --bench compare --no-run" >&2; exit 1; }
 K=${STUDY_BAR_RUNS:-1000}
-ROUNDS=${STUDY_BAR_ROUNDS:-3}
+ROUNDS=${STUDY_BAR_ROUNDS:-5}
 OUT=$(mktemp -d "${TMPDIR:-/tmp}/tumbleweed-study-bar.XXXXXX")
 trap 'rm -rf "$OUT"' EXIT
 
@@ -57,8 +61,8 @@ studies() { # $1 = runs: wall seconds of one study with that many runs, one job
 : > "$OUT/rows.txt"
 round=1
 while [ "$round" -le "$ROUNDS" ]; do
-  "$BIN" time run | tee -a "$OUT/ours.txt"
-  "$BIN" time metrics | tee -a "$OUT/ours.txt"
+  "$BIN" time run "$K" | tee -a "$OUT/ours.txt"
+  "$BIN" time metrics "$K" | tee -a "$OUT/ours.txt"
   w1=$(studies 1)
   w2=$(studies "$K")
   per=$(echo "1000 * ($w2 - $w1) / ($K - 1)" | bc -l)
@@ -85,22 +89,35 @@ echo "anchor C driver, one run: $driver_ir Ir"
 echo "== the bar (≤ 1.25x): a study run against the bare run and against the C driver"
 sort -n "$OUT/study.txt" > "$OUT/study.sorted"
 sort -n "$OUT/rows.txt" > "$OUT/rows.sorted"
-awk -v driver_ir="$driver_ir" -v rounds="$ROUNDS" '
-  FILENAME ~ /ours/ && /^time run / { n++; rb[n] = $4; rm[n] = $6 }
-  FILENAME ~ /ours/ && /^time metrics / { m++; mb[m] = $4; mm[m] = $6 }
+awk -v driver_ir="$driver_ir" -v rounds="$ROUNDS" -v K="$K" '
+  FILENAME ~ /ours/ && /^time run / { n++; rb[n] = $4; rm[n] = $6; ra[n] = $12 }
+  FILENAME ~ /ours/ && /^time metrics / { m++; mb[m] = $4; mm[m] = $6; ma[m] = $12 }
   FILENAME ~ /driver/ && /^wall_s/ { dmed = $3 * 1e3; dmin = $5 * 1e3 }
   FILENAME ~ /study.sorted/ { s++; st[s] = $1 }
   FILENAME ~ /rows.sorted/ { r++; rw[r] = $1 }
   FILENAME ~ /ir/ && /^bare run/ { ib = $(NF - 1) }
   FILENAME ~ /ir/ && /^run with every metric/ { im = $(NF - 3) }
   FILENAME ~ /ir/ && /^run inside a study/ { is = $(NF - 3) }
+  FILENAME ~ /ir/ && /^whole study process/ { iw = $(NF - 3) }
   function med(a, k,   i, j, t, b) { for (i = 1; i <= k; i++) b[i] = a[i]
     for (i = 1; i <= k; i++) for (j = i + 1; j <= k; j++) if (b[j] < b[i]) { t = b[i]; b[i] = b[j]; b[j] = t }
     return b[int((k + 1) / 2)] }
   function lo(a, k,   i, v) { v = a[1]; for (i = 2; i <= k; i++) if (a[i] < v) v = a[i]; return v }
   END {
     bare_b = lo(rb, n); bare_m = med(rm, n); met_b = lo(mb, m); met_m = med(mm, m)
+    bare_a = lo(ra, n); bare_am = med(ra, n); met_a = lo(ma, m); met_am = med(ma, m)
     st_b = st[1]; st_m = st[int((s + 1) / 2)]
+    afmt = "| %-44s | %14s | %14s |\n"
+    printf "the bar, like with like: per-run mean of %d runs, lowest and median of %d rounds\n", K, rounds
+    printf afmt, "", "lowest mean", "median mean"
+    printf afmt, "---", "---:", "---:"
+    printf afmt, "bare run, Simulation::run_to_end", sprintf("%.4f ms", bare_a), sprintf("%.4f ms", bare_am)
+    printf afmt, "run with every metric, run_observed", sprintf("%.4f ms", met_a), sprintf("%.4f ms", met_am)
+    printf afmt, "a run inside a study", sprintf("%.4f ms", st_b), sprintf("%.4f ms", st_m)
+    printf afmt, "metrics / bare", sprintf("%.3fx", met_a / bare_a), sprintf("%.3fx", met_am / bare_am)
+    printf afmt, "**study run / bare run**", sprintf("%.3fx", st_b / bare_a), sprintf("%.3fx", st_m / bare_am)
+    printf "in instructions, the whole study process per run: %d Ir = %.3fx the bare run\n", iw, iw / ib
+    printf "\nsingle runs (the bench: best and median of %d; a study run: its per-run means as above)\n", K
     fmt = "| %-44s | %10s | %10s | %10s |\n"
     printf fmt, "", "best", "median", "Ir"
     printf fmt, "---", "---:", "---:", "---:"
@@ -115,5 +132,5 @@ awk -v driver_ir="$driver_ir" -v rounds="$ROUNDS" '
     printf fmt, "  rows wall_time_s / bare run", sprintf("%.3fx", rw[1] / bare_b), sprintf("%.3fx", rw[int((r + 1) / 2)] / bare_m), ""
     printf fmt, "  rows wall_time_s / C driver", sprintf("%.3fx", rw[1] / dmin), sprintf("%.3fx", rw[int((r + 1) / 2)] / dmed), ""
     printf "(best: for a study run the lowest of %d per-run means, for its rows the fastest of\n", rounds
-    printf " %d rows, for the others the best single run of 101; median: the median of the same)\n", r
+    printf " %d rows, for the others the best single run of %d; median: the median of the same)\n", r, K
   }' "$OUT/ours.txt" "$OUT/driver.txt" "$OUT/study.sorted" "$OUT/rows.sorted" "$OUT/ir.txt"

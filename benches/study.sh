@@ -8,18 +8,40 @@ tw="${CARGO_TARGET_DIR:-target}/release/tumbleweed"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 uptime
-# STUDY_RUNS identical runs (default 20 000, about 12 s on one core): the study's fixed costs
-# (start, reading, the Parquet footer, the thread pool) are then well under 1 % of its wall
-# time, which 2 jobs cannot share. Four rounds, 1 job then 2 in odd rounds and 2 then 1 in even
-# ones, so that a burst of load or a drift shows as one odd round rather than shifting every
-# figure; each round prints its 2-job speed-up, and the median of the four is the figure.
-runs_wanted=${STUDY_RUNS:-20000}
+# STUDY_RUNS identical runs (default 5000, about 3 s on one core): the study's fixed costs
+# (start, reading, the Parquet footer, the thread pool: about 10 ms) are then under 1 % of its
+# wall time, which 2 jobs cannot share. STUDY_ROUNDS rounds (default 12), 1 job then 2 in odd
+# rounds and 2 then 1 in even ones; each round prints its 2-job speed-up, and the median of the
+# rounds is the figure. Short rounds, many of them: this VM's speed swings by 10–40 % over
+# seconds (the same 1-job study of 1000 runs took 0.53–0.78 ms a run in consecutive tries), so
+# a long round's two sides often see different spells; the median of many short rounds is the
+# estimate that such spells move least.
+runs_wanted=${STUDY_RUNS:-5000}
+rounds=${STUDY_ROUNDS:-12}
 sed "s/^replicates = .*/replicates = $runs_wanted/" studies/bench-crater-runs.toml > "$tmp/study.toml"
+# The machine's own ceiling, in the same rounds: two independent 1-job studies of half the
+# runs each, started together, against the 1-job study of all of them — what 2 cores give two
+# runs that share nothing (no pool, no writer, no rows), so a 2-job speed-up below 2 that this
+# ceiling shares is the VM's (its cores slow each other: frequency, shared caches, the host),
+# not the study's.
+sed "s/^replicates = .*/replicates = $((runs_wanted / 2))/" studies/bench-crater-runs.toml > "$tmp/half.toml"
+median() { sort -n | awk '{ v[NR] = $1 } END { printf "%.3f", (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 speedups=()
-for round in 1 2 3 4; do
-  order="1 2"
-  [ $((round % 2)) -eq 0 ] && order="2 1"
+ceilings=()
+for round in $(seq 1 "$rounds"); do
+  order="1 pair 2"
+  [ $((round % 2)) -eq 0 ] && order="2 pair 1"
   for jobs in $order; do
+    if [ "$jobs" = pair ]; then
+      start=$(date +%s.%N)
+      "$tw" study run "$tmp/half.toml" --out "$tmp/ha" --jobs 1 --quiet --no-report >/dev/null &
+      "$tw" study run "$tmp/half.toml" --out "$tmp/hb" --jobs 1 --quiet --no-report >/dev/null
+      wait
+      wallpair=$(echo "$(date +%s.%N) - $start" | bc -l | cut -c1-6)
+      echo "round=$round two 1-job studies of $((runs_wanted / 2)) runs side by side: wall_s=$wallpair"
+      rm -rf "$tmp/ha" "$tmp/hb"
+      continue
+    fi
     # Wall and CPU seconds of the study (CPU ÷ wall is how many cores it really had: with
     # 2 jobs it is below 2 when other work holds a core, and then the speed-up says nothing).
     /usr/bin/time -f "%e %U %S" -o "$tmp/t" \
@@ -35,10 +57,13 @@ for round in 1 2 3 4; do
     rm -rf "$tmp/j$jobs"
   done
   speedup=$(echo "$wall1 / $wall2" | bc -l | cut -c1-5)
+  ceiling=$(echo "$wall1 / $wallpair" | bc -l | cut -c1-5)
   speedups+=("$speedup")
-  echo "round=$round speed-up with 2 jobs: ${speedup}x"
+  ceilings+=("$ceiling")
+  echo "round=$round speed-up with 2 jobs: ${speedup}x (the machine's ceiling: ${ceiling}x)"
 done
-echo "speed-up with 2 jobs, median of the rounds: $(printf '%s\n' "${speedups[@]}" | sort -n | awk '{ v[NR] = $1 } END { printf "%.3f", (v[2] + v[3]) / 2 }')x"
+echo "speed-up with 2 jobs, median of the rounds: $(printf '%s\n' "${speedups[@]}" | median)x"
+echo "the machine's ceiling (two independent 1-job studies), median of the rounds: $(printf '%s\n' "${ceilings[@]}" | median)x"
 /usr/bin/time -v "$tw" study run studies/bench-100k.toml --out "$tmp/big" --jobs 2 --quiet --no-report \
   2> "$tmp/time.txt" >/dev/null
 grep -E "Maximum resident set size|Elapsed \(wall clock\)" "$tmp/time.txt"
