@@ -1,5 +1,6 @@
-//! Test support shared by the workspace's crates: a counting allocator, and the skip rule
-//! ([`skip`]) for tests that need an outside program or service.
+//! Test support shared by the workspace's crates: a counting allocator, the skip rule
+//! ([`skip`]) for tests that need an outside program or service, and a seeded uniform stream
+//! ([`uniform`]) for randomised tests that must repeat exactly.
 //!
 //! [`Counting`] is a global allocator that counts per thread, and only inside [`counted`] /
 //! [`allocations`], so tests running in parallel and the harness's own threads (output
@@ -70,9 +71,32 @@ pub fn allocations(f: impl FnOnce()) -> usize {
     counted(f).1
 }
 
+/// Uniform numbers in `[0, 1)` from xorshift64 (shifts 13, 7, 17) seeded with `seed` (not
+/// zero): the same sequence on every machine, for randomised tests without a generator crate.
+pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    assert_ne!(seed, 0, "xorshift stays at zero from a zero seed");
+    let mut state = seed;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn uniform_repeats_and_stays_in_the_unit_interval() {
+        let (mut a, mut b) = (uniform(7), uniform(7));
+        let xs: Vec<f64> = (0..10_000).map(|_| a()).collect();
+        assert!(xs.iter().all(|x| (0.0..1.0).contains(x)));
+        assert!(xs.iter().all(|&x| x == b()));
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        assert!((mean - 0.5).abs() < 0.02, "{mean}");
+    }
 
     #[global_allocator]
     static GLOBAL: Counting = Counting;

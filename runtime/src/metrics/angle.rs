@@ -211,13 +211,7 @@ mod tests {
         let (a, b) = lobatto::<f64>();
         let nodes = LobattoCubic::new(a, b);
         let x = [0.0, a, b, 1.0];
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = tumbleweed_testkit::uniform(0x2545_f491_4f6c_dd1d_u64);
         let (mut passed, mut total) = (0, 0);
         for _ in 0..400_000 {
             let centre = 16.0 * next() - 8.0 + if next() < 0.1 { -800.0 } else { 0.0 };
@@ -241,13 +235,7 @@ mod tests {
     /// `well_inside` on pseudo-angles implies the angles' own test, over random swings.
     #[test]
     fn pseudo_angles_well_inside_imply_the_angles_are() {
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = tumbleweed_testkit::uniform(0x9e37_79b9_7f4a_7c15_u64);
         let (mut passed, mut tight, mut total) = (0, 0, 0);
         for _ in 0..400_000 {
             let centre = 16.0 * next() - 8.0 + if next() < 0.1 { 800.0 } else { 0.0 };

@@ -345,13 +345,7 @@ mod tests {
         let (a, b) = lobatto::<f64>();
         let nodes = LobattoCubic::new(a, b);
         let x = [0.0, a, b, 1.0];
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = tumbleweed_testkit::uniform(0x2545_f491_4f6c_dd1d_u64);
         let (mut ruled, mut total) = (0, 0);
         for _ in 0..400_000 {
             let (c0, c1, c2, c3) = (next() - 0.5, next() - 0.5, next() - 0.5, next() - 0.5);
