@@ -323,18 +323,12 @@ fn surface_impl(
             const HEIGHT_FIELD: bool = true;
         }
     });
-    let (e_stmts, e_out) = (&ek.stmts, &ek.outputs);
-    let [ef, egx, egy, egz, m00, m01, m02, m10, m11, m12, m20, m21, m22] = &e_out[..] else {
-        unreachable!("eval has 13 outputs by construction")
-    };
     let ep = point_ident(ek.uses_point);
+    let eval = eval_body(rt, ek);
     let prepared = pk.map(|pk| {
         let (p_stmts, p_out) = (&pk.prepare.stmts, &pk.prepare.outputs);
-        let (e_stmts, e_out) = (&pk.eval.stmts, &pk.eval.outputs);
-        let [ef, egx, egy, egz, m00, m01, m02, m10, m11, m12, m20, m21, m22] = &e_out[..] else {
-            unreachable!("eval has 13 outputs by construction")
-        };
         let ep = point_ident(pk.eval.uses_point);
+        let eval = eval_body(rt, &pk.eval);
         quote! {
             /// `eval`'s values that depend on the parameters alone.
             #[inline]
@@ -350,14 +344,7 @@ fn surface_impl(
                 prepared: &#rt::Prepared<T>,
                 #ep: &#rt::nalgebra::Vector3<T>,
             ) -> #rt::SurfaceEval<T> {
-                #(#e_stmts)*
-                #rt::SurfaceEval {
-                    f: #ef,
-                    grad: #rt::nalgebra::Vector3::new(#egx, #egy, #egz),
-                    hessian: #rt::nalgebra::Matrix3::new(
-                        #m00, #m01, #m02, #m10, #m11, #m12, #m20, #m21, #m22
-                    ),
-                }
+                #eval
             }
         }
     });
@@ -369,14 +356,7 @@ fn surface_impl(
 
             #[inline]
             fn eval(&self, #ep: &#rt::nalgebra::Vector3<T>) -> #rt::SurfaceEval<T> {
-                #(#e_stmts)*
-                #rt::SurfaceEval {
-                    f: #ef,
-                    grad: #rt::nalgebra::Vector3::new(#egx, #egy, #egz),
-                    hessian: #rt::nalgebra::Matrix3::new(
-                        #m00, #m01, #m02, #m10, #m11, #m12, #m20, #m21, #m22
-                    ),
-                }
+                #eval
             }
 
             #prepared
@@ -388,6 +368,25 @@ fn surface_impl(
             }
 
             #domain
+        }
+    }
+}
+
+/// The body of `eval` (or `eval_prepared`) from its kernel: the statements, then the
+/// `SurfaceEval` of its 13 outputs (f, ∇f, H row by row).
+fn eval_body(rt: &TokenStream, k: &kernel::Kernel) -> TokenStream {
+    let [ef, egx, egy, egz, m00, m01, m02, m10, m11, m12, m20, m21, m22] = &k.outputs[..] else {
+        unreachable!("eval has 13 outputs by construction")
+    };
+    let stmts = &k.stmts;
+    quote! {
+        #(#stmts)*
+        #rt::SurfaceEval {
+            f: #ef,
+            grad: #rt::nalgebra::Vector3::new(#egx, #egy, #egz),
+            hessian: #rt::nalgebra::Matrix3::new(
+                #m00, #m01, #m02, #m10, #m11, #m12, #m20, #m21, #m22
+            ),
         }
     }
 }
