@@ -1,13 +1,12 @@
-//! Running a study's runs in parallel (rayon), streaming finished rows to chunks on disk,
-//! reporting progress, and stopping cleanly on Ctrl-C / SIGTERM with every finished run
-//! written.
+//! Running a study's runs in parallel (a rayon pool whose workers take the runs one at a
+//! time), streaming finished rows to chunks on disk, reporting progress, and stopping cleanly
+//! on Ctrl-C / SIGTERM with every finished run written.
 
 use super::store::{self, Store};
 use super::{Keep, Study};
 use crate::output::row::Kind;
 use crate::output::summary::RunMetrics;
 use crate::scenario::Override;
-use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -28,8 +27,7 @@ const BATCH: usize = 64;
 type Row = (u64, Vec<String>);
 
 /// A worker's finished rows on their way to the writer, sent [`BATCH`] at a time; what is
-/// left is sent when the worker's share of the runs is done (or it stopped: on drop). Rayon
-/// clones it for every piece of the runs it splits off (an empty batch, the same channel).
+/// left is sent when the worker runs out of runs (or it stopped: on drop).
 struct Rows {
     tx: mpsc::Sender<Vec<Row>>,
     batch: Vec<Row>,
@@ -56,12 +54,6 @@ impl Rows {
             // The writer only goes away when every sender has.
             let _ = self.tx.send(batch);
         }
-    }
-}
-
-impl Clone for Rows {
-    fn clone(&self) -> Self {
-        Rows::new(self.tx.clone())
     }
 }
 
@@ -223,33 +215,42 @@ pub fn run(
         let progress = scope
             .spawn(|| show_progress(options.progress, n_todo, &done, &failed, &finished, started));
         let keep_error = std::sync::Mutex::new(Vec::new());
-        pool.install(|| {
-            (0..n_todo)
-                .into_par_iter()
-                .for_each_with(Rows::new(tx), |rows, k| {
-                    if STOP.load(Ordering::Relaxed) {
-                        return;
+        // Each worker takes the next run from one shared counter until none is left. A rayon
+        // parallel iterator split the runs into pieces that, once small, are not split again
+        // and cannot be stolen: at the end of a 5000-run study one core sat idle for ≈ 50 ms
+        // of 1.4 s while the other finished its last piece (`perf sched`). Taken one at a
+        // time, the tail is one run (≈ 0.5 ms), and runs start in index order, so chunks fill
+        // in order and few are pending at once.
+        let next = AtomicU64::new(0);
+        pool.broadcast(|_| {
+            let mut rows = Rows::new(tx.clone());
+            while !STOP.load(Ordering::Relaxed) {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                if k >= n_todo {
+                    break;
+                }
+                let run = todo_run(k);
+                let overrides = study.overrides(run);
+                let values = study.design.values(run);
+                let metrics = runner.run(run, &overrides);
+                if metrics.finish.is_failure() {
+                    failed.fetch_add(1, Ordering::Relaxed);
+                }
+                let row = row_cells(study, run, &values, &metrics);
+                if kept(study, run, &row) {
+                    if let Err(e) = runner.keep(run, &overrides) {
+                        keep_error
+                            .lock()
+                            .expect("no panics while held")
+                            .push(format!("run {run}: {e}"));
                     }
-                    let run = todo_run(k);
-                    let overrides = study.overrides(run);
-                    let values = study.design.values(run);
-                    let metrics = runner.run(run, &overrides);
-                    if metrics.finish.is_failure() {
-                        failed.fetch_add(1, Ordering::Relaxed);
-                    }
-                    let row = row_cells(study, run, &values, &metrics);
-                    if kept(study, run, &row) {
-                        if let Err(e) = runner.keep(run, &overrides) {
-                            keep_error
-                                .lock()
-                                .expect("no panics while held")
-                                .push(format!("run {run}: {e}"));
-                        }
-                    }
-                    rows.push((run, row));
-                    done.fetch_add(1, Ordering::Relaxed);
-                });
+                }
+                rows.push((run, row));
+                done.fetch_add(1, Ordering::Relaxed);
+            }
         });
+        // The writer stops once every sender is gone: the workers' went with their loops.
+        drop(tx);
         let written = writer.join().expect("the row writer does not panic");
         finished.store(true, Ordering::SeqCst);
         progress
