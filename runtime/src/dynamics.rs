@@ -40,6 +40,8 @@
 
 use nalgebra::{Matrix3, Matrix4, RealField, SVector, Vector3, Vector4};
 
+mod constants;
+mod mass;
 mod reduced;
 mod terms;
 
@@ -151,7 +153,7 @@ pub struct Dynamics<T: RealField + Copy, S> {
     curvature_threshold: T,
     motor_torque: T,
     /// Derived from `rover` and `env` (both fixed after construction).
-    constants: reduced::Constants<T>,
+    constants: constants::Constants<T>,
     /// The surface's parameter-only values ([`Surface::prepare`]; the surface is fixed after
     /// construction too).
     prepared: Prepared<T>,
@@ -168,7 +170,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
             env,
             curvature_threshold: lit(DEFAULT_CURVATURE_THRESHOLD),
             motor_torque: T::zero(),
-            constants: reduced::Constants::new(rover.params(), &env),
+            constants: constants::Constants::new(rover.params(), &env),
             prepared,
         })
     }
@@ -315,7 +317,7 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
     pub fn normal_force_of(&self, k: &ContactTerms<T>) -> T {
         let p = self.rover.params();
         let m = p.m_s + p.m_p;
-        let hinge = reduced::Hinge {
+        let hinge = mass::Hinge {
             c: k.hinge.0,
             s: k.hinge.1,
         };
@@ -386,8 +388,8 @@ impl<T: RealField + Copy, S: Surface<T>> Dynamics<T, S> {
             .map_err(|_| DynamicsError::bad_gradient(eval.grad.norm(), &r_w))?;
         let n_s = dcm(&s.q_si()) * geom.n;
         let q_ps = s.q_ps();
-        let hinge = reduced::Hinge::new(q_ps.x, q_ps.y);
-        let mm = reduced::mass_matrix::<T, false>(p, &self.constants, &n_s, &hinge);
+        let hinge = mass::Hinge::new(q_ps.x, q_ps.y);
+        let mm = mass::mass_matrix::<T, false>(p, &self.constants, &n_s, &hinge);
         let a = mm.m11;
         let u = mm.m12;
         Ok(Matrix4::new(

@@ -1,16 +1,15 @@
 //! The right-hand side of Eq. 28 as straight-line scalar code (the formulas of the parent
 //! module's documentation), specialised to the structure nalgebra's generic products cannot
 //! see: `C_ps = C2(θ)` is kept as its two numbers `(cos θ, sin θ)` (its zeros and its unit
-//! `e2` row are never multiplied), `e2 ×` is a permutation, `a₃` has no `e2` component, `M̂`
-//! is symmetric (ten entries) and its `θθ` entry `J_p,22` is a constant, so the `L D Lᵀ`
-//! factorisation takes the `θ` pivot first (its reciprocal is off the dependency chain).
+//! `e2` row are never multiplied), `e2 ×` is a permutation, `a₃` has no `e2` component; `M̂` and
+//! its solve are [`super::mass`]'s.
 //!
 //! Two sums of the blockwise form are merged: `τ̂_ext[ω] − τ̂_non[ω]` crosses
 //! `r n_s × (C_si F − k₁)` once, and `k₃`'s two `c_p ×` terms become
 //! `c_p × C_ps (C_si a₁ + g C_si e3)`.
 //!
 //! **Axial rovers.** When the pendulum's first moment lies on its axis (`c_p = c e3`) and both
-//! second moments are diagonal ([`Constants::axial`]: the paper's rover and every rover built
+//! second moments are diagonal ([`Constants::axial`](super::constants::Constants::axial): the paper's rover and every rover built
 //! from its component table), the code is specialised to that structure (`AXIAL`): the
 //! products with the zero entries are left out. IEEE arithmetic cannot drop them on its own
 //! (`x · 0` is not `0` for an infinite `x`, `x + 0` not `x` for `x = −0`), but for finite
@@ -21,103 +20,14 @@
 
 use nalgebra::{Matrix3, RealField, SVector, Vector3, Vector4};
 
+use super::mass::{mass_matrix, solve, Hinge};
 use super::{Dynamics, DynamicsError};
-use crate::environment::Environment;
 use crate::kinematics::{
     curvature_margin, curvature_margin_parts_of, dcm, lit, margin_at_least,
     margin_at_least_of_block, MarginInputs,
 };
-use crate::rover::RoverParams;
 use crate::state::STATE_LEN;
 use crate::surface::Surface;
-
-/// `C_ps = C2(θ)` as `(c, s) = (1 − 2ε2², 2ηε2)`: `C_ps v = (c v1 − s v3, v2, s v1 + c v3)`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Hinge<T> {
-    pub c: T,
-    pub s: T,
-}
-
-impl<T: RealField + Copy> Hinge<T> {
-    /// From the hinge quaternion `(ε2, η)`.
-    #[inline(always)]
-    pub fn new(eps2: T, eta: T) -> Self {
-        let two = lit::<T>(2.0);
-        Hinge {
-            c: T::one() - two * eps2 * eps2,
-            s: two * eta * eps2,
-        }
-    }
-    /// `C_ps v`.
-    #[inline(always)]
-    pub fn rotate(&self, v: &Vector3<T>) -> Vector3<T> {
-        Vector3::new(
-            self.c * v.x - self.s * v.z,
-            v.y,
-            self.s * v.x + self.c * v.z,
-        )
-    }
-    /// `C_psᵀ v`.
-    #[inline(always)]
-    pub fn rotate_back(&self, v: &Vector3<T>) -> Vector3<T> {
-        Vector3::new(
-            self.c * v.x + self.s * v.z,
-            v.y,
-            self.c * v.z - self.s * v.x,
-        )
-    }
-}
-
-/// Constants of the right-hand side, derived once from the rover and the environment
-/// ([`Dynamics::new`](super::Dynamics::new)): the total mass and its products, the drag
-/// factor `½ ρ A C_d`, `r c_p`, and the constant part of `M̂`'s diagonal ([`mass_matrix`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Constants<T> {
-    /// `m = m_S + m_P`, `m g`, `m r²`, `1/r`.
-    pub m: T,
-    pub mg: T,
-    pub mr2: T,
-    pub inv_r: T,
-    /// `½ ρ A C_d`.
-    pub drag: T,
-    /// `r c_p` (F_p).
-    pub rc_p: Vector3<T>,
-    /// `m r² + J_s,ii`, with `J_p,22` added to the middle one (`J_ps,22 = J_p,22`).
-    pub diag: Vector3<T>,
-    /// `1/J_p,22`, the reciprocal of `M̂`'s constant `θ θ` pivot.
-    pub inv_jp22: T,
-    /// `c_p = c e3` and `J_s`, `J_p` diagonal, exactly (module documentation).
-    pub axial: bool,
-}
-
-impl<T: RealField + Copy> Constants<T> {
-    pub fn new(p: &RoverParams<T>, env: &Environment<T>) -> Self {
-        let half = lit::<T>(0.5);
-        let m = p.m_s + p.m_p;
-        let mr2 = m * p.r * p.r;
-        let (jp, js) = (&p.j_p, &p.j_s);
-        let zero = T::zero();
-        let off_diagonal_zero =
-            |j: &Matrix3<T>| (0..3).all(|a| (0..3).all(|b| a == b || j[(a, b)] == zero));
-        let axial =
-            p.c_p.x == zero && p.c_p.y == zero && off_diagonal_zero(js) && off_diagonal_zero(jp);
-        Constants {
-            m,
-            mg: m * env.g,
-            mr2,
-            inv_r: T::one() / p.r,
-            drag: half * env.air_density * env.frontal_area * env.drag_coefficient,
-            rc_p: p.c_p * p.r,
-            diag: Vector3::new(
-                mr2 + js[(0, 0)],
-                mr2 + js[(1, 1)] + jp[(1, 1)],
-                mr2 + js[(2, 2)],
-            ),
-            inv_jp22: T::one() / jp[(1, 1)],
-            axial,
-        }
-    }
-}
 
 /// What one evaluation computes: the derivative and the terms the diagnostics and the
 /// contact force need (frames as in [`super::Terms`]).
@@ -141,138 +51,6 @@ pub(crate) struct Reduced<T: RealField + Copy> {
     pub hinge: Hinge<T>,
 }
 
-/// The ten distinct entries of the symmetric `M̂`: `m11` = `[00, 01, 02, 11, 12, 22]` of the
-/// `ω` block, `m12` its `ω θ` column; the `θ θ` entry is `J_p,22`.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct MassMatrix<T> {
-    pub m11: [T; 6],
-    pub m12: Vector3<T>,
-}
-
-/// `M̂ = Πᵀ M Π` (parent module documentation), from `n_s = C_si n` and `C_ps`.
-///
-/// `J_ps = C_psᵀ J_p C_ps` only mixes the 1 and 3 axes. With `v = r c_s` (`c_s = C_psᵀ c_p`),
-/// `d = n_s·v` and `u = m r² n_s`, the `ω ω` block
-/// `m r² (1 − n_s n_sᵀ) + J_s + J_ps − r (c_s n_sᵀ + n_s c_sᵀ − 2 (n_s·c_s) 1)` has the
-/// diagonal `m r² + J_s,ii + J_ps,ii + 2d − n_i (u_i + 2 v_i)` and the off-diagonal
-/// `J_s,ij + J_ps,ij − (n_j (u_i + v_i) + n_i v_j)`; the `ω θ` column
-/// `J_ps e2 − r n_s × (c_s × e2)` is `J_ps e2 − n_2 v + d e2`.
-#[inline(always)]
-pub(crate) fn mass_matrix<T: RealField + Copy, const AXIAL: bool>(
-    p: &RoverParams<T>,
-    k: &Constants<T>,
-    n_s: &Vector3<T>,
-    hinge: &Hinge<T>,
-) -> MassMatrix<T> {
-    let (c, s) = (hinge.c, hinge.s);
-    let jp = &p.j_p;
-    let js = &p.j_s;
-    let (jxx, jzz) = (jp[(0, 0)], jp[(2, 2)]);
-    let (nx, ny, nz) = (n_s.x, n_s.y, n_s.z);
-    // J_ps = C_psᵀ J_p C_ps, columns of C_ps: (c, 0, s), e2, (−s, 0, c).
-    let (cc, ss, cs) = (c * c, s * s, c * s);
-    if AXIAL {
-        // J_p = diag, J_s = diag, r c_p = (0, 0, ρ): v = C_psᵀ r c_p = (s ρ, 0, c ρ).
-        let jps00 = cc * jxx + ss * jzz;
-        let jps22 = ss * jxx + cc * jzz;
-        let jps02 = cs * (jzz - jxx);
-        let rc = k.rc_p.z;
-        let (vx, vz) = (s * rc, c * rc);
-        let d = nx * vx + nz * vz;
-        let d2 = d + d;
-        let (ux, uy, uz) = (nx * k.mr2, ny * k.mr2, nz * k.mr2);
-        let (uvx, uvz) = (ux + vx, uz + vz);
-        let w00 = k.diag.x + jps00 + d2 - nx * (uvx + vx);
-        let w11 = k.diag.y + d2 - ny * uy;
-        let w22 = k.diag.z + jps22 + d2 - nz * (uvz + vz);
-        let w01 = -(ny * uvx);
-        let w02 = jps02 - (nz * uvx + nx * vz);
-        let w12 = -(nz * uy + ny * vz);
-        return MassMatrix {
-            m11: [w00, w01, w02, w11, w12, w22],
-            m12: Vector3::new(-(ny * vx), jp[(1, 1)] + d, -(ny * vz)),
-        };
-    }
-    let (jxy, jxz, jyz) = (jp[(0, 1)], jp[(0, 2)], jp[(1, 2)]);
-    let cs_xz = (cs + cs) * jxz;
-    let jps00 = cc * jxx + cs_xz + ss * jzz;
-    let jps22 = ss * jxx - cs_xz + cc * jzz;
-    let jps02 = cs * (jzz - jxx) + (cc - ss) * jxz;
-    let jps01 = c * jxy + s * jyz;
-    let jps12 = c * jyz - s * jxy;
-    let v = hinge.rotate_back(&k.rc_p);
-    let d = n_s.dot(&v);
-    let d2 = d + d;
-    let u = n_s * k.mr2;
-    let uv = u + v;
-    let t = uv + v;
-    let w00 = k.diag.x + jps00 + d2 - nx * t.x;
-    let w11 = k.diag.y + d2 - ny * t.y;
-    let w22 = k.diag.z + jps22 + d2 - nz * t.z;
-    let w01 = js[(0, 1)] + jps01 - (ny * uv.x + nx * v.y);
-    let w02 = js[(0, 2)] + jps02 - (nz * uv.x + nx * v.z);
-    let w12 = js[(1, 2)] + jps12 - (nz * uv.y + ny * v.z);
-    let col = Vector3::new(
-        jps01 - ny * v.x,
-        jp[(1, 1)] + d - ny * v.y,
-        jps12 - ny * v.z,
-    );
-    MassMatrix {
-        m11: [w00, w01, w02, w11, w12, w22],
-        m12: col,
-    }
-}
-
-/// Solves `M̂ x = b` by `L D Lᵀ` in the order (θ, ω1, ω2, ω3), the `θ θ` pivot's reciprocal
-/// `d0i = 1/J_p,22` given (positive: `J_p` is positive definite); `None` if another pivot is
-/// not positive (or NaN), i.e. `M̂` is not positive definite.
-#[inline(always)]
-pub(crate) fn solve<T: RealField + Copy>(
-    mm: &MassMatrix<T>,
-    d0i: T,
-    b: &Vector4<T>,
-) -> Option<Vector4<T>> {
-    // Pivot 0 (θ): D0 = J_p,22, L_i0 = m12_i / D0; the Schur complement S = m11 − m12 m12ᵀ/D0.
-    let u = mm.m12;
-    let l = u * d0i; // L_10, L_20, L_30
-    let a = &mm.m11;
-    let s00 = a[0] - l.x * u.x;
-    let s01 = a[1] - l.x * u.y;
-    let s02 = a[2] - l.x * u.z;
-    let s11 = a[3] - l.y * u.y;
-    let s12 = a[4] - l.y * u.z;
-    let s22 = a[5] - l.z * u.z;
-    // 3×3 L D Lᵀ of S.
-    if !(s00 > T::zero()) {
-        return None;
-    }
-    let d1i = T::one() / s00;
-    let l21 = s01 * d1i;
-    let l31 = s02 * d1i;
-    let d2 = s11 - l21 * s01;
-    if !(d2 > T::zero()) {
-        return None;
-    }
-    let d2i = T::one() / d2;
-    let t12 = s12 - l31 * s01;
-    let l32 = t12 * d2i;
-    let d3 = s22 - l31 * s02 - l32 * t12;
-    if !(d3 > T::zero()) {
-        return None;
-    }
-    let d3i = T::one() / d3;
-    // Forward: z0 = b_θ, z_i = b_i − L_i0 z0 − …; then D⁻¹; then back.
-    let z0 = b.w;
-    let z1 = b.x - l.x * z0;
-    let z2 = b.y - l.y * z0 - l21 * z1;
-    let z3 = b.z - l.z * z0 - l31 * z1 - l32 * z2;
-    let x3 = z3 * d3i;
-    let x2 = z2 * d2i - l32 * x3;
-    let x1 = z1 * d1i - l21 * x2 - l31 * x3;
-    let x0 = z0 * d0i - l.x * x1 - l.y * x2 - l.z * x3;
-    Some(Vector4::new(x1, x2, x3, x0))
-}
-
 /// `J v` for a 3×3 `J` whose middle input component is zero.
 #[inline(always)]
 fn mul_xz<T: RealField + Copy>(j: &Matrix3<T>, x: T, z: T) -> Vector3<T> {
@@ -294,7 +72,7 @@ fn j_mul<T: RealField + Copy, const AXIAL: bool>(j: &Matrix3<T>, v: &Vector3<T>)
 }
 
 /// Eq. 28 at `y` into `dydt`, with the terms of [`Reduced`], for the rover's structure
-/// ([`Constants::axial`] picks the specialised form, inlined; the general form is a call).
+/// ([`Constants::axial`](super::constants::Constants::axial) picks the specialised form, inlined; the general form is a call).
 /// With `CHECK_CURVATURE`, the conditioning `1 + r κ_min` of `1 + Q` is checked against the
 /// threshold without its square root (for a height field from the `x`–`y` block of `1 + Q`,
 /// [`margin_at_least_of_block`]; else [`margin_at_least`]), and what it is computed from is kept
