@@ -7,7 +7,7 @@
 //! sample times and change nothing else. So a run's figures do not depend on
 //! `integrator.sample`, and [`run_lean`] (no samples: studies, sweeps) and [`run`] (samples:
 //! `simulate`) give the same figures. The energy columns of the samples are the quadrature
-//! states interpolated to the sample times ([`Metrics::integrals_at`]).
+//! states interpolated to the sample times ([`Metrics::integrals_at`](tumbleweed_runtime::metrics::Metrics::integrals_at)).
 
 use crate::output::summary::{Finish as Reason, RunMetrics};
 use crate::output::Sample;

@@ -15,7 +15,7 @@
 //! few nanoseconds. Only a tape needing more than 1024 registers falls back to a heap `Vec`.
 //!
 //! The instructions compute exactly what the emitted code computes — the same graph, the same
-//! `tanh`/`sinh`/`cosh` formulas ([`crate::plan::formulas`]), `sin_cos` for paired sines and
+//! `tanh`/`sinh`/`cosh` formulas (`plan::formulas`), `sin_cos` for paired sines and
 //! cosines, the same expansion of small integer powers — so the two agree to rounding (in
 //! practice bit for bit).
 

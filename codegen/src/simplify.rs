@@ -13,7 +13,7 @@
 //! assumption excludes) and is applied everywhere: it is what keeps derivatives small, since
 //! most partial derivatives are structurally zero. Rules that need more than finiteness are
 //! applied only where the extra condition is *proved* from the graph's structure:
-//! `x / x → 1`, `0 / x → 0` and `x^m / x^n → x^(m−n)` need `x ≠ 0` ([`nonzero`]: a nonzero
+//! `x / x → 1`, `0 / x → 0` and `x^m / x^n → x^(m−n)` need `x ≠ 0` (`nonzero`: a nonzero
 //! constant, `exp`, `cosh`, products, quotients and integer powers of nonzero values, and
 //! `c + t` with `c > 0`, `t ≥ 0`). `x^0 → 1` follows IEEE `pow(x, 0) = 1` for every `x`.
 //! `ln(exp(u)) → u` holds because `exp(u)` is finite.

@@ -1,4 +1,7 @@
 //! The program's commands, as clap definitions and the functions that carry them out.
+// reason: clap prints these doc comments as the `--help` text, where `out/<scenario>` is meant
+// literally, not as HTML.
+#![allow(rustdoc::invalid_html_tags)]
 
 mod prepare;
 mod simulate;

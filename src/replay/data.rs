@@ -181,8 +181,8 @@ pub struct Terrain {
 }
 
 impl Terrain {
-    /// Samples `height` over `extent`, with about [`GRID_CELL`] m cells along the longer side
-    /// (between [`GRID_MIN`] and [`GRID_MAX`] nodes).
+    /// Samples `height` over `extent`, with about `GRID_CELL` m cells along the longer side
+    /// (between `GRID_MIN` and `GRID_MAX` nodes).
     pub fn sample(height: &dyn Fn(f64, f64) -> Option<f64>, extent: [f64; 4]) -> Terrain {
         let [x0, x1, y0, y1] = extent;
         let long = (x1 - x0).max(y1 - y0).max(f64::MIN_POSITIVE);

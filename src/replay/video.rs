@@ -3,7 +3,7 @@
 //! piped to ffmpeg, when it is installed).
 //!
 //! The camera maths is nalgebra-glm's (`look_at`, `perspective`, `project`); the frames are
-//! rasterized here with a depth buffer ([`super::raster`]): the terrain as flat-shaded
+//! rasterized here with a depth buffer (`raster`): the terrain as flat-shaded
 //! triangles, the track, the sphere's meridians and a translucent disc for its shell, the
 //! rods, payload, contact point, A and B, and the wind arrow; a line of text (t, speed, roll)
 //! is drawn with plotters' text over the frame.

@@ -9,7 +9,7 @@
 //! - `lhs`: Latin hypercube — the `runs` points put exactly one sample in each of the `runs`
 //!   equal-probability strata of every factor (a keyed permutation of strata per factor,
 //!   uniform jitter inside the stratum).
-//! - `sobol`: scrambled Sobol points (see [`super::sobol`]).
+//! - `sobol`: scrambled Sobol points (see `sobol`).
 //!
 //! For `random`, `lhs` and `sobol`, each replicate is an independent randomisation of the
 //! design (fresh permutations, jitter, scramble), so replicates estimate the design's spread.

@@ -2,7 +2,7 @@
 //! vector components by index and the derived wind keys — with one row of results per run,
 //! streamed to disk, resumable, and split into shards for a cluster.
 //!
-//! - [`file`]: the study file; [`factor`] and [`design`]: what each run sets;
+//! - [`file`](mod@file): the study file; [`factor`] and [`design`]: what each run sets;
 //! - [`store`]: the rows on disk (chunks of runs, assembled into `results.parquet` and
 //!   `results.csv`), resume and merge; [`exec`]: running the runs in parallel;
 //! - [`report`]: the analysis written at the end (plots, shares, sensitivities).

@@ -49,7 +49,7 @@ impl<T: RealField + Copy> Basis<T> {
 /// ```
 ///
 /// (the middle two are one polynomial at `s` and at `m`: `U_{i+1}(s) = U_i(1 − s)`). Each
-/// entry is computed in the order the two-wide kernel ([`super::interior`]) computes it, so
+/// entry is computed in the order the two-wide kernel (`interior`) computes it, so
 /// the two give the same numbers bit for bit.
 #[inline(always)]
 pub fn eval_uniform<T: RealField + Copy>(s: T) -> Basis<T> {

@@ -133,7 +133,7 @@ impl Collocation {
 }
 
 /// Turns the heights `values[j·nx + i]` of an `nx × ny` grid (both ≥ 4) into the spline's
-/// coefficients (one per node, in the basis of [`super::basis`]), in place.
+/// coefficients (one per node, in the basis of `basis`), in place.
 pub fn fit_in_place(values: &mut [f64], nx: usize, ny: usize) {
     assert!(
         nx >= 4 && ny >= 4 && values.len() == nx * ny,

@@ -210,7 +210,7 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
     }
 
     /// `k·h` and its derivatives at `(x, y)`, given `factors = self.factors(k)`: in `f64` on
-    /// the cells away from the ends of both axes by [`interior`]'s two-wide vectors, otherwise
+    /// the cells away from the ends of both axes by `interior`'s two-wide vectors, otherwise
     /// by [`BicubicSpline::eval_cell`].
     #[inline(always)]
     pub fn eval_scaled(&self, x: T, y: T, factors: &[T; 6]) -> HeightEval<T> {
@@ -245,7 +245,7 @@ impl<T: RealField + Copy, C: AsRef<[T]>> BicubicSpline<T, C> {
 
     /// `k·h` and its derivatives on the cell `(i, j)` at `(s, t)`, for any number type and
     /// cell: the basis of each axis (folded at the ends), the window combined along y
-    /// ([`along_y`]), then six dot products along x.
+    /// (`along_y`), then six dot products along x.
     #[inline(always)]
     pub fn eval_cell(&self, i: usize, s: T, j: usize, t: T, factors: &[T; 6]) -> HeightEval<T> {
         let (a0, bx) = cell_basis(self.nx as usize, i, s);
