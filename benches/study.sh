@@ -8,26 +8,31 @@ tw="${CARGO_TARGET_DIR:-target}/release/tumbleweed"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 uptime
-# STUDY_RUNS identical runs (default 5000, about 3 s on one core): the study's fixed costs
-# (start, reading, the Parquet footer, the thread pool: about 10 ms) are then under 1 % of its
-# wall time, which 2 jobs cannot share. STUDY_ROUNDS rounds (default 12), 1 job then 2 in odd
-# rounds and 2 then 1 in even ones; each round prints its 2-job speed-up, and the median of the
-# rounds is the figure. Short rounds, many of them: this VM's speed swings by 10–40 % over
-# seconds (the same 1-job study of 1000 runs took 0.53–0.78 ms a run in consecutive tries), so
-# a long round's two sides often see different spells; the median of many short rounds is the
-# estimate that such spells move least.
+# STUDY_FILE (default studies/bench-crater-runs.toml: identical full 60 s crater runs, five
+# columns) with `replicates = STUDY_RUNS` (default 5000: 5000 runs, about 3 s on one core); for
+# a study with every metric and runs of different lengths,
+# `STUDY_FILE=studies/crater-payload-damping.toml STUDY_RUNS=160` (42 design points × 160 =
+# 6720 runs). The study's fixed costs (start, reading, the thread pool: a few ms) are then
+# under 1 % of its wall time, which 2 jobs cannot share. STUDY_ROUNDS rounds (default 12), 1
+# job then 2 in odd rounds and 2 then 1 in even ones; each round prints its 2-job speed-up, and
+# the median of the rounds is the figure. Short rounds, many of them: this VM's speed swings
+# by 10–40 % over seconds (the same 1-job study of 1000 runs took 0.53–0.78 ms a run in
+# consecutive tries), so a long round's two sides often see different spells; the median of
+# many short rounds is the estimate that such spells move least.
+study_file=${STUDY_FILE:-studies/bench-crater-runs.toml}
 runs_wanted=${STUDY_RUNS:-5000}
 rounds=${STUDY_ROUNDS:-12}
-sed "s/^replicates = .*/replicates = $runs_wanted/" studies/bench-crater-runs.toml > "$tmp/study.toml"
-# The machine's own ceiling, in the same rounds: two independent 1-job studies of half the
+echo "study: $study_file with replicates = $runs_wanted"
+sed "s/^replicates = .*/replicates = $runs_wanted/" "$study_file" > "$tmp/study.toml"
+# The machine's reference, in the same rounds: two independent 1-job studies of half the
 # runs each, started together, against the 1-job study of all of them — what 2 cores give two
-# runs that share nothing (no pool, no writer, no rows), so a 2-job speed-up below 2 that this
-# ceiling shares is the VM's (its cores slow each other: frequency, shared caches, the host),
-# not the study's.
-sed "s/^replicates = .*/replicates = $((runs_wanted / 2))/" studies/bench-crater-runs.toml > "$tmp/half.toml"
+# runs that share nothing (no pool, no writer, no rows). It is not a strict ceiling (it starts
+# twice and waits for the slower half), but a 2-job speed-up below 2 that it shares is the
+# VM's (its cores slow each other: frequency, shared caches, the host), not the study's.
+sed "s/^replicates = .*/replicates = $((runs_wanted / 2))/" "$study_file" > "$tmp/half.toml"
 median() { sort -n | awk '{ v[NR] = $1 } END { printf "%.3f", (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }'; }
 speedups=()
-ceilings=()
+references=()
 for round in $(seq 1 "$rounds"); do
   order="1 pair 2"
   [ $((round % 2)) -eq 0 ] && order="2 pair 1"
@@ -38,7 +43,7 @@ for round in $(seq 1 "$rounds"); do
       "$tw" study run "$tmp/half.toml" --out "$tmp/hb" --jobs 1 --quiet --no-report >/dev/null
       wait
       wallpair=$(echo "$(date +%s.%N) - $start" | bc -l | cut -c1-6)
-      echo "round=$round two 1-job studies of $((runs_wanted / 2)) runs side by side: wall_s=$wallpair"
+      echo "round=$round two 1-job studies of half the runs side by side: wall_s=$wallpair"
       rm -rf "$tmp/ha" "$tmp/hb"
       continue
     fi
@@ -57,13 +62,13 @@ for round in $(seq 1 "$rounds"); do
     rm -rf "$tmp/j$jobs"
   done
   speedup=$(echo "$wall1 / $wall2" | bc -l | cut -c1-5)
-  ceiling=$(echo "$wall1 / $wallpair" | bc -l | cut -c1-5)
+  reference=$(echo "$wall1 / $wallpair" | bc -l | cut -c1-5)
   speedups+=("$speedup")
-  ceilings+=("$ceiling")
-  echo "round=$round speed-up with 2 jobs: ${speedup}x (the machine's ceiling: ${ceiling}x)"
+  references+=("$reference")
+  echo "round=$round speed-up with 2 jobs: ${speedup}x (two independent halves: ${reference}x)"
 done
 echo "speed-up with 2 jobs, median of the rounds: $(printf '%s\n' "${speedups[@]}" | median)x"
-echo "the machine's ceiling (two independent 1-job studies), median of the rounds: $(printf '%s\n' "${ceilings[@]}" | median)x"
+echo "two independent 1-job studies of half the runs (the machine's reference), median of the rounds: $(printf '%s\n' "${references[@]}" | median)x"
 /usr/bin/time -v "$tw" study run studies/bench-100k.toml --out "$tmp/big" --jobs 2 --quiet --no-report \
   2> "$tmp/time.txt" >/dev/null
 grep -E "Maximum resident set size|Elapsed \(wall clock\)" "$tmp/time.txt"

@@ -302,6 +302,13 @@ fn a_study_stopped_by_sigterm_resumes_without_losing_or_repeating_runs() {
             text(&o)
         );
         assert!(!dir.join("results.csv").exists());
+        // Nor half-written results under their temporary names.
+        let tmp_left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".tmp"))
+            .collect();
+        assert!(tmp_left.is_empty(), "left behind: {tmp_left:?}");
     }
     let o = tumbleweed(&[
         "study",

@@ -5,6 +5,7 @@ use crate::output::summary::RunMetrics;
 use crate::run;
 use crate::scenario::{self, Override};
 use crate::study::exec::{self, Options, ProgressMode, Runner, Shard};
+use crate::study::results;
 use crate::study::store::{self, Store};
 use crate::study::Study;
 use std::path::{Path, PathBuf};
@@ -96,7 +97,7 @@ pub fn run(command: StudyCommand) -> Result<(), Error> {
     match command {
         StudyCommand::Run(args) => run_study(&args),
         StudyCommand::Merge { dir, no_report } => {
-            let assembled = store::assemble(&dir)?;
+            let assembled = results::assemble(&dir)?;
             println!(
                 "merged {} runs into {} and {}",
                 assembled.rows,
@@ -287,7 +288,10 @@ pub(crate) fn execute(
         );
         return Ok(outcome);
     }
-    let assembled = store::assemble(out)?;
+    let assembled = match outcome.results.clone() {
+        Some(streamed) => streamed,
+        None => results::assemble(out)?,
+    };
     println!(
         "wrote {} and {}",
         assembled.parquet.display(),

@@ -2,6 +2,7 @@
 //! time), streaming finished rows to chunks on disk, reporting progress, and stopping cleanly
 //! on Ctrl-C / SIGTERM with every finished run written.
 
+use super::results::{Assembled, Results};
 use super::store::{self, Store};
 use super::{Keep, Study};
 use crate::output::row::Kind;
@@ -119,7 +120,7 @@ pub struct Options {
 }
 
 /// How a study run went.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Outcome {
     /// Runs this invocation ran.
     pub ran: u64,
@@ -129,6 +130,9 @@ pub struct Outcome {
     pub skipped: u64,
     /// Stopped by a signal before the range was done.
     pub stopped: bool,
+    /// The results files, when the rows were streamed into them as the runs finished (a
+    /// fresh, unsharded study that ran to the end); else they are still to be assembled.
+    pub results: Option<Assembled>,
 }
 
 /// What a run is: its metrics from its overrides.
@@ -197,6 +201,12 @@ pub fn run(
         todo[i].0 + (k - starts[i])
     };
 
+    // A fresh study of all the runs streams its results as its chunks complete.
+    let whole = options.shard.is_none_or(|s| s.count == 1) && todo == [(0, runs)];
+    let results = whole
+        .then(|| Results::create(&store.dir, &store.meta))
+        .transpose()?;
+
     let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::SeqCst));
     STOP.store(false, Ordering::SeqCst);
     let done = AtomicU64::new(0);
@@ -211,7 +221,7 @@ pub fn run(
     let mut keep_errors = Vec::new();
 
     let write_result = std::thread::scope(|scope| {
-        let writer = scope.spawn(|| write_rows(store, &todo, rx));
+        let writer = scope.spawn(|| write_rows(store, &todo, rx, results));
         let progress = scope
             .spawn(|| show_progress(options.progress, n_todo, &done, &failed, &finished, started));
         let keep_error = std::sync::Mutex::new(Vec::new());
@@ -259,7 +269,7 @@ pub fn run(
         keep_errors = keep_error.into_inner().expect("no panics while held");
         written
     });
-    write_result?;
+    let results = write_result?;
     if !keep_errors.is_empty() {
         eprintln!(
             "warning: could not keep the outputs of {} runs: {}",
@@ -268,48 +278,101 @@ pub fn run(
         );
     }
     let ran = done.load(Ordering::SeqCst);
+    let stopped = ran < n_todo;
     Ok(Outcome {
         ran,
         failed: failed.load(Ordering::SeqCst),
         skipped,
-        stopped: ran < n_todo,
+        stopped,
+        results: results.filter(|_| !stopped),
     })
 }
 
 /// Receives finished rows and writes them in chunks: a chunk of aligned runs
 /// `[k CHUNK, (k + 1) CHUNK)` (cut to the to-do ranges) as soon as all its runs are in; at the
 /// end (all done, or stopped), what is left as chunks of consecutive finished runs.
+///
+/// With `results` (a fresh study of all the runs: one to-do range from 0), every row also goes
+/// into them as soon as the rows of all the runs before it are in, and a chunk is written once
+/// its rows are in the results too; they are returned when they hold every run. A failure to
+/// write them only means that they are assembled from the chunks afterwards (which names the
+/// error, if it is still there).
 fn write_rows(
     store: &Store,
     todo: &[(u64, u64)],
     rx: mpsc::Receiver<Vec<Row>>,
-) -> Result<(), String> {
-    // Pending blocks by start: (start, rows so far, how many are in).
-    type Block = (u64, Vec<Option<Vec<String>>>, usize);
+    mut results: Option<Results>,
+) -> Result<Option<Assembled>, String> {
+    // Pending blocks by start: (rows so far, how many are in).
+    type Block = (Vec<Option<Vec<String>>>, usize);
     let mut pending: BTreeMap<u64, Block> = BTreeMap::new();
+    // With `results`: the first run not in them yet.
+    let mut next = 0u64;
     let mut error = None;
+    let mut write = |start: u64, rows: Vec<Option<Vec<String>>>| {
+        let rows: Vec<Vec<String>> = rows.into_iter().map(|r| r.expect("all in")).collect();
+        if let Err(e) = store.write_chunk(start, &rows) {
+            error.get_or_insert(e);
+        }
+    };
     for (run, row) in rx.into_iter().flatten() {
         let segment = todo[todo.partition_point(|&(a, _)| a <= run) - 1];
         let block_start = (run / CHUNK * CHUNK).max(segment.0);
         let block_end = ((run / CHUNK + 1) * CHUNK).min(segment.1);
-        let entry = pending.entry(block_start).or_insert_with(|| {
-            (
-                block_start,
-                vec![None; (block_end - block_start) as usize],
-                0,
-            )
-        });
-        entry.1[(run - block_start) as usize] = Some(row);
-        entry.2 += 1;
-        if entry.2 == entry.1.len() {
-            let (start, rows, _) = pending.remove(&block_start).expect("just found");
-            let rows: Vec<Vec<String>> = rows.into_iter().map(|r| r.expect("all in")).collect();
-            if let Err(e) = store.write_chunk(start, &rows) {
-                error.get_or_insert(e);
+        let (rows, n_in) = pending
+            .entry(block_start)
+            .or_insert_with(|| (vec![None; (block_end - block_start) as usize], 0));
+        rows[(run - block_start) as usize] = Some(row);
+        *n_in += 1;
+        let complete = *n_in == rows.len();
+        let Some(r) = &mut results else {
+            if complete {
+                let (rows, _) = pending.remove(&block_start).expect("just found");
+                write(block_start, rows);
             }
+            continue;
+        };
+        // Every row from `next` on that is in (runs are taken in order, so few wait).
+        let streamed = loop {
+            let start = next / CHUNK * CHUNK;
+            let Some(row) = pending
+                .get(&start)
+                .and_then(|(rows, _)| rows.get((next - start) as usize)?.as_ref())
+            else {
+                break Ok(());
+            };
+            if let Err(e) = r.push(row.iter().map(String::as_str)) {
+                break Err(e);
+            }
+            next += 1;
+        };
+        if streamed.is_err() {
+            results = None;
+        }
+        // The blocks now wholly in the results (all their rows are in: they are before `next`),
+        // or, if the results failed, the complete ones.
+        let done: Vec<u64> = pending
+            .iter()
+            .filter(|(&start, (rows, n_in))| {
+                let end = start + rows.len() as u64;
+                if results.is_some() {
+                    end <= next
+                } else {
+                    *n_in == rows.len()
+                }
+            })
+            .map(|(&start, _)| start)
+            .collect();
+        for start in done {
+            let (rows, _) = pending.remove(&start).expect("just found");
+            write(start, rows);
         }
     }
-    for (_, (start, rows, _)) in pending {
+    if !pending.is_empty() {
+        // Stopped: the results cannot be whole.
+        results = None;
+    }
+    for (start, (rows, _)) in pending {
         let mut i = 0;
         while i < rows.len() {
             if rows[i].is_none() {
@@ -319,17 +382,18 @@ fn write_rows(
             let j = (i..rows.len())
                 .find(|&j| rows[j].is_none())
                 .unwrap_or(rows.len());
-            let run_rows: Vec<Vec<String>> = rows[i..j]
-                .iter()
-                .map(|r| r.clone().expect("some"))
-                .collect();
-            if let Err(e) = store.write_chunk(start + i as u64, &run_rows) {
-                error.get_or_insert(e);
-            }
+            write(start + i as u64, rows[i..j].to_vec());
             i = j;
         }
     }
-    error.map_or(Ok(()), Err)
+    if let Some(e) = error {
+        return Err(e);
+    }
+    let runs = todo.last().map_or(0, |&(_, end)| end);
+    match results {
+        Some(r) if r.rows() == runs => Ok(r.finish().ok()),
+        _ => Ok(None),
+    }
 }
 
 fn show_progress(
@@ -396,7 +460,97 @@ fn show_progress(
 
 #[cfg(test)]
 mod tests {
-    use super::Shard;
+    use super::*;
+    use crate::study::design;
+    use crate::study::results::assemble;
+    use crate::study::store::Meta;
+
+    /// A study directory of `runs` runs with three columns, without a study.
+    fn study_dir(dir: &std::path::Path, runs: u64) -> Store {
+        let meta = Meta {
+            name: "t".into(),
+            hash: "0123456789abcdef".into(),
+            runs,
+            columns: vec!["run".into(), "x".into(), "finish".into()],
+            kinds: vec!["int".into(), "float".into(), "text".into()],
+            factors: 1,
+            levels: vec![None],
+            design: design::Kind::Random,
+        };
+        std::fs::create_dir_all(dir.join("parts").join(&meta.hash)).expect("writable");
+        let json = serde_json::to_string(&meta).expect("serialises");
+        std::fs::write(dir.join("study.json"), json).expect("writable");
+        Store {
+            dir: dir.to_owned(),
+            meta,
+        }
+    }
+
+    fn row(run: u64) -> Row {
+        let x = if run % 7 == 3 {
+            String::new()
+        } else {
+            (run as f64 / 3.0).to_string()
+        };
+        (run, vec![run.to_string(), x, "ended".into()])
+    }
+
+    /// Rows as two workers send them: alternate runs, in batches, and one slow run last.
+    fn send(runs: impl Iterator<Item = u64>, slow: u64) -> mpsc::Receiver<Vec<Row>> {
+        let (tx, rx) = mpsc::channel();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for run in runs.filter(|&r| r != slow) {
+            let batch = if run % 2 == 0 { &mut a } else { &mut b };
+            batch.push(row(run));
+            if batch.len() == BATCH {
+                tx.send(std::mem::take(batch)).expect("received");
+            }
+        }
+        tx.send(a).expect("received");
+        tx.send(b).expect("received");
+        tx.send(vec![row(slow)]).expect("received");
+        rx
+    }
+
+    /// Rows that arrive out of order stream into the very results that assembling the
+    /// chunks gives; a stopped run leaves its chunks and no results.
+    #[test]
+    fn streamed_results_are_the_assembled_ones() {
+        let tmp = tempfile::tempdir().expect("a temporary directory");
+        let runs = 2 * CHUNK + 5;
+        let store = study_dir(tmp.path(), runs);
+        let results = Results::create(tmp.path(), &store.meta).expect("writable");
+        let streamed = write_rows(&store, &[(0, runs)], send(0..runs, 10), Some(results))
+            .expect("written")
+            .expect("every run is in the results");
+        assert_eq!(streamed.rows, runs);
+        let read = |f: &str| std::fs::read(tmp.path().join(f)).expect("written");
+        let (csv, parquet) = (read("results.csv"), read("results.parquet"));
+        let chunks = store.chunks().expect("readable");
+        assert_eq!(chunks.len(), 3, "{chunks:?}");
+        assert_eq!(assemble(tmp.path()).expect("assembled").rows, runs);
+        assert_eq!(read("results.csv"), csv);
+        assert_eq!(read("results.parquet"), parquet);
+
+        let tmp = tempfile::tempdir().expect("a temporary directory");
+        let store = study_dir(tmp.path(), runs);
+        let results = Results::create(tmp.path(), &store.meta).expect("writable");
+        let stopped = write_rows(&store, &[(0, runs)], send(0..CHUNK + 9, 5), Some(results));
+        assert_eq!(stopped, Ok(None));
+        let names: Vec<String> = std::fs::read_dir(tmp.path())
+            .expect("readable")
+            .map(|e| {
+                e.expect("an entry")
+                    .file_name()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+            .collect();
+        assert!(!names.iter().any(|n| n.starts_with("results")), "{names:?}");
+        let chunks = store.chunks().expect("readable");
+        let covered: u64 = chunks.iter().map(|c| c.end - c.first).sum();
+        assert_eq!(covered, CHUNK + 9, "{chunks:?}");
+    }
 
     #[test]
     fn shards_cover_the_runs_once() {

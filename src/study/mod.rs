@@ -3,8 +3,8 @@
 //! streamed to disk, resumable, and split into shards for a cluster.
 //!
 //! - [`file`](mod@file): the study file; [`factor`] and [`design`]: what each run sets;
-//! - [`store`]: the rows on disk (chunks of runs, assembled into `results.parquet` and
-//!   `results.csv`), resume and merge; [`exec`]: running the runs in parallel;
+//! - [`store`]: the rows on disk (chunks of runs), resume and merge; [`results`]:
+//!   `results.parquet` and `results.csv`; [`exec`]: running the runs in parallel;
 //! - [`report`]: the analysis written at the end (plots, shares, sensitivities).
 
 pub mod design;
@@ -13,6 +13,7 @@ pub mod factor;
 pub mod file;
 pub mod keep;
 pub mod report;
+pub mod results;
 mod rng;
 pub mod slurm;
 mod sobol;
