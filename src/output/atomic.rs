@@ -2,35 +2,54 @@
 
 use super::WriteError;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// Writes a file whole or not at all: `write` fills a temporary file `.NAME.tmp-PID-XXXXXX`
-/// in the same directory ([`tempfile::NamedTempFile`]), which is synced and then persisted
-/// (renamed) over `path`; a rename within one directory is atomic on POSIX. Readers never see
-/// a half-written file, a failed write leaves the old file in place and removes the
-/// temporary, and temporaries of writers that were killed are removed first
-/// ([`clear_stale`]).
+/// Writes a file whole or not at all: `write` fills an [`AtomicFile`], which is then
+/// committed.
 pub fn write_atomic(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), WriteError> {
-    let error = |source| WriteError {
+    let mut file = AtomicFile::create(path)?;
+    write(&mut file).map_err(|source| WriteError {
         path: path.to_owned(),
         source,
-    };
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path.file_name().ok_or_else(|| {
-        error(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "not a file name",
-        ))
     })?;
-    let prefix = format!(".{}.tmp-", name.to_string_lossy());
-    clear_stale(dir, &prefix);
-    let result = (|| {
+    file.commit()
+}
+
+/// A file written whole or not at all: a temporary file `.NAME.tmp-PID-XXXXXX` in the same
+/// directory ([`tempfile::NamedTempFile`]) that [`AtomicFile::commit`] syncs and then persists
+/// (renames) over `path`; a rename within one directory is atomic on POSIX. Readers never see
+/// a half-written file; dropped uncommitted (an error, a stop), the temporary is removed and
+/// the old file is left in place. Temporaries of writers that were killed are removed first
+/// ([`clear_stale`]). For a file written in one go, [`write_atomic`]; this type is for files
+/// written over a long time (a study's results, as its runs finish).
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: PathBuf,
+    out: std::io::BufWriter<tempfile::NamedTempFile>,
+}
+
+impl AtomicFile {
+    /// Starts writing `path`.
+    pub fn create(path: &Path) -> Result<AtomicFile, WriteError> {
+        let error = |source| WriteError {
+            path: path.to_owned(),
+            source,
+        };
+        let dir = path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let name = path.file_name().ok_or_else(|| {
+            error(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "not a file name",
+            ))
+        })?;
+        let prefix = format!(".{}.tmp-", name.to_string_lossy());
+        clear_stale(dir, &prefix);
         let own_prefix = format!("{prefix}{}-", std::process::id());
         let mut builder = tempfile::Builder::new();
         builder.prefix(&own_prefix);
@@ -38,16 +57,39 @@ pub fn write_atomic(
         // private 0600.
         #[cfg(unix)]
         builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
-        let file = builder.tempfile_in(dir)?;
-        let mut out = std::io::BufWriter::new(file);
-        write(&mut out)?;
-        let file = out.into_inner().map_err(|e| e.into_error())?;
-        file.as_file().sync_all()?;
-        // On failure the temporary is dropped, which removes it.
-        file.persist(path).map_err(|e| e.error)?;
-        Ok(())
-    })();
-    result.map_err(error)
+        let file = builder.tempfile_in(dir).map_err(error)?;
+        Ok(AtomicFile {
+            path: path.to_owned(),
+            out: std::io::BufWriter::new(file),
+        })
+    }
+
+    /// Syncs the file and puts it in place of `path`.
+    pub fn commit(self) -> Result<(), WriteError> {
+        let AtomicFile { path, out } = self;
+        let result = (|| {
+            let file = out.into_inner().map_err(|e| e.into_error())?;
+            file.as_file().sync_all()?;
+            // On failure the temporary is dropped, which removes it.
+            file.persist(&path).map_err(|e| e.error)?;
+            Ok(())
+        })();
+        result.map_err(|source| WriteError { path, source })
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.out.write(buf)
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        self.out.write_all(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
 }
 
 /// Removes the entries of `dir` named `PREFIX<PID>…` whose process is no longer running
@@ -116,6 +158,24 @@ pub(super) mod tests {
             "old file kept"
         );
         assert_eq!(names(dir.path()), ["a.txt"], "no temporary left behind");
+    }
+
+    #[test]
+    fn an_uncommitted_file_leaves_the_old_one_and_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.txt");
+        write_atomic(&path, |w| w.write_all(b"first")).unwrap();
+        let mut file = AtomicFile::create(&path).unwrap();
+        file.write_all(b"half").unwrap();
+        assert_eq!(names(dir.path()).len(), 2, "the temporary beside the file");
+        drop(file);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "first");
+        assert_eq!(names(dir.path()), ["a.txt"]);
+        let mut file = AtomicFile::create(&path).unwrap();
+        file.write_all(b"second").unwrap();
+        file.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "second");
+        assert_eq!(names(dir.path()), ["a.txt"]);
     }
 
     #[test]

@@ -9,7 +9,7 @@ pub mod row;
 pub mod summary;
 mod trajectory;
 
-pub use atomic::{clear_stale, write_atomic};
+pub use atomic::{clear_stale, write_atomic, AtomicFile};
 pub use dir::{OutputDir, OutputDirError};
 pub use trajectory::{write_csv, Sample, COLUMNS};
 

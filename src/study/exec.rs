@@ -4,18 +4,15 @@
 
 use super::results::{Assembled, Results};
 use super::store::{self, Store};
+use super::writer::{write_rows, Row};
 use super::{Keep, Study};
 use crate::output::row::Kind;
 use crate::output::summary::RunMetrics;
 use crate::scenario::Override;
-use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
-
-/// Runs per chunk file (a chunk is written once all its runs are done).
-pub const CHUNK: u64 = 4096;
 
 /// Finished rows a worker hands to the row writer at once. One message per run woke the
 /// writer thread for every run (a futex call and, on a busy machine, two context switches
@@ -23,9 +20,6 @@ pub const CHUNK: u64 = 4096;
 /// batch wakes it once per `BATCH` runs. The rows reach disk no later than before: a chunk
 /// is written only when all its runs are in, and a stopped study flushes every batch.
 const BATCH: usize = 64;
-
-/// A finished run's row: its index and its cells in the study's columns.
-type Row = (u64, Vec<String>);
 
 /// A worker's finished rows on their way to the writer, sent [`BATCH`] at a time; what is
 /// left is sent when the worker runs out of runs (or it stopped: on drop).
@@ -288,114 +282,6 @@ pub fn run(
     })
 }
 
-/// Receives finished rows and writes them in chunks: a chunk of aligned runs
-/// `[k CHUNK, (k + 1) CHUNK)` (cut to the to-do ranges) as soon as all its runs are in; at the
-/// end (all done, or stopped), what is left as chunks of consecutive finished runs.
-///
-/// With `results` (a fresh study of all the runs: one to-do range from 0), every row also goes
-/// into them as soon as the rows of all the runs before it are in, and a chunk is written once
-/// its rows are in the results too; they are returned when they hold every run. A failure to
-/// write them only means that they are assembled from the chunks afterwards (which names the
-/// error, if it is still there).
-fn write_rows(
-    store: &Store,
-    todo: &[(u64, u64)],
-    rx: mpsc::Receiver<Vec<Row>>,
-    mut results: Option<Results>,
-) -> Result<Option<Assembled>, String> {
-    // Pending blocks by start: (rows so far, how many are in).
-    type Block = (Vec<Option<Vec<String>>>, usize);
-    let mut pending: BTreeMap<u64, Block> = BTreeMap::new();
-    // With `results`: the first run not in them yet.
-    let mut next = 0u64;
-    let mut error = None;
-    let mut write = |start: u64, rows: Vec<Option<Vec<String>>>| {
-        let rows: Vec<Vec<String>> = rows.into_iter().map(|r| r.expect("all in")).collect();
-        if let Err(e) = store.write_chunk(start, &rows) {
-            error.get_or_insert(e);
-        }
-    };
-    for (run, row) in rx.into_iter().flatten() {
-        let segment = todo[todo.partition_point(|&(a, _)| a <= run) - 1];
-        let block_start = (run / CHUNK * CHUNK).max(segment.0);
-        let block_end = ((run / CHUNK + 1) * CHUNK).min(segment.1);
-        let (rows, n_in) = pending
-            .entry(block_start)
-            .or_insert_with(|| (vec![None; (block_end - block_start) as usize], 0));
-        rows[(run - block_start) as usize] = Some(row);
-        *n_in += 1;
-        let complete = *n_in == rows.len();
-        let Some(r) = &mut results else {
-            if complete {
-                let (rows, _) = pending.remove(&block_start).expect("just found");
-                write(block_start, rows);
-            }
-            continue;
-        };
-        // Every row from `next` on that is in (runs are taken in order, so few wait).
-        let streamed = loop {
-            let start = next / CHUNK * CHUNK;
-            let Some(row) = pending
-                .get(&start)
-                .and_then(|(rows, _)| rows.get((next - start) as usize)?.as_ref())
-            else {
-                break Ok(());
-            };
-            if let Err(e) = r.push(row.iter().map(String::as_str)) {
-                break Err(e);
-            }
-            next += 1;
-        };
-        if streamed.is_err() {
-            results = None;
-        }
-        // The blocks now wholly in the results (all their rows are in: they are before `next`),
-        // or, if the results failed, the complete ones.
-        let done: Vec<u64> = pending
-            .iter()
-            .filter(|(&start, (rows, n_in))| {
-                let end = start + rows.len() as u64;
-                if results.is_some() {
-                    end <= next
-                } else {
-                    *n_in == rows.len()
-                }
-            })
-            .map(|(&start, _)| start)
-            .collect();
-        for start in done {
-            let (rows, _) = pending.remove(&start).expect("just found");
-            write(start, rows);
-        }
-    }
-    if !pending.is_empty() {
-        // Stopped: the results cannot be whole.
-        results = None;
-    }
-    for (start, (rows, _)) in pending {
-        let mut i = 0;
-        while i < rows.len() {
-            if rows[i].is_none() {
-                i += 1;
-                continue;
-            }
-            let j = (i..rows.len())
-                .find(|&j| rows[j].is_none())
-                .unwrap_or(rows.len());
-            write(start + i as u64, rows[i..j].to_vec());
-            i = j;
-        }
-    }
-    if let Some(e) = error {
-        return Err(e);
-    }
-    let runs = todo.last().map_or(0, |&(_, end)| end);
-    match results {
-        Some(r) if r.rows() == runs => Ok(r.finish().ok()),
-        _ => Ok(None),
-    }
-}
-
 fn show_progress(
     mode: ProgressMode,
     total: u64,
@@ -460,97 +346,7 @@ fn show_progress(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-    use crate::study::design;
-    use crate::study::results::assemble;
-    use crate::study::store::Meta;
-
-    /// A study directory of `runs` runs with three columns, without a study.
-    fn study_dir(dir: &std::path::Path, runs: u64) -> Store {
-        let meta = Meta {
-            name: "t".into(),
-            hash: "0123456789abcdef".into(),
-            runs,
-            columns: vec!["run".into(), "x".into(), "finish".into()],
-            kinds: vec!["int".into(), "float".into(), "text".into()],
-            factors: 1,
-            levels: vec![None],
-            design: design::Kind::Random,
-        };
-        std::fs::create_dir_all(dir.join("parts").join(&meta.hash)).expect("writable");
-        let json = serde_json::to_string(&meta).expect("serialises");
-        std::fs::write(dir.join("study.json"), json).expect("writable");
-        Store {
-            dir: dir.to_owned(),
-            meta,
-        }
-    }
-
-    fn row(run: u64) -> Row {
-        let x = if run % 7 == 3 {
-            String::new()
-        } else {
-            (run as f64 / 3.0).to_string()
-        };
-        (run, vec![run.to_string(), x, "ended".into()])
-    }
-
-    /// Rows as two workers send them: alternate runs, in batches, and one slow run last.
-    fn send(runs: impl Iterator<Item = u64>, slow: u64) -> mpsc::Receiver<Vec<Row>> {
-        let (tx, rx) = mpsc::channel();
-        let (mut a, mut b) = (Vec::new(), Vec::new());
-        for run in runs.filter(|&r| r != slow) {
-            let batch = if run % 2 == 0 { &mut a } else { &mut b };
-            batch.push(row(run));
-            if batch.len() == BATCH {
-                tx.send(std::mem::take(batch)).expect("received");
-            }
-        }
-        tx.send(a).expect("received");
-        tx.send(b).expect("received");
-        tx.send(vec![row(slow)]).expect("received");
-        rx
-    }
-
-    /// Rows that arrive out of order stream into the very results that assembling the
-    /// chunks gives; a stopped run leaves its chunks and no results.
-    #[test]
-    fn streamed_results_are_the_assembled_ones() {
-        let tmp = tempfile::tempdir().expect("a temporary directory");
-        let runs = 2 * CHUNK + 5;
-        let store = study_dir(tmp.path(), runs);
-        let results = Results::create(tmp.path(), &store.meta).expect("writable");
-        let streamed = write_rows(&store, &[(0, runs)], send(0..runs, 10), Some(results))
-            .expect("written")
-            .expect("every run is in the results");
-        assert_eq!(streamed.rows, runs);
-        let read = |f: &str| std::fs::read(tmp.path().join(f)).expect("written");
-        let (csv, parquet) = (read("results.csv"), read("results.parquet"));
-        let chunks = store.chunks().expect("readable");
-        assert_eq!(chunks.len(), 3, "{chunks:?}");
-        assert_eq!(assemble(tmp.path()).expect("assembled").rows, runs);
-        assert_eq!(read("results.csv"), csv);
-        assert_eq!(read("results.parquet"), parquet);
-
-        let tmp = tempfile::tempdir().expect("a temporary directory");
-        let store = study_dir(tmp.path(), runs);
-        let results = Results::create(tmp.path(), &store.meta).expect("writable");
-        let stopped = write_rows(&store, &[(0, runs)], send(0..CHUNK + 9, 5), Some(results));
-        assert_eq!(stopped, Ok(None));
-        let names: Vec<String> = std::fs::read_dir(tmp.path())
-            .expect("readable")
-            .map(|e| {
-                e.expect("an entry")
-                    .file_name()
-                    .to_string_lossy()
-                    .into_owned()
-            })
-            .collect();
-        assert!(!names.iter().any(|n| n.starts_with("results")), "{names:?}");
-        let chunks = store.chunks().expect("readable");
-        let covered: u64 = chunks.iter().map(|c| c.end - c.first).sum();
-        assert_eq!(covered, CHUNK + 9, "{chunks:?}");
-    }
+    use super::Shard;
 
     #[test]
     fn shards_cover_the_runs_once() {

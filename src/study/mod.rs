@@ -19,6 +19,7 @@ pub mod slurm;
 mod sobol;
 mod sobol_table;
 pub mod store;
+pub mod writer;
 
 use crate::output::row::{Column, Kind};
 use crate::output::summary::RunMetrics;

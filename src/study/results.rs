@@ -9,15 +9,16 @@
 //! back from the chunks afterwards (≈ 4 µs a row on one core while the other one idles: 26 ms
 //! at the end of a 6720-run study with every metric).
 
-use super::store::{chunks_in, missing, ranges_text, Meta, WholeFile};
+use super::store::{chunks_in, missing, ranges_text, Meta};
 use crate::output::row::Kind;
+use crate::output::AtomicFile;
 use parquet::basic::{LogicalType, Repetition, Type as Physical};
 use parquet::column::writer::ColumnWriter;
 use parquet::data_type::ByteArray;
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -35,8 +36,8 @@ pub struct Assembled {
 /// `results.csv` and `results.parquet` being written, a row at a time in run order, under
 /// temporary names until [`Results::finish`] (dropped unfinished, neither appears).
 pub struct Results {
-    csv: csv::Writer<BufWriter<WholeFile>>,
-    parquet: ParquetRows<WholeFile>,
+    csv: csv::Writer<AtomicFile>,
+    parquet: ParquetRows<AtomicFile>,
     dir: PathBuf,
     rows: u64,
 }
@@ -56,9 +57,10 @@ impl Results {
         let failed = |e: &dyn std::fmt::Display| {
             format!("cannot write the results in {}: {e}", dir.display())
         };
-        let csv_file = WholeFile::create(&dir.join("results.csv")).map_err(|e| failed(&e))?;
-        let pq_file = WholeFile::create(&dir.join("results.parquet")).map_err(|e| failed(&e))?;
-        let mut csv = csv::Writer::from_writer(BufWriter::new(csv_file));
+        let csv_file = AtomicFile::create(&dir.join("results.csv")).map_err(|e| e.to_string())?;
+        let pq_file =
+            AtomicFile::create(&dir.join("results.parquet")).map_err(|e| e.to_string())?;
+        let mut csv = csv::Writer::from_writer(csv_file);
         csv.write_record(&meta.columns).map_err(|e| failed(&e))?;
         let parquet =
             ParquetRows::new(pq_file, &meta.columns, &meta.kinds()).map_err(|e| failed(&e))?;
@@ -96,14 +98,9 @@ impl Results {
             format!("cannot write the results in {}: {e}", dir.display())
         };
         let pq_file = self.parquet.finish().map_err(|e| failed(&e))?;
-        pq_file.finish().map_err(|e| failed(&e))?;
-        let csv_file = self
-            .csv
-            .into_inner()
-            .map_err(|e| failed(&e.error()))?
-            .into_inner()
-            .map_err(|e| failed(&e.error()))?;
-        csv_file.finish().map_err(|e| failed(&e))?;
+        pq_file.commit().map_err(|e| e.to_string())?;
+        let csv_file = self.csv.into_inner().map_err(|e| failed(&e.error()))?;
+        csv_file.commit().map_err(|e| e.to_string())?;
         Ok(Assembled {
             rows: self.rows,
             csv: dir.join("results.csv"),

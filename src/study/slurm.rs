@@ -89,8 +89,8 @@ pub fn run(study: &Path, o: &Options) -> Result<(), crate::commands::Error> {
     let array_path = dir.join("shards.sbatch");
     let merge_path = dir.join("merge.sbatch");
     for (path, text) in [(&array_path, &array), (&merge_path, &merge)] {
-        super::store::write_whole(path, |f| std::io::Write::write_all(f, text.as_bytes()))
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        crate::output::write_atomic(path, |f| f.write_all(text.as_bytes()))
+            .map_err(|e| e.to_string())?;
     }
     if o.shards > o.runs {
         eprintln!(

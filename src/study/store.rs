@@ -8,8 +8,8 @@
 
 use super::{Columns, Study};
 use crate::output::row::Kind;
+use crate::output::write_atomic;
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// `DIR/study.json`: which study a directory holds.
@@ -76,72 +76,6 @@ impl Meta {
     }
 }
 
-/// Writes `path` whole: to a temporary file beside it, then renamed over it.
-pub fn write_whole(
-    path: &Path,
-    write: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
-) -> std::io::Result<()> {
-    let mut whole = WholeFile::create(path)?;
-    write(&mut whole.file)?;
-    whole.finish()
-}
-
-/// A file written whole: under a temporary name beside `path` until [`WholeFile::finish`]
-/// syncs it and renames it over `path`; dropped unfinished (an error, a stop), the temporary
-/// file is removed and `path` is untouched.
-#[derive(Debug)]
-pub struct WholeFile {
-    path: PathBuf,
-    tmp: PathBuf,
-    file: std::fs::File,
-    finished: bool,
-}
-
-impl WholeFile {
-    pub fn create(path: &Path) -> std::io::Result<WholeFile> {
-        let tmp = path.with_extension(format!(
-            "{}.tmp{}",
-            path.extension()
-                .map(|e| e.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-            std::process::id()
-        ));
-        let file = std::fs::File::create(&tmp)?;
-        Ok(WholeFile {
-            path: path.to_owned(),
-            tmp,
-            file,
-            finished: false,
-        })
-    }
-
-    /// Syncs the file and puts it in place.
-    pub fn finish(mut self) -> std::io::Result<()> {
-        self.file.sync_all()?;
-        std::fs::rename(&self.tmp, &self.path)?;
-        self.finished = true;
-        Ok(())
-    }
-}
-
-impl Write for WholeFile {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.file.write(buf)
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.file.flush()
-    }
-}
-
-impl Drop for WholeFile {
-    fn drop(&mut self) {
-        if !self.finished {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
-    }
-}
-
 /// A study's output directory, opened for writing chunks.
 #[derive(Debug, Clone)]
 pub struct Store {
@@ -198,8 +132,8 @@ impl Store {
         } else {
             let text =
                 serde_json::to_string_pretty(&meta).expect("the study's metadata serialises");
-            write_whole(&meta_path, |f| f.write_all(text.as_bytes()))
-                .map_err(|e| format!("cannot write {}: {e}", meta_path.display()))?;
+            write_atomic(&meta_path, |f| f.write_all(text.as_bytes()))
+                .map_err(|e| e.to_string())?;
         }
         let probe = parts.join(format!(".probe{}", std::process::id()));
         std::fs::write(&probe, b"")
@@ -221,22 +155,22 @@ impl Store {
     }
 
     /// Writes the rows of runs `first..first + rows.len()` (each row's cells as text).
-    pub fn write_chunk(&self, first: u64, rows: &[Vec<String>]) -> Result<(), String> {
+    pub fn write_chunk<R: AsRef<[String]>>(&self, first: u64, rows: &[R]) -> Result<(), String> {
         let chunk = Chunk {
             first,
             end: first + rows.len() as u64,
         };
         let path = self.parts().join(chunk.file_name());
-        write_whole(&path, |f| {
-            let mut w = csv::Writer::from_writer(std::io::BufWriter::new(f));
+        write_atomic(&path, |f| {
+            let mut w = csv::Writer::from_writer(f);
             w.write_record(&self.meta.columns)?;
             for row in rows {
-                w.write_record(row)?;
+                w.write_record(row.as_ref())?;
             }
             w.flush()?;
             Ok(())
         })
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))
+        .map_err(|e| e.to_string())
     }
 }
 

@@ -243,10 +243,8 @@ pub fn write(dir: &Path, asked: &[String]) -> Result<Report, String> {
     report.text = text(&report);
     let json = serde_json::to_string_pretty(&report).expect("the report serialises");
     let json_path = dir.join("report.json");
-    super::store::write_whole(&json_path, |f| {
-        std::io::Write::write_all(f, (json + "\n").as_bytes())
-    })
-    .map_err(|e| format!("cannot write {}: {e}", json_path.display()))?;
+    crate::output::write_atomic(&json_path, |f| f.write_all((json + "\n").as_bytes()))
+        .map_err(|e| e.to_string())?;
     Ok(report)
 }
 
