@@ -207,22 +207,34 @@ pub fn run(
     let failed = AtomicU64::new(0);
     let finished = AtomicBool::new(false);
     let (tx, rx) = mpsc::channel::<Vec<Row>>();
+    // Named threads (`tw-run-N`, `tw-rows`, `tw-progress`), as `top -H`, gdb and
+    // `benches/study-sched.sh` show them.
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs)
+        .thread_name(|i| format!("tw-run-{i}"))
         .build()
         .map_err(|e| format!("cannot start {} threads: {e}", options.jobs))?;
     let started = Instant::now();
     let mut keep_errors = Vec::new();
 
     let write_result = std::thread::scope(|scope| {
-        let writer = scope.spawn(|| write_rows(store, &todo, rx, results));
-        let progress = scope
-            .spawn(|| show_progress(options.progress, n_todo, &done, &failed, &finished, started));
+        // Nothing waits on the writer yet if it cannot start; the progress line is only shown.
+        let writer = std::thread::Builder::new()
+            .name("tw-rows".into())
+            .spawn_scoped(scope, || write_rows(store, &todo, rx, results))
+            .map_err(|e| format!("cannot start the row writer's thread: {e}"))?;
+        let progress = std::thread::Builder::new()
+            .name("tw-progress".into())
+            .spawn_scoped(scope, || {
+                show_progress(options.progress, n_todo, &done, &failed, &finished, started)
+            })
+            .inspect_err(|e| eprintln!("warning: no progress shown (cannot start its thread: {e})"))
+            .ok();
         let keep_error = std::sync::Mutex::new(Vec::new());
         // Each worker takes the next run from one shared counter until none is left. A rayon
         // parallel iterator split the runs into pieces that, once small, are not split again
         // and cannot be stolen: at the end of a 5000-run study one core sat idle for ≈ 50 ms
-        // of 1.4 s while the other finished its last piece (`perf sched`). Taken one at a
+        // of 1.4 s while the other finished its last piece (`benches/study-sched.sh`). Taken one at a
         // time, the tail is one run (≈ 0.5 ms), and runs start in index order, so chunks fill
         // in order and few are pending at once.
         let next = AtomicU64::new(0);
@@ -257,9 +269,11 @@ pub fn run(
         drop(tx);
         let written = writer.join().expect("the row writer does not panic");
         finished.store(true, Ordering::SeqCst);
-        progress
-            .join()
-            .expect("the progress reporter does not panic");
+        if let Some(progress) = progress {
+            progress
+                .join()
+                .expect("the progress reporter does not panic");
+        }
         keep_errors = keep_error.into_inner().expect("no panics while held");
         written
     });
