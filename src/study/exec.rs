@@ -195,7 +195,7 @@ pub fn run(
         todo[i].0 + (k - starts[i])
     };
 
-    // A fresh study of all the runs streams its results as its chunks complete.
+    // A fresh study of all the runs streams its rows into the results as they come in.
     let whole = options.shard.is_none_or(|s| s.count == 1) && todo == [(0, runs)];
     let results = whole
         .then(|| Results::create(&store.dir, &store.meta))
@@ -233,10 +233,9 @@ pub fn run(
         let keep_error = std::sync::Mutex::new(Vec::new());
         // Each worker takes the next run from one shared counter until none is left. A rayon
         // parallel iterator split the runs into pieces that, once small, are not split again
-        // and cannot be stolen: at the end of a 5000-run study one core sat idle for ≈ 50 ms
-        // of 1.4 s while the other finished its last piece (`benches/study-sched.sh`). Taken one at a
-        // time, the tail is one run (≈ 0.5 ms), and runs start in index order, so chunks fill
-        // in order and few are pending at once.
+        // and cannot be stolen: one worker finished up to ≈ 200 ms before the other
+        // (`benches/study-sched.sh`). Taken one at a time, the tail is one run (≈ 0.5 ms),
+        // and runs start in index order, so chunks fill in order and few are pending at once.
         let next = AtomicU64::new(0);
         pool.broadcast(|_| {
             let mut rows = Rows::new(tx.clone());

@@ -9,7 +9,9 @@ use crate::rover::RoverParams;
 
 /// Constants of the right-hand side, derived once from the rover and the environment
 /// ([`Dynamics::new`](super::Dynamics::new)): the total mass and its products, the drag
-/// factor `½ ρ A C_d`, `r c_p`, and the constant part of `M̂`'s diagonal ([`mass_matrix`](super::mass::mass_matrix)).
+/// factor `½ ρ A C_d`, `r c_p`, and the constant part of `M̂`'s diagonal ([`mass_matrix`]).
+///
+/// [`mass_matrix`]: super::mass::mass_matrix
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Constants<T> {
     /// `m = m_S + m_P`, `m g`, `m r²`, `1/r`.

@@ -9,12 +9,14 @@
 //! `c_p × C_ps (C_si a₁ + g C_si e3)`.
 //!
 //! **Axial rovers.** When the pendulum's first moment lies on its axis (`c_p = c e3`) and both
-//! second moments are diagonal ([`Constants::axial`](super::constants::Constants::axial): the paper's rover and every rover built
+//! second moments are diagonal ([`Constants::axial`]: the paper's rover and every rover built
 //! from its component table), the code is specialised to that structure (`AXIAL`): the
 //! products with the zero entries are left out. IEEE arithmetic cannot drop them on its own
 //! (`x · 0` is not `0` for an infinite `x`, `x + 0` not `x` for `x = −0`), but for finite
 //! values each left-out term is an exact `±0` added to a sum, so both forms give the same
 //! numbers up to the sign of a zero (tested). Any other rover takes the general form.
+//!
+//! [`Constants::axial`]: super::constants::Constants::axial
 
 #![allow(clippy::neg_cmp_op_on_partial_ord)] // reason: `!(x > 0)` is meant to reject NaN too
 
@@ -72,13 +74,15 @@ fn j_mul<T: RealField + Copy, const AXIAL: bool>(j: &Matrix3<T>, v: &Vector3<T>)
 }
 
 /// Eq. 28 at `y` into `dydt`, with the terms of [`Reduced`], for the rover's structure
-/// ([`Constants::axial`](super::constants::Constants::axial) picks the specialised form, inlined; the general form is a call).
+/// ([`Constants::axial`] picks the specialised form, inlined; the general form is a call).
 /// With `CHECK_CURVATURE`, the conditioning `1 + r κ_min` of `1 + Q` is checked against the
 /// threshold without its square root (for a height field from the `x`–`y` block of `1 + Q`,
 /// [`margin_at_least_of_block`]; else [`margin_at_least`]), and what it is computed from is kept
 /// in [`Reduced::margin`], so that only a caller that reads the margin takes the square root;
 /// without, only the sign of `det(1 + Q)` is checked (a trial stage, whose step end is
 /// checked; `margin` is then NaN). `dydt` is written only on success.
+///
+/// [`Constants::axial`]: super::constants::Constants::axial
 #[inline(always)]
 pub(crate) fn evaluate<T: RealField + Copy, S: Surface<T>, const CHECK_CURVATURE: bool>(
     dynamics: &Dynamics<T, S>,
