@@ -51,19 +51,22 @@ impl std::fmt::Debug for Results {
     }
 }
 
+/// A failure to write the results in `dir`.
+fn cannot_write(dir: &Path, e: impl std::fmt::Display) -> String {
+    format!("cannot write the results in {}: {e}", dir.display())
+}
+
 impl Results {
     /// Starts the results of the study `meta` in `dir` (the header of the CSV).
     pub fn create(dir: &Path, meta: &Meta) -> Result<Results, String> {
-        let failed = |e: &dyn std::fmt::Display| {
-            format!("cannot write the results in {}: {e}", dir.display())
-        };
         let csv_file = AtomicFile::create(&dir.join("results.csv")).map_err(|e| e.to_string())?;
         let pq_file =
             AtomicFile::create(&dir.join("results.parquet")).map_err(|e| e.to_string())?;
         let mut csv = csv::Writer::from_writer(csv_file);
-        csv.write_record(&meta.columns).map_err(|e| failed(&e))?;
-        let parquet =
-            ParquetRows::new(pq_file, &meta.columns, &meta.kinds()).map_err(|e| failed(&e))?;
+        csv.write_record(&meta.columns)
+            .map_err(|e| cannot_write(dir, e))?;
+        let parquet = ParquetRows::new(pq_file, &meta.columns, &meta.kinds())
+            .map_err(|e| cannot_write(dir, e))?;
         Ok(Results {
             csv,
             parquet,
@@ -74,13 +77,12 @@ impl Results {
 
     /// Appends the next run's row (its cells as text, one per column).
     pub fn push<'c>(&mut self, cells: impl Iterator<Item = &'c str> + Clone) -> Result<(), String> {
-        let failed = |e: &dyn std::fmt::Display| {
-            format!("cannot write the results in {}: {e}", self.dir.display())
-        };
         self.csv
             .write_record(cells.clone())
-            .map_err(|e| failed(&e))?;
-        self.parquet.push(cells).map_err(|e| failed(&e))?;
+            .map_err(|e| cannot_write(&self.dir, e))?;
+        self.parquet
+            .push(cells)
+            .map_err(|e| cannot_write(&self.dir, e))?;
         self.rows += 1;
         Ok(())
     }
@@ -94,12 +96,12 @@ impl Results {
     /// Parquet file first).
     pub fn finish(self) -> Result<Assembled, String> {
         let dir = self.dir;
-        let failed = |e: &dyn std::fmt::Display| {
-            format!("cannot write the results in {}: {e}", dir.display())
-        };
-        let pq_file = self.parquet.finish().map_err(|e| failed(&e))?;
+        let pq_file = self.parquet.finish().map_err(|e| cannot_write(&dir, e))?;
         pq_file.commit().map_err(|e| e.to_string())?;
-        let csv_file = self.csv.into_inner().map_err(|e| failed(&e.error()))?;
+        let csv_file = self
+            .csv
+            .into_inner()
+            .map_err(|e| cannot_write(&dir, e.error()))?;
         csv_file.commit().map_err(|e| e.to_string())?;
         Ok(Assembled {
             rows: self.rows,
