@@ -47,8 +47,9 @@ struct Writer<'a> {
     store: &'a Store,
     todo: &'a [(u64, u64)],
     pending: BTreeMap<u64, Block>,
-    /// The streamed results and the first run not yet in them.
-    results: Option<(Results, u64)>,
+    /// The streamed results; they hold runs `0..rows()`, so the next run they need is
+    /// `rows()`.
+    results: Option<Results>,
     /// The first failure to write a chunk.
     error: Option<String>,
 }
@@ -84,7 +85,7 @@ impl Writer<'_> {
         if block.complete() {
             let block = self.pending.remove(&start).expect("just found");
             self.write_chunk(start, &block.rows);
-            if self.results.as_ref().is_some_and(|&(_, next)| next < end) {
+            if self.results.as_ref().is_some_and(|r| r.rows() < end) {
                 // Its rows wait for the runs before them.
                 let written = Block {
                     written: true,
@@ -99,15 +100,16 @@ impl Writer<'_> {
     /// Every row from the results' next run on that is in; then the blocks wholly streamed
     /// and written are let go.
     fn stream(&mut self) {
-        let Some((results, next)) = &mut self.results else {
+        let Some(results) = &mut self.results else {
             return;
         };
         loop {
-            let start = *next / CHUNK * CHUNK;
+            let next = results.rows();
+            let start = next / CHUNK * CHUNK;
             let Some(row) = self
                 .pending
                 .get(&start)
-                .and_then(|b| b.rows.get((*next - start) as usize)?.as_ref())
+                .and_then(|b| b.rows.get((next - start) as usize)?.as_ref())
             else {
                 break;
             };
@@ -116,9 +118,8 @@ impl Writer<'_> {
                 self.give_up_streaming();
                 return;
             }
-            *next += 1;
         }
-        let next = *next;
+        let next = results.rows();
         self.pending
             .retain(|&start, b| !(b.written && start + b.rows.len() as u64 <= next));
         if self.pending.len() > MAX_WAITING {
@@ -157,7 +158,7 @@ impl Writer<'_> {
         }
         let runs = self.todo.last().map_or(0, |&(_, end)| end);
         match self.results {
-            Some((results, next)) if !incomplete && next == runs => Ok(results.finish().ok()),
+            Some(results) if !incomplete && results.rows() == runs => Ok(results.finish().ok()),
             _ => Ok(None),
         }
     }
@@ -177,7 +178,7 @@ pub fn write_rows(
         store,
         todo,
         pending: BTreeMap::new(),
-        results: results.map(|r| (r, 0)),
+        results,
         error: None,
     };
     for (run, row) in rx.into_iter().flatten() {
